@@ -1,0 +1,39 @@
+//! The prime table behind Halton's bases, and primality checks for user bases.
+
+include!(concat!(env!("OUT_DIR"), "/primes.rs"));
+
+/// The `n`-th prime, from zero: `nth_prime(0) == Some(2)`; `None` past the table.
+///
+/// ```
+/// use sampling::primes::nth_prime;
+/// assert_eq!(nth_prime(0), Some(2));
+/// assert_eq!(nth_prime(999), Some(7919));
+/// assert_eq!(nth_prime(10_000), None);
+/// ```
+pub fn nth_prime(n: usize) -> Option<u32> {
+    PRIMES.get(n).copied()
+}
+
+/// Whether `n` is prime (deterministic trial division; bases are small).
+///
+/// ```
+/// use sampling::primes::is_prime;
+/// assert!(is_prime(7919));
+/// assert!(!is_prime(1) && !is_prime(91));
+/// ```
+pub fn is_prime(n: u64) -> bool {
+    if n < 2 {
+        return false;
+    }
+    if n % 2 == 0 {
+        return n == 2;
+    }
+    let mut d = 3u64;
+    while d.saturating_mul(d) <= n {
+        if n % d == 0 {
+            return false;
+        }
+        d += 2;
+    }
+    true
+}

@@ -1,0 +1,366 @@
+//! The Sobol sequence from the Joe–Kuo `new-joe-kuo-6.21201` direction numbers.
+//!
+//! Direction numbers: S. Joe and F. Y. Kuo, "Constructing Sobol sequences with better
+//! two-dimensional projections", SIAM J. Sci. Comput. 30 (2008) 2635–2654; the data file
+//! (in `data/`, distributed by its authors under a BSD-style licence) is parsed at build
+//! time into a compact table. Dimension 0 is the van der Corput sequence in base 2.
+//!
+//! Direction vectors have 64 bits, so every `u64` index is a distinct point and
+//! nothing wraps: the first 2^32 points are the classical 32-bit Sobol points (their
+//! top 32 bits), and later indices keep refining the lower bits. Iteration ends after
+//! index `u64::MAX` instead of wrapping.
+//!
+//! Randomisations ([`SobolScramble`]), all seeded and all preserving the t-values of
+//! every projection: a random digital shift, Matoušek's random linear scrambling (with
+//! a digital shift), and hash-based nested uniform (Owen) scrambling.
+
+use crate::float::{fixed_to_f32, fixed_to_f64};
+use crate::scramble::{apply_lms, derive_seed, lms_rows, owen_scramble};
+use crate::{Error, Result, Sequence};
+
+static JOE_KUO: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/joe_kuo.bin"));
+
+/// Number of dimensions of the embedded table (dimension 0 plus 21,200 from Joe–Kuo).
+pub const MAX_DIMS: usize = 21_201;
+
+/// The primitive polynomial data of one Joe–Kuo dimension.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Polynomial {
+    /// Degree `s`.
+    pub degree: u32,
+    /// Interior coefficients `a` (bit `s−2` … bit 0 are those of x^(s−1) … x).
+    pub coefficients: u32,
+    /// The `s` initial direction integers `m_1 … m_s`.
+    pub initial: Vec<u32>,
+}
+
+/// The Joe–Kuo data of dimensions `1..dims` (dimension 0 has none), read from the table.
+///
+/// ```
+/// let p = sampling::sobol::polynomials(3);
+/// assert_eq!(p[1].degree, 2);
+/// assert_eq!(p[1].initial, [1, 3]);
+/// ```
+pub fn polynomials(dims: usize) -> Vec<Polynomial> {
+    let mut out = Vec::with_capacity(dims.saturating_sub(1));
+    let mut at = 0usize;
+    let read = |at: usize| u32::from_le_bytes([JOE_KUO[at], JOE_KUO[at + 1], JOE_KUO[at + 2], JOE_KUO[at + 3]]);
+    while out.len() + 1 < dims && at < JOE_KUO.len() {
+        let s = JOE_KUO[at] as u32;
+        let a = read(at + 1);
+        let initial = (0..s as usize).map(|i| read(at + 5 + 4 * i)).collect();
+        at += 5 + 4 * s as usize;
+        out.push(Polynomial { degree: s, coefficients: a, initial });
+    }
+    out
+}
+
+/// The 64 direction vectors `v_1 … v_64` (as 64-bit binary fractions) of each dimension.
+fn direction_vectors(dims: usize) -> Vec<[u64; 64]> {
+    let mut out = Vec::with_capacity(dims);
+    let mut vdc = [0u64; 64];
+    for (k, v) in vdc.iter_mut().enumerate() {
+        *v = 1u64 << (63 - k);
+    }
+    out.push(vdc);
+    for p in polynomials(dims) {
+        let s = p.degree as usize;
+        let mut v = [0u64; 64];
+        for k in 0..s.min(64) {
+            v[k] = (p.initial[k] as u64) << (63 - k);
+        }
+        for k in s..64 {
+            let mut x = v[k - s] ^ (v[k - s] >> s);
+            for j in 1..s {
+                if (p.coefficients >> (s - 1 - j)) & 1 == 1 {
+                    x ^= v[k - j];
+                }
+            }
+            v[k] = x;
+        }
+        out.push(v);
+    }
+    out
+}
+
+/// The randomisation applied to a Sobol sequence.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum SobolScramble {
+    /// The deterministic sequence.
+    #[default]
+    None,
+    /// A random digital shift (XOR with a random vector per dimension).
+    Shift {
+        /// Seed.
+        seed: u64,
+    },
+    /// Matoušek's random linear scrambling plus a random digital shift.
+    Lms {
+        /// Seed.
+        seed: u64,
+    },
+    /// Nested uniform (Owen) scrambling, hash-based.
+    Owen {
+        /// Seed.
+        seed: u64,
+    },
+}
+
+/// The Sobol sequence.
+///
+/// ```
+/// use sampling::{Sobol, SobolScramble, Sequence};
+/// let s = Sobol::new(2).unwrap();
+/// let p: Vec<[f64; 2]> = (0..4).map(|i| [s.sample(i, 0), s.sample(i, 1)]).collect();
+/// assert_eq!(p, [[0.0, 0.0], [0.5, 0.5], [0.75, 0.25], [0.25, 0.75]]);
+/// let o = Sobol::scrambled(2, SobolScramble::Owen { seed: 3 }).unwrap();
+/// assert!((0.0..1.0).contains(&o.sample(0, 1)));
+/// ```
+#[derive(Clone, Debug)]
+pub struct Sobol {
+    dims: usize,
+    /// Direction vectors, bit-major: `dirs[k * dims + d]` is `v_{k+1}` of dimension `d`,
+    /// so one index bit updates all dimensions from contiguous memory.
+    dirs: Vec<u64>,
+    /// `cum[k * dims + d]` = v_1 ^ … ^ v_{k+1}: the change from index `i` to `i + 1`
+    /// when `i + 1` has `k` trailing zeros (natural-order stepping, one XOR per point).
+    cum: Vec<u64>,
+    shift: Vec<u64>,
+    owen_seeds: Vec<u64>,
+    scramble: SobolScramble,
+}
+
+impl Sobol {
+    /// The Sobol sequence in `dims` dimensions (at most [`MAX_DIMS`]).
+    pub fn new(dims: usize) -> Result<Self> {
+        Self::scrambled(dims, SobolScramble::None)
+    }
+
+    /// A randomised Sobol sequence.
+    pub fn scrambled(dims: usize, scramble: SobolScramble) -> Result<Self> {
+        if dims == 0 {
+            return Err(Error::ZeroDimensions);
+        }
+        if dims > MAX_DIMS {
+            return Err(Error::TooManyDimensions { what: "Sobol", requested: dims, max: MAX_DIMS });
+        }
+        let mut vectors = direction_vectors(dims);
+        let mut shift = vec![0u64; dims];
+        let mut owen_seeds = Vec::new();
+        match scramble {
+            SobolScramble::None => {}
+            SobolScramble::Shift { seed } => {
+                for (d, s) in shift.iter_mut().enumerate() {
+                    *s = derive_seed(seed, d as u64);
+                }
+            }
+            SobolScramble::Lms { seed } => {
+                for (d, v) in vectors.iter_mut().enumerate() {
+                    // The scrambled generator matrix is L·C: apply L to every column.
+                    let rows = lms_rows(derive_seed(seed, 2 * d as u64));
+                    for x in v.iter_mut() {
+                        *x = apply_lms(&rows, *x);
+                    }
+                    shift[d] = derive_seed(seed, 2 * d as u64 + 1);
+                }
+            }
+            SobolScramble::Owen { seed } => {
+                owen_seeds = (0..dims).map(|d| derive_seed(seed ^ 0x5eed_0ed0, d as u64)).collect();
+            }
+        }
+        let mut dirs = vec![0u64; 64 * dims];
+        let mut cum = vec![0u64; 64 * dims];
+        for (d, v) in vectors.iter().enumerate() {
+            let mut acc = 0u64;
+            for k in 0..64 {
+                dirs[k * dims + d] = v[k];
+                acc ^= v[k];
+                cum[k * dims + d] = acc;
+            }
+        }
+        Ok(Sobol { dims, dirs, cum, shift, owen_seeds, scramble })
+    }
+
+    /// The randomisation in use.
+    pub fn scramble(&self) -> SobolScramble {
+        self.scramble
+    }
+
+    /// The unrandomised-or-linearly-scrambled 64-bit integer coordinate (before shift/Owen).
+    #[inline(always)]
+    fn raw(&self, mut index: u64, dim: usize) -> u64 {
+        let mut x = 0u64;
+        while index != 0 {
+            let k = index.trailing_zeros() as usize;
+            x ^= self.dirs[k * self.dims + dim];
+            index &= index - 1;
+        }
+        x
+    }
+
+    #[inline(always)]
+    fn finish(&self, x: u64, dim: usize) -> u64 {
+        if self.owen_seeds.is_empty() { x ^ self.shift[dim] } else { owen_scramble(x, self.owen_seeds[dim]) }
+    }
+
+    /// Coordinate `dim` of point `index` as a 64-bit binary fraction (`value · 2^64`).
+    ///
+    /// ```
+    /// use sampling::Sobol;
+    /// assert_eq!(Sobol::new(1).unwrap().sample_bits(1, 0), 1 << 63);
+    /// ```
+    #[inline]
+    pub fn sample_bits(&self, index: u64, dim: usize) -> u64 {
+        self.finish(self.raw(index, dim), dim)
+    }
+
+    /// A Gray-code iterator starting at Gray-code position `start` (see [`SobolIter`]).
+    pub fn gray_iter(&self, start: u64) -> SobolIter<'_> {
+        SobolIter::new(self, start)
+    }
+
+    /// Writes the integer coordinates of `count` consecutive points from `start` (natural
+    /// order) into `out` (row-major), applying `emit` to each 64-bit fraction.
+    #[inline]
+    fn fill_with<T: Copy>(&self, start: u64, out: &mut [T], emit: impl Fn(u64) -> T) {
+        let d = self.dims;
+        let mut state: Vec<u64> = (0..d).map(|j| self.raw(start, j)).collect();
+        let mut index = start;
+        for (n, row) in out.chunks_exact_mut(d).enumerate() {
+            if n > 0 {
+                index = match index.checked_add(1) {
+                    Some(i) => i,
+                    None => break, // past u64::MAX: nothing more to write
+                };
+                let k = index.trailing_zeros() as usize;
+                let cum = &self.cum[k * d..(k + 1) * d];
+                for (s, c) in state.iter_mut().zip(cum) {
+                    *s ^= c;
+                }
+            }
+            for (j, (o, &s)) in row.iter_mut().zip(&state).enumerate() {
+                *o = emit(self.finish(s, j));
+            }
+        }
+    }
+
+    /// `f32` form of [`Sequence::fill`].
+    pub fn fill_f32(&self, start: u64, out: &mut [f32]) {
+        self.fill_with(start, out, fixed_to_f32);
+    }
+}
+
+impl Sequence for Sobol {
+    fn dims(&self) -> usize {
+        self.dims
+    }
+    #[inline]
+    fn sample(&self, index: u64, dim: usize) -> f64 {
+        assert!(dim < self.dims, "dimension {dim} of a {}-D Sobol sequence", self.dims);
+        fixed_to_f64(self.sample_bits(index, dim))
+    }
+    #[inline]
+    fn sample_f32(&self, index: u64, dim: usize) -> f32 {
+        assert!(dim < self.dims, "dimension {dim} of a {}-D Sobol sequence", self.dims);
+        fixed_to_f32(self.sample_bits(index, dim))
+    }
+    fn point(&self, index: u64, out: &mut [f64]) {
+        let d = self.dims;
+        let n = out.len();
+        assert!(n <= d, "{n} coordinates of a {d}-D Sobol sequence");
+        let mut acc = [0u64; 64];
+        if n <= 64 {
+            // All dimensions at once, one contiguous row per set index bit.
+            let acc = &mut acc[..n];
+            let mut i = index;
+            while i != 0 {
+                let k = i.trailing_zeros() as usize;
+                for (a, v) in acc.iter_mut().zip(&self.dirs[k * d..k * d + n]) {
+                    *a ^= v;
+                }
+                i &= i - 1;
+            }
+            for (j, (o, &a)) in out.iter_mut().zip(acc.iter()).enumerate() {
+                *o = fixed_to_f64(self.finish(a, j));
+            }
+        } else {
+            for (j, o) in out.iter_mut().enumerate() {
+                *o = self.sample(index, j);
+            }
+        }
+    }
+    fn fill(&self, start: u64, out: &mut [f64]) {
+        self.fill_with(start, out, fixed_to_f64);
+    }
+}
+
+/// Gray-code iteration (Antonov–Saleev): position `n` yields the point of index
+/// `n ^ (n >> 1)`, one XOR per coordinate per step. The first `2^m` positions are the
+/// same set as the first `2^m` natural-order points. Ends after position `u64::MAX`.
+///
+/// ```
+/// use sampling::{Sobol, Sequence};
+/// let s = Sobol::new(2).unwrap();
+/// let mut it = s.gray_iter(0);
+/// it.fast_forward(2); // positions 0, 1 skipped
+/// let p = it.next().unwrap(); // position 2 = index 3
+/// assert_eq!(p, vec![s.sample(3, 0), s.sample(3, 1)]);
+/// ```
+#[derive(Debug)]
+pub struct SobolIter<'a> {
+    sobol: &'a Sobol,
+    position: Option<u64>,
+    state: Vec<u64>,
+}
+
+impl<'a> SobolIter<'a> {
+    fn new(sobol: &'a Sobol, start: u64) -> Self {
+        let g = start ^ (start >> 1);
+        let state = (0..sobol.dims).map(|j| sobol.raw(g, j)).collect();
+        SobolIter { sobol, position: Some(start), state }
+    }
+
+    /// Jumps ahead by `n` positions in O(dims · 64) (saturating at the end).
+    pub fn fast_forward(&mut self, n: u64) {
+        if let Some(p) = self.position {
+            *self = match p.checked_add(n) {
+                Some(q) => SobolIter::new(self.sobol, q),
+                None => SobolIter { sobol: self.sobol, position: None, state: Vec::new() },
+            };
+        }
+    }
+
+    /// The Gray-code position of the next point, `None` when exhausted.
+    pub fn position(&self) -> Option<u64> {
+        self.position
+    }
+
+    /// Writes the next point into `out` (as `f64`), returning false when exhausted.
+    pub fn next_into(&mut self, out: &mut [f64]) -> bool {
+        let Some(p) = self.position else { return false };
+        for (j, (o, &s)) in out.iter_mut().zip(&self.state).enumerate() {
+            *o = fixed_to_f64(self.sobol.finish(s, j));
+        }
+        match p.checked_add(1) {
+            Some(q) => {
+                // Gray code of q differs from that of p in bit ctz(q).
+                let k = q.trailing_zeros() as usize;
+                let d = self.sobol.dims;
+                for (s, v) in self.state.iter_mut().zip(&self.sobol.dirs[k * d..(k + 1) * d]) {
+                    *s ^= v;
+                }
+                self.position = Some(q);
+            }
+            None => self.position = None,
+        }
+        true
+    }
+}
+
+impl Iterator for SobolIter<'_> {
+    type Item = Vec<f64>;
+    fn next(&mut self) -> Option<Vec<f64>> {
+        let mut p = vec![0.0; self.sobol.dims];
+        self.next_into(&mut p).then_some(p)
+    }
+}

@@ -1,0 +1,129 @@
+//! `ir points`: the points of any sequence of the `sampling` crate, as CSV or `.npy`.
+
+use anyhow::{Context, Result, bail};
+use clap::ValueEnum;
+use sampling::{SequenceKind, SequenceOptions, build_sequence};
+use std::io::Write;
+use std::path::PathBuf;
+
+/// Output format of `ir points`.
+#[derive(Clone, Copy, Debug, ValueEnum, PartialEq, Eq)]
+pub enum Format {
+    /// One point per line, comma-separated, shortest round-trip decimal.
+    Csv,
+    /// NumPy float64 array of shape (N, D).
+    Npy,
+}
+
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// Sequence name (vdc, halton, halton-leaped, faure-halton, scrambled-halton, owen-halton,
+    /// sobol, shift-sobol, lms-sobol, owen-sobol, hammersley, jittered-hammersley, random).
+    #[arg(long, short = 's')]
+    pub sequence: String,
+    /// Dimensions of each point.
+    #[arg(long, short = 'd', default_value_t = 2)]
+    pub dims: usize,
+    /// Number of points.
+    #[arg(long, short = 'n')]
+    pub count: u64,
+    /// Seed of randomised sequences.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Points to skip at the start.
+    #[arg(long, default_value_t = 0)]
+    pub skip: u64,
+    /// Output format (default: from the file extension, else csv).
+    #[arg(long, value_enum)]
+    pub format: Option<Format>,
+    /// Output file (default: standard output).
+    #[arg(long, short = 'o')]
+    pub output: Option<PathBuf>,
+}
+
+/// Points generated per block: bounded memory whatever the count.
+const BLOCK: usize = 4096;
+
+pub fn run(args: Args) -> Result<()> {
+    let kind: SequenceKind = args.sequence.parse()?;
+    if args.count == 0 {
+        bail!("--count must be at least 1");
+    }
+    let options = SequenceOptions { seed: args.seed, skip: args.skip, count: Some(args.count) };
+    let seq = build_sequence(kind, args.dims, &options)?;
+    let format = args.format.unwrap_or_else(|| match &args.output {
+        Some(p) if p.extension().is_some_and(|e| e == "npy") => Format::Npy,
+        _ => Format::Csv,
+    });
+    if let Some(len) = sampling::Sequence::len(&seq) {
+        if args.count > len {
+            bail!("the {kind} set has {len} points; --count {} asks for more", args.count);
+        }
+    }
+    let (n, d) = (args.count, args.dims);
+    let write = |w: &mut dyn Write| -> Result<()> {
+        if format == Format::Npy {
+            write_npy_header(w, n, d)?;
+        }
+        let mut buf = vec![0.0f64; BLOCK * d];
+        let mut line = String::new();
+        let mut start = 0u64;
+        while start < n {
+            let rows = ((n - start) as usize).min(BLOCK);
+            seq.fill(start, &mut buf[..rows * d]);
+            match format {
+                Format::Csv => {
+                    for row in buf[..rows * d].chunks_exact(d) {
+                        line.clear();
+                        for (j, x) in row.iter().enumerate() {
+                            if j > 0 {
+                                line.push(',');
+                            }
+                            // Display prints the shortest text that parses back to the same f64.
+                            use std::fmt::Write as _;
+                            write!(line, "{x}").context("format")?;
+                        }
+                        line.push('\n');
+                        w.write_all(line.as_bytes())?;
+                    }
+                }
+                Format::Npy => {
+                    for x in &buf[..rows * d] {
+                        w.write_all(&x.to_le_bytes())?;
+                    }
+                }
+            }
+            start += rows as u64;
+        }
+        Ok(())
+    };
+    match &args.output {
+        Some(path) => crate::output::write_atomic(path, write),
+        None => {
+            let stdout = std::io::stdout();
+            let mut lock = std::io::BufWriter::new(stdout.lock());
+            match write(&mut lock).and_then(|()| lock.flush().map_err(Into::into)) {
+                // A closed pipe (`| head`) is not an error worth a message.
+                Err(e) if e.downcast_ref::<std::io::Error>().is_some_and(|io| io.kind() == std::io::ErrorKind::BrokenPipe) => {
+                    Ok(())
+                }
+                r => r,
+            }
+        }
+    }
+}
+
+/// NPY format 1.0: magic, version, little-endian header length, a Python dict literal
+/// padded with spaces so the data starts at a multiple of 64 bytes.
+fn write_npy_header(w: &mut dyn Write, n: u64, d: usize) -> Result<()> {
+    let dict = format!("{{'descr': '<f8', 'fortran_order': False, 'shape': ({n}, {d}), }}");
+    let unpadded = 10 + dict.len() + 1;
+    let total = unpadded.div_ceil(64) * 64;
+    let mut header = dict.into_bytes();
+    header.resize(total - 10 - 1, b' ');
+    header.push(b'\n');
+    w.write_all(b"\x93NUMPY\x01\x00")?;
+    w.write_all(&(header.len() as u16).to_le_bytes())?;
+    w.write_all(&header)?;
+    Ok(())
+}
