@@ -7,6 +7,7 @@ mod cmd_discrepancy;
 mod cmd_points;
 mod cmd_render;
 mod output;
+mod pointfile;
 
 /// Quasi-Monte Carlo sampling and Keller's Instant Radiosity.
 #[derive(Parser, Debug)]

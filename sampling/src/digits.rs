@@ -72,7 +72,8 @@ const MAX_CHUNK: u64 = 4096;
 /// use sampling::digits::DigitReverser;
 /// let r = DigitReverser::new(3, None);
 /// // 5 = 12 in base 3 → 0.21 in base 3 = 7/9
-/// assert_eq!(r.reverse(5), (7, 9));
+/// let (rev, den) = r.reverse(5); // a power of the chunk size 3^7 as denominator
+/// assert_eq!(rev * 9, den * 7);
 /// assert_eq!(r.to_f64(5), 7.0 / 9.0);
 /// ```
 #[derive(Clone, Debug)]
@@ -142,15 +143,44 @@ impl DigitReverser {
         (rev, den)
     }
 
+    /// The reversal in `u64` arithmetic, `None` when the denominator outgrows it.
+    #[inline(always)]
+    fn reverse_narrow(&self, mut index: u64) -> Option<(u64, u64)> {
+        let (mut rev, mut den) = (0u64, 1u64);
+        while index != 0 {
+            if den > self.den_limit {
+                return None;
+            }
+            let (q, c) = self.div.div_rem(index);
+            rev = rev * self.chunk + self.table[c as usize] as u64;
+            den *= self.chunk;
+            index = q;
+        }
+        Some((rev, den))
+    }
+
     /// The radical inverse of `index`, correctly rounded to `f64`, in `[0,1)`.
     #[inline]
     pub fn to_f64(&self, index: u64) -> f64 {
-        ratio_to_f64(self.reverse(index))
+        match self.reverse_narrow(index) {
+            // Both operands exact in f64: IEEE division rounds the exact quotient, and
+            // (den − 1)/den ≤ 1 − 2^-53 stays below one.
+            Some((rev, den)) if den <= 1 << 53 => rev as f64 / den as f64,
+            _ => ratio_to_f64(self.reverse(index)),
+        }
     }
 
     /// The radical inverse of `index`, correctly rounded to `f32`, in `[0,1)`.
     #[inline]
     pub fn to_f32(&self, index: u64) -> f32 {
+        if let Some((rev, den)) = self.reverse_narrow(index) {
+            if den <= 1 << 53 {
+                let q = rev as f64 / den as f64;
+                if !on_f32_midpoint(q) {
+                    return (q as f32).min(ONE_MINUS_EPSILON_F32);
+                }
+            }
+        }
         ratio_to_f32(self.reverse(index))
     }
 }

@@ -20,8 +20,7 @@ const TWO_POW_M64: f64 = 1.0 / 18_446_744_073_709_551_616.0;
 #[inline(always)]
 pub fn fixed_to_f64(x: u64) -> f64 {
     // `as` rounds to nearest, ties to even; the power-of-two scale is exact.
-    let v = (x as f64) * TWO_POW_M64;
-    if v < 1.0 { v } else { ONE_MINUS_EPSILON }
+    ((x as f64) * TWO_POW_M64).min(ONE_MINUS_EPSILON)
 }
 
 /// The 64-bit binary fraction `x / 2^64`, correctly rounded to `f32` and kept below one.
@@ -33,8 +32,30 @@ pub fn fixed_to_f64(x: u64) -> f64 {
 /// ```
 #[inline(always)]
 pub fn fixed_to_f32(x: u64) -> f32 {
-    let v = (x as f32) * (TWO_POW_M64 as f32);
-    if v < 1.0 { v } else { ONE_MINUS_EPSILON_F32 }
+    // x86 converts u64 → f64 without a branch but u64 → f32 with one that random bits
+    // mispredict half the time; going through f64 is correct unless the f64 lands exactly
+    // on an f32 rounding midpoint (double rounding), which the cold path settles exactly.
+    let d = x as f64;
+    let v = if on_f32_midpoint(d) { f32_from_midpoint(x, d) } else { d as f32 };
+    (v * (TWO_POW_M64 as f32)).min(ONE_MINUS_EPSILON_F32)
+}
+
+/// `x` correctly rounded to `f32` when its `f64` rounding `d` is an `f32` midpoint.
+#[cold]
+#[inline(never)]
+fn f32_from_midpoint(x: u64, d: f64) -> f32 {
+    let even = d as f32; // ties-to-even: right when x is exactly the midpoint
+    let other = if (even as f64) > d { even.next_down() } else { even.next_up() };
+    let (lo, hi) = if (even as f64) > d { (other, even) } else { (even, other) };
+    // d is an integer-valued f64 below 2^64 here (a power of two is never a midpoint).
+    let mid = d as u64;
+    if x > mid {
+        hi
+    } else if x < mid {
+        lo
+    } else {
+        even
+    }
 }
 
 /// `num / den` (with `num < den`) correctly rounded to a float with `mantissa` significant

@@ -62,8 +62,9 @@ enum Kernel {
 #[derive(Clone, Debug)]
 struct PermTables {
     div: FastDiv,
-    /// `tables[j][c]` = floor(2^64 · value of chunk `c` at chunk position `j`).
-    tables: Vec<Vec<u64>>,
+    chunk: usize,
+    /// `tables[j * chunk + c]` = floor(2^64 · value of chunk `c` at chunk position `j`).
+    tables: Vec<u64>,
     /// `tail[n]` = the contribution of zero chunks at positions `n..`.
     tail: Vec<u64>,
 }
@@ -158,18 +159,21 @@ impl PermTables {
         for n in (0..positions).rev() {
             tail[n] = tail[n + 1] + tables[n][0];
         }
-        PermTables { div: FastDiv::new(chunk), tables, tail }
+        let tables = tables.concat();
+        PermTables { chunk: chunk as usize, div: FastDiv::new(chunk), tables, tail }
     }
 
     #[inline]
     fn fixed(&self, mut index: u64) -> u64 {
         let mut acc = 0u64;
         let mut j = 0;
+        let mut base = 0usize;
         while index != 0 {
             let (q, c) = self.div.div_rem(index);
-            acc += self.tables[j][c as usize];
+            acc += self.tables[base + c as usize];
             index = q;
             j += 1;
+            base += self.chunk;
         }
         acc + self.tail[j]
     }

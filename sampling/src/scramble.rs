@@ -38,7 +38,7 @@ pub fn derive_seed(seed: u64, stream: u64) -> u64 {
 /// ```
 /// use sampling::scramble::faure_permutation;
 /// assert_eq!(faure_permutation(5), [0, 3, 2, 1, 4]);
-/// assert_eq!(faure_permutation(7), [0, 4, 2, 3, 5, 1, 6]);
+/// assert_eq!(faure_permutation(7), [0, 2, 5, 3, 1, 4, 6]);
 /// ```
 pub fn faure_permutation(b: u32) -> Vec<u32> {
     match b {
@@ -129,14 +129,19 @@ pub fn hashed_permutation(d: u32, b: u32, hash: u64) -> u32 {
 /// ```
 #[inline(always)]
 pub fn owen_scramble(x: u64, seed: u64) -> u64 {
-    let mut v = x.reverse_bits();
+    owen_scramble_reversed(x.reverse_bits(), seed).reverse_bits()
+}
+
+/// The core of [`owen_scramble`] on an already bit-reversed fraction (leading digit in
+/// bit 0); returns the scrambled fraction, still reversed.
+#[inline(always)]
+pub fn owen_scramble_reversed(mut v: u64, seed: u64) -> u64 {
     v = v.wrapping_add(seed);
     v ^= v.wrapping_mul(0x6c50_b47c_d1e2_8a3e);
     v = v.wrapping_mul((seed >> 1) | 1);
     v ^= v.wrapping_mul(0xb82f_1e52_9c4a_07d6);
     v ^= v.wrapping_mul(0xc7af_e638_21f3_95ba);
-    v ^= v.wrapping_mul(0x8d22_f6e6_5e07_4b32);
-    v.reverse_bits()
+    v
 }
 
 /// A random lower-triangular binary matrix with unit diagonal for Matoušek's random

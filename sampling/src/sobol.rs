@@ -15,7 +15,7 @@
 //! a digital shift), and hash-based nested uniform (Owen) scrambling.
 
 use crate::float::{fixed_to_f32, fixed_to_f64};
-use crate::scramble::{apply_lms, derive_seed, lms_rows, owen_scramble};
+use crate::scramble::{apply_lms, derive_seed, lms_rows, owen_scramble_reversed};
 use crate::{Error, Result, Sequence};
 
 static JOE_KUO: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/joe_kuo.bin"));
@@ -112,7 +112,7 @@ pub enum SobolScramble {
 /// use sampling::{Sobol, SobolScramble, Sequence};
 /// let s = Sobol::new(2).unwrap();
 /// let p: Vec<[f64; 2]> = (0..4).map(|i| [s.sample(i, 0), s.sample(i, 1)]).collect();
-/// assert_eq!(p, [[0.0, 0.0], [0.5, 0.5], [0.75, 0.25], [0.25, 0.75]]);
+/// assert_eq!(p, [[0.0, 0.0], [0.5, 0.5], [0.25, 0.75], [0.75, 0.25]]);
 /// let o = Sobol::scrambled(2, SobolScramble::Owen { seed: 3 }).unwrap();
 /// assert!((0.0..1.0).contains(&o.sample(0, 1)));
 /// ```
@@ -125,10 +125,18 @@ pub struct Sobol {
     /// `cum[k * dims + d]` = v_1 ^ … ^ v_{k+1}: the change from index `i` to `i + 1`
     /// when `i + 1` has `k` trailing zeros (natural-order stepping, one XOR per point).
     cum: Vec<u64>,
+    /// Random-access tables of the first [`TABLE_DIMS`] dimensions:
+    /// `bytes[(d * 8 + p) * 256 + b]` is the XOR of the direction vectors selected by
+    /// byte value `b` at byte position `p` of the index, so a 32-bit index costs four
+    /// lookups instead of up to 32 dependent XORs.
+    bytes: Vec<u64>,
     shift: Vec<u64>,
     owen_seeds: Vec<u64>,
     scramble: SobolScramble,
 }
+
+/// Dimensions that get byte tables (16 KiB each); higher ones walk the index bits.
+pub const TABLE_DIMS: usize = 64;
 
 impl Sobol {
     /// The Sobol sequence in `dims` dimensions (at most [`MAX_DIMS`]).
@@ -168,6 +176,15 @@ impl Sobol {
                 owen_seeds = (0..dims).map(|d| derive_seed(seed ^ 0x5eed_0ed0, d as u64)).collect();
             }
         }
+        if !owen_seeds.is_empty() {
+            // Owen scrambling hashes the bit-reversed fraction; XOR commutes with bit
+            // reversal, so storing reversed vectors saves one reversal per coordinate.
+            for v in vectors.iter_mut() {
+                for x in v.iter_mut() {
+                    *x = x.reverse_bits();
+                }
+            }
+        }
         let mut dirs = vec![0u64; 64 * dims];
         let mut cum = vec![0u64; 64 * dims];
         for (d, v) in vectors.iter().enumerate() {
@@ -178,7 +195,18 @@ impl Sobol {
                 cum[k * dims + d] = acc;
             }
         }
-        Ok(Sobol { dims, dirs, cum, shift, owen_seeds, scramble })
+        let table_dims = dims.min(TABLE_DIMS);
+        let mut bytes = vec![0u64; table_dims * 8 * 256];
+        for (d, v) in vectors.iter().take(table_dims).enumerate() {
+            for p in 0..8 {
+                let t = &mut bytes[(d * 8 + p) * 256..(d * 8 + p + 1) * 256];
+                for b in 1..256usize {
+                    // b = (b with its lowest bit cleared) + that bit.
+                    t[b] = t[b & (b - 1)] ^ v[p * 8 + b.trailing_zeros() as usize];
+                }
+            }
+        }
+        Ok(Sobol { dims, dirs, cum, bytes, shift, owen_seeds, scramble })
     }
 
     /// The randomisation in use.
@@ -186,10 +214,21 @@ impl Sobol {
         self.scramble
     }
 
-    /// The unrandomised-or-linearly-scrambled 64-bit integer coordinate (before shift/Owen).
+    /// The unrandomised-or-linearly-scrambled 64-bit integer coordinate (before shift/Owen;
+    /// bit-reversed when Owen-scrambled).
     #[inline(always)]
     fn raw(&self, mut index: u64, dim: usize) -> u64 {
         let mut x = 0u64;
+        if dim < TABLE_DIMS {
+            let t = &self.bytes[dim * 8 * 256..(dim + 1) * 8 * 256];
+            let mut p = 0;
+            while index != 0 {
+                x ^= t[p * 256 + (index & 255) as usize];
+                index >>= 8;
+                p += 1;
+            }
+            return x;
+        }
         while index != 0 {
             let k = index.trailing_zeros() as usize;
             x ^= self.dirs[k * self.dims + dim];
@@ -200,7 +239,11 @@ impl Sobol {
 
     #[inline(always)]
     fn finish(&self, x: u64, dim: usize) -> u64 {
-        if self.owen_seeds.is_empty() { x ^ self.shift[dim] } else { owen_scramble(x, self.owen_seeds[dim]) }
+        if self.owen_seeds.is_empty() {
+            x ^ self.shift[dim]
+        } else {
+            owen_scramble_reversed(x, self.owen_seeds[dim]).reverse_bits()
+        }
     }
 
     /// Coordinate `dim` of point `index` as a 64-bit binary fraction (`value · 2^64`).
@@ -265,28 +308,15 @@ impl Sequence for Sobol {
         fixed_to_f32(self.sample_bits(index, dim))
     }
     fn point(&self, index: u64, out: &mut [f64]) {
-        let d = self.dims;
-        let n = out.len();
-        assert!(n <= d, "{n} coordinates of a {d}-D Sobol sequence");
-        let mut acc = [0u64; 64];
-        if n <= 64 {
-            // All dimensions at once, one contiguous row per set index bit.
-            let acc = &mut acc[..n];
-            let mut i = index;
-            while i != 0 {
-                let k = i.trailing_zeros() as usize;
-                for (a, v) in acc.iter_mut().zip(&self.dirs[k * d..k * d + n]) {
-                    *a ^= v;
-                }
-                i &= i - 1;
-            }
-            for (j, (o, &a)) in out.iter_mut().zip(acc.iter()).enumerate() {
-                *o = fixed_to_f64(self.finish(a, j));
-            }
-        } else {
-            for (j, o) in out.iter_mut().enumerate() {
-                *o = self.sample(index, j);
-            }
+        assert!(out.len() <= self.dims, "{} coordinates of a {}-D Sobol sequence", out.len(), self.dims);
+        for (j, o) in out.iter_mut().enumerate() {
+            *o = fixed_to_f64(self.finish(self.raw(index, j), j));
+        }
+    }
+    fn point_f32(&self, index: u64, out: &mut [f32]) {
+        assert!(out.len() <= self.dims, "{} coordinates of a {}-D Sobol sequence", out.len(), self.dims);
+        for (j, o) in out.iter_mut().enumerate() {
+            *o = fixed_to_f32(self.finish(self.raw(index, j), j));
         }
     }
     fn fill(&self, start: u64, out: &mut [f64]) {

@@ -1,0 +1,149 @@
+//! `ir discrepancy` end to end: files written by `ir points`, standard input, errors.
+
+use std::io::Write;
+use std::process::{Command, Output, Stdio};
+
+fn ir(args: &[&str], stdin: Option<&[u8]>) -> Output {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_ir"))
+        .args(args)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("spawn ir");
+    let mut pipe = child.stdin.take().expect("stdin");
+    pipe.write_all(stdin.unwrap_or_default())
+        .expect("write stdin");
+    drop(pipe);
+    child.wait_with_output().expect("ir runs")
+}
+
+fn stdout(o: &Output) -> String {
+    assert!(
+        o.status.success(),
+        "ir failed: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    String::from_utf8(o.stdout.clone()).expect("utf-8")
+}
+
+#[test]
+fn hammersley_star_discrepancy_from_a_csv_file_and_from_stdin() {
+    let dir = std::env::temp_dir().join(format!("ir-disc-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let csv = dir.join("h.csv");
+    stdout(&ir(
+        &[
+            "points",
+            "-s",
+            "hammersley",
+            "-n",
+            "64",
+            "-o",
+            csv.to_str().unwrap(),
+        ],
+        None,
+    ));
+    // De Clerck: N·D* = 6/3 + 13/9 − 4/(9·64) for m = 6
+    let expect = (2.0 + 13.0 / 9.0 - 4.0 / 576.0) / 64.0;
+    let v: f64 = stdout(&ir(
+        &["discrepancy", "--method", "star", csv.to_str().unwrap()],
+        None,
+    ))
+    .trim()
+    .parse()
+    .unwrap();
+    assert!((v - expect).abs() < 1e-15, "{v} vs {expect}");
+    let bytes = std::fs::read(&csv).unwrap();
+    let w: f64 = stdout(&ir(&["discrepancy", "-m", "star", "-"], Some(&bytes)))
+        .trim()
+        .parse()
+        .unwrap();
+    assert_eq!(v, w);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn npy_input_squared_and_projections() {
+    let dir = std::env::temp_dir().join(format!("ir-disc-npy-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let npy = dir.join("h.npy");
+    stdout(&ir(
+        &[
+            "points",
+            "-s",
+            "halton",
+            "-d",
+            "3",
+            "-n",
+            "100",
+            "-o",
+            npy.to_str().unwrap(),
+        ],
+        None,
+    ));
+    let f = npy.to_str().unwrap();
+    let d: f64 = stdout(&ir(&["discrepancy", "-m", "centered", f], None))
+        .trim()
+        .parse()
+        .unwrap();
+    let d2: f64 = stdout(&ir(
+        &["discrepancy", "-m", "centered", "--squared", f],
+        None,
+    ))
+    .trim()
+    .parse()
+    .unwrap();
+    assert!((d * d - d2).abs() < 1e-15 * d2.max(1.0));
+    let lines = stdout(&ir(
+        &["discrepancy", "-m", "wrap-around", "--projections", "2", f],
+        None,
+    ));
+    let coords: Vec<&str> = lines
+        .lines()
+        .map(|l| l.split('\t').next().unwrap())
+        .collect();
+    assert_eq!(coords, ["0,1", "0,2", "1,2"]);
+    // a star discrepancy that must be bracketed prints an interval
+    let out = stdout(&ir(
+        &[
+            "discrepancy",
+            "-m",
+            "star",
+            "--exact-work",
+            "0",
+            "--max-cells",
+            "50",
+            f,
+        ],
+        None,
+    ));
+    assert!(
+        out.trim().starts_with('[') && out.trim().ends_with(']'),
+        "{out}"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn bad_input_names_the_line() {
+    let cases: [(&[u8], &str); 4] = [
+        (b"0.1,0.2\n0.3\n", "line 2"),
+        (b"0.1,0.2\n0.3,x\n", "line 2, field 2"),
+        (b"0.1\n\n1.5\n", "line 3"),
+        (b"0.1\nNaN\n", "line 2"),
+    ];
+    for (input, needle) in cases {
+        let o = ir(&["discrepancy", "-m", "l2-star"], Some(input));
+        assert!(!o.status.success());
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.contains(needle), "{err}");
+    }
+    let o = ir(&["discrepancy", "-m", "star"], Some(b""));
+    assert!(!o.status.success() && String::from_utf8_lossy(&o.stderr).contains("no point"));
+    let o = ir(&["discrepancy", "-m", "cd"], Some(b"0.5\n"));
+    assert!(
+        !o.status.success()
+            && String::from_utf8_lossy(&o.stderr).contains("unknown discrepancy method")
+    );
+}
