@@ -121,6 +121,21 @@ fn halton_random_access(c: &mut Criterion) {
                 })
             });
         }
+        let plain = Halton::new(dims).unwrap();
+        let mut buf = vec![0.0; POINTS as usize * dims];
+        g.bench_with_input(BenchmarkId::new("sampling_plain_fill_sequential", dims), &dims, |b, _| {
+            b.iter(|| {
+                plain.fill(black_box(1000), &mut buf);
+                black_box(&buf);
+            })
+        });
+        let permuted = Halton::scrambled(dims, Randomizer::Permutation { seed: 3 }).unwrap();
+        g.bench_with_input(BenchmarkId::new("sampling_permuted_fill_sequential", dims), &dims, |b, _| {
+            b.iter(|| {
+                permuted.fill(black_box(1000), &mut buf);
+                black_box(&buf);
+            })
+        });
         let bases: Vec<u8> = sampling::primes::PRIMES[..dims].iter().map(|&p| p as u8).collect();
         g.bench_with_input(BenchmarkId::new("halton_crate_number", dims), &dims, |b, _| {
             b.iter(|| {
@@ -135,5 +150,10 @@ fn halton_random_access(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, sobol_sequential, owen_sobol_random_access, halton_random_access);
+criterion_group! {
+    name = benches;
+    // No HTML plots: headless machines have no fonts for criterion's plotters backend.
+    config = Criterion::default().without_plots();
+    targets = sobol_sequential, owen_sobol_random_access, halton_random_access
+}
 criterion_main!(benches);

@@ -29,12 +29,22 @@ impl FastDiv {
     pub fn new(divisor: u64) -> Self {
         let d = divisor.max(1);
         if d.is_power_of_two() {
-            return FastDiv { divisor: d, magic: 0, shift: d.trailing_zeros(), power_of_two: true };
+            return FastDiv {
+                divisor: d,
+                magic: 0,
+                shift: d.trailing_zeros(),
+                power_of_two: true,
+            };
         }
         // l = ceil(log2 d); m' = floor(2^64 (2^l - d) / d) + 1 fits in 64 bits.
         let l = 64 - (d - 1).leading_zeros();
         let magic = (((1u128 << 64) * ((1u128 << l) - d as u128)) / d as u128 + 1) as u64;
-        FastDiv { divisor: d, magic, shift: l - 1, power_of_two: false }
+        FastDiv {
+            divisor: d,
+            magic,
+            shift: l - 1,
+            power_of_two: false,
+        }
     }
 
     /// The divisor.
@@ -107,7 +117,13 @@ impl DigitReverser {
                 rev as u32
             })
             .collect();
-        DigitReverser { base: b as u32, chunk, div: FastDiv::new(chunk), table, den_limit: u64::MAX / chunk }
+        DigitReverser {
+            base: b as u32,
+            chunk,
+            div: FastDiv::new(chunk),
+            table,
+            den_limit: u64::MAX / chunk,
+        }
     }
 
     /// The base.
@@ -159,6 +175,52 @@ impl DigitReverser {
         Some((rev, den))
     }
 
+    /// Fills `out[k * stride]` with the radical inverses of `start + k` — sequential
+    /// generation: while the digits above the lowest chunk stay fixed (runs of up to `B`
+    /// indices), each value costs one multiply-add and one division, no digit loop.
+    pub fn fill_strided<T: Copy>(
+        &self,
+        start: u64,
+        out: &mut [T],
+        stride: usize,
+        emit: impl Fn((u64, u64)) -> Option<T>,
+        slow: impl Fn(u64) -> T,
+    ) {
+        let count = out.len().div_ceil(stride.max(1));
+        let mut k = 0usize;
+        let mut index = start;
+        while k < count {
+            let (high, c0) = self.div.div_rem(index);
+            let run = ((self.chunk - c0) as usize).min(count - k);
+            // rev(i) = table[c0] · den(high) + rev(high), den(i) = den(high) · B.
+            let parts = if high == 0 {
+                Some((0, 1))
+            } else {
+                self.reverse_narrow(high)
+            };
+            match parts {
+                Some((rh, dh)) if dh <= (1u64 << 53) / self.chunk => {
+                    let den = dh * self.chunk;
+                    for c in 0..run {
+                        let rev = self.table[(c0 as usize) + c] as u64 * dh + rh;
+                        let i = index + c as u64;
+                        out[(k + c) * stride] = emit((rev, den)).unwrap_or_else(|| slow(i));
+                    }
+                }
+                _ => {
+                    for c in 0..run {
+                        out[(k + c) * stride] = slow(index + c as u64);
+                    }
+                }
+            }
+            k += run;
+            match index.checked_add(run as u64) {
+                Some(i) => index = i,
+                None => break,
+            }
+        }
+    }
+
     /// The radical inverse of `index`, correctly rounded to `f64`, in `[0,1)`.
     #[inline]
     pub fn to_f64(&self, index: u64) -> f64 {
@@ -173,12 +235,12 @@ impl DigitReverser {
     /// The radical inverse of `index`, correctly rounded to `f32`, in `[0,1)`.
     #[inline]
     pub fn to_f32(&self, index: u64) -> f32 {
-        if let Some((rev, den)) = self.reverse_narrow(index) {
-            if den <= 1 << 53 {
-                let q = rev as f64 / den as f64;
-                if !on_f32_midpoint(q) {
-                    return (q as f32).min(ONE_MINUS_EPSILON_F32);
-                }
+        if let Some((rev, den)) = self.reverse_narrow(index)
+            && den <= 1 << 53
+        {
+            let q = rev as f64 / den as f64;
+            if !on_f32_midpoint(q) {
+                return (q as f32).min(ONE_MINUS_EPSILON_F32);
             }
         }
         ratio_to_f32(self.reverse(index))

@@ -36,7 +36,11 @@ pub fn fixed_to_f32(x: u64) -> f32 {
     // mispredict half the time; going through f64 is correct unless the f64 lands exactly
     // on an f32 rounding midpoint (double rounding), which the cold path settles exactly.
     let d = x as f64;
-    let v = if on_f32_midpoint(d) { f32_from_midpoint(x, d) } else { d as f32 };
+    let v = if on_f32_midpoint(d) {
+        f32_from_midpoint(x, d)
+    } else {
+        d as f32
+    };
     (v * (TWO_POW_M64 as f32)).min(ONE_MINUS_EPSILON_F32)
 }
 
@@ -45,8 +49,16 @@ pub fn fixed_to_f32(x: u64) -> f32 {
 #[inline(never)]
 fn f32_from_midpoint(x: u64, d: f64) -> f32 {
     let even = d as f32; // ties-to-even: right when x is exactly the midpoint
-    let other = if (even as f64) > d { even.next_down() } else { even.next_up() };
-    let (lo, hi) = if (even as f64) > d { (other, even) } else { (even, other) };
+    let other = if (even as f64) > d {
+        even.next_down()
+    } else {
+        even.next_up()
+    };
+    let (lo, hi) = if (even as f64) > d {
+        (other, even)
+    } else {
+        (even, other)
+    };
     // d is an integer-valued f64 below 2^64 here (a power of two is never a midpoint).
     let mid = d as u64;
     if x > mid {
@@ -85,7 +97,7 @@ pub fn round_ratio(num: u128, den: u128, mantissa: u32) -> f64 {
     let q1 = (r << 40) / den;
     let r1 = (r << 40) % den;
     let q2 = (r1 << 40) / den;
-    let sticky = (r1 << 40) % den != 0;
+    let sticky = !(r1 << 40).is_multiple_of(den);
     let full = (q1 << 40) | q2; // in [2^80, 2^81)
     let drop = 81 - mantissa;
     let mut m = full >> drop;

@@ -18,7 +18,10 @@ use crate::digits::FastDiv;
 use crate::float::{fixed_to_f32, fixed_to_f64};
 use crate::primes::{PRIMES, is_prime};
 use crate::radical_inverse::Radix;
-use crate::scramble::{derive_seed, faure_permutation, hashed_permutation, permutation_rng, random_permutation};
+use crate::scramble::{
+    derive_seed, faure_permutation, hashed_permutation, owen_scramble, permutation_rng,
+    random_permutation,
+};
 use crate::{Error, Result, Sequence};
 
 /// How the digits of each radical inverse are scrambled (see the module docs).
@@ -56,6 +59,8 @@ enum Kernel {
     Hashed(DigitWeights),
     /// Nested (Owen) hashed permutations.
     Owen(DigitWeights),
+    /// Owen scrambling in base 2: the binary nested hash on the bit-reversed index.
+    Owen2(u64),
 }
 
 /// Per-position fixed-point contributions of permuted digit chunks.
@@ -87,7 +92,12 @@ impl DigitWeights {
             weights.push(((1u128 << 64) / pow) as u64);
             pow *= b;
         }
-        DigitWeights { base, div: FastDiv::new(base as u64), weights, seed }
+        DigitWeights {
+            base,
+            div: FastDiv::new(base as u64),
+            weights,
+            seed,
+        }
     }
 
     /// Independent permutation per position: a hash of (seed, position).
@@ -137,7 +147,9 @@ impl PermTables {
             positions += 1;
         }
         let mut rng = permutation_rng(seed, dim);
-        let perms: Vec<Vec<u32>> = (0..positions * k).map(|_| random_permutation(base, &mut rng)).collect();
+        let perms: Vec<Vec<u32>> = (0..positions * k)
+            .map(|_| random_permutation(base, &mut rng))
+            .collect();
         let mut tables = Vec::with_capacity(positions);
         let mut den = chunk as u128; // chunk^(j+1)
         for j in 0..positions {
@@ -160,7 +172,12 @@ impl PermTables {
             tail[n] = tail[n + 1] + tables[n][0];
         }
         let tables = tables.concat();
-        PermTables { chunk: chunk as usize, div: FastDiv::new(chunk), tables, tail }
+        PermTables {
+            chunk: chunk as usize,
+            div: FastDiv::new(chunk),
+            tables,
+            tail,
+        }
     }
 
     #[inline]
@@ -179,6 +196,35 @@ impl PermTables {
     }
 }
 
+impl PermTables {
+    /// Sequential form of [`PermTables::fixed`]: the chunks above the lowest one are
+    /// summed once per run of `B` indices.
+    fn fill_strided(&self, start: u64, out: &mut [f64], stride: usize) {
+        let count = out.len().div_ceil(stride.max(1));
+        let (mut k, mut index) = (0usize, start);
+        while k < count {
+            let (mut high, c0) = self.div.div_rem(index);
+            let run = ((self.chunk as u64 - c0) as usize).min(count - k);
+            let (mut above, mut j) = (0u64, 1usize);
+            while high != 0 {
+                let (q, c) = self.div.div_rem(high);
+                above += self.tables[j * self.chunk + c as usize];
+                high = q;
+                j += 1;
+            }
+            above += self.tail[j];
+            for c in 0..run {
+                out[(k + c) * stride] = fixed_to_f64(self.tables[c0 as usize + c] + above);
+            }
+            k += run;
+            match index.checked_add(run as u64) {
+                Some(i) => index = i,
+                None => break,
+            }
+        }
+    }
+}
+
 impl Kernel {
     fn new(base: u32, randomizer: Randomizer, dim: u64) -> Self {
         match randomizer {
@@ -187,8 +233,15 @@ impl Kernel {
             Randomizer::Permutation { seed } if base <= TABLE_BASE_LIMIT => {
                 Kernel::Tables(PermTables::new(base, seed, dim))
             }
-            Randomizer::Permutation { seed } => Kernel::Hashed(DigitWeights::new(base, derive_seed(seed, dim))),
-            Randomizer::Owen { seed } => Kernel::Owen(DigitWeights::new(base, derive_seed(seed ^ 0x0e0e, dim))),
+            Randomizer::Permutation { seed } => {
+                Kernel::Hashed(DigitWeights::new(base, derive_seed(seed, dim)))
+            }
+            Randomizer::Owen { seed } if base == 2 => {
+                Kernel::Owen2(derive_seed(seed ^ 0x0e0e, dim))
+            }
+            Randomizer::Owen { seed } => {
+                Kernel::Owen(DigitWeights::new(base, derive_seed(seed ^ 0x0e0e, dim)))
+            }
         }
     }
     #[inline(always)]
@@ -198,6 +251,25 @@ impl Kernel {
             Kernel::Tables(t) => fixed_to_f64(t.fixed(index)),
             Kernel::Hashed(w) => fixed_to_f64(w.permuted(index)),
             Kernel::Owen(w) => fixed_to_f64(w.owen(index)),
+            Kernel::Owen2(seed) => fixed_to_f64(owen_scramble(index.reverse_bits(), *seed)),
+        }
+    }
+    /// Writes dimension values of the points `start..` to `out[k * stride]`.
+    fn fill_strided(&self, start: u64, out: &mut [f64], stride: usize) {
+        match self {
+            Kernel::Exact(Radix::Odd(r)) => r.fill_strided(
+                start,
+                out,
+                stride,
+                |(rev, den)| Some(rev as f64 / den as f64),
+                |i| r.to_f64(i),
+            ),
+            Kernel::Tables(t) => t.fill_strided(start, out, stride),
+            _ => {
+                for (k, o) in out.iter_mut().step_by(stride).enumerate() {
+                    *o = self.f64(start.wrapping_add(k as u64));
+                }
+            }
         }
     }
     #[inline(always)]
@@ -207,6 +279,7 @@ impl Kernel {
             Kernel::Tables(t) => fixed_to_f32(t.fixed(index)),
             Kernel::Hashed(w) => fixed_to_f32(w.permuted(index)),
             Kernel::Owen(w) => fixed_to_f32(w.owen(index)),
+            Kernel::Owen2(seed) => fixed_to_f32(owen_scramble(index.reverse_bits(), *seed)),
         }
     }
 }
@@ -244,7 +317,11 @@ impl Halton {
             return Err(Error::ZeroDimensions);
         }
         if dims > Self::MAX_DIMS {
-            return Err(Error::TooManyDimensions { what: "Halton", requested: dims, max: Self::MAX_DIMS });
+            return Err(Error::TooManyDimensions {
+                what: "Halton",
+                requested: dims,
+                max: Self::MAX_DIMS,
+            });
         }
         Self::build(PRIMES[..dims].to_vec(), randomizer, 1)
     }
@@ -267,7 +344,9 @@ impl Halton {
                 return Err(Error::NotPrime(b));
             }
             if b >= 1 << 23 {
-                return Err(Error::InvalidParameter(format!("base {b} is too large (at most 2^23)")));
+                return Err(Error::InvalidParameter(format!(
+                    "base {b} is too large (at most 2^23)"
+                )));
             }
             out.push(b as u32);
         }
@@ -290,7 +369,9 @@ impl Halton {
         }
         let plain = Self::new(dims)?;
         if plain.bases.iter().any(|&b| b as u64 == leap) {
-            return Err(Error::InvalidParameter(format!("leap {leap} is one of the bases")));
+            return Err(Error::InvalidParameter(format!(
+                "leap {leap} is one of the bases"
+            )));
         }
         Ok(Halton { leap, ..plain })
     }
@@ -306,8 +387,17 @@ impl Halton {
     }
 
     fn build(bases: Vec<u32>, randomizer: Randomizer, leap: u64) -> Result<Self> {
-        let kernels = bases.iter().enumerate().map(|(d, &b)| Kernel::new(b, randomizer, d as u64)).collect();
-        Ok(Halton { bases, kernels, leap, randomizer })
+        let kernels = bases
+            .iter()
+            .enumerate()
+            .map(|(d, &b)| Kernel::new(b, randomizer, d as u64))
+            .collect();
+        Ok(Halton {
+            bases,
+            kernels,
+            leap,
+            randomizer,
+        })
     }
 
     /// The base of each dimension.
@@ -336,7 +426,11 @@ impl Sequence for Halton {
         self.bases.len()
     }
     fn len(&self) -> Option<u64> {
-        if self.leap == 1 { None } else { Some(u64::MAX / self.leap + 1) }
+        if self.leap == 1 {
+            None
+        } else {
+            Some(u64::MAX / self.leap + 1)
+        }
     }
     #[inline]
     fn sample(&self, index: u64, dim: usize) -> f64 {
@@ -351,6 +445,26 @@ impl Sequence for Halton {
         let i = self.plain_index(index);
         for (x, k) in out.iter_mut().zip(&self.kernels) {
             *x = k.f64(i);
+        }
+    }
+    fn fill(&self, start: u64, out: &mut [f64]) {
+        if self.leap != 1 {
+            // Leaped indices are not consecutive: random access per point.
+            let d = self.dims();
+            for (k, row) in out.chunks_exact_mut(d).enumerate() {
+                self.point(start.wrapping_add(k as u64), row);
+            }
+            return;
+        }
+        let d = self.dims();
+        let rows = out.len() / d;
+        if rows == 0 {
+            return;
+        }
+        for (j, kernel) in self.kernels.iter().enumerate() {
+            // Column j of the row-major block: every d-th value from offset j.
+            let len = (rows - 1) * d + 1;
+            kernel.fill_strided(start, &mut out[j..j + len], d);
         }
     }
 }

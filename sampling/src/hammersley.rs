@@ -31,7 +31,11 @@ impl Hammersley {
             return Err(Error::ZeroDimensions);
         }
         if dims > PRIMES.len() + 1 {
-            return Err(Error::TooManyDimensions { what: "Hammersley", requested: dims, max: PRIMES.len() + 1 });
+            return Err(Error::TooManyDimensions {
+                what: "Hammersley",
+                requested: dims,
+                max: PRIMES.len() + 1,
+            });
         }
         let bases: Vec<u64> = PRIMES[..dims - 1].iter().map(|&p| p as u64).collect();
         Self::with_bases(n, &bases)
@@ -54,7 +58,9 @@ impl Hammersley {
                 return Err(Error::NotPrime(b));
             }
             if b >= 1 << 23 {
-                return Err(Error::InvalidParameter(format!("base {b} is too large (at most 2^23)")));
+                return Err(Error::InvalidParameter(format!(
+                    "base {b} is too large (at most 2^23)"
+                )));
             }
             radices.push(Radix::new(b as u32, None));
         }
@@ -72,12 +78,20 @@ impl Sequence for Hammersley {
     #[inline]
     fn sample(&self, index: u64, dim: usize) -> f64 {
         let i = index % self.n;
-        if dim == 0 { ratio_to_f64((i as u128, self.n as u128)) } else { self.radices[dim - 1].f64(i) }
+        if dim == 0 {
+            ratio_to_f64((i as u128, self.n as u128))
+        } else {
+            self.radices[dim - 1].f64(i)
+        }
     }
     #[inline]
     fn sample_f32(&self, index: u64, dim: usize) -> f32 {
         let i = index % self.n;
-        if dim == 0 { ratio_to_f32((i as u128, self.n as u128)) } else { self.radices[dim - 1].f32(i) }
+        if dim == 0 {
+            ratio_to_f32((i as u128, self.n as u128))
+        } else {
+            self.radices[dim - 1].f32(i)
+        }
     }
 }
 
@@ -126,7 +140,11 @@ impl JitteredHammersley {
     fn column(&self, i: u64) -> f64 {
         let n = self.n as f64;
         let lo = i as f64 / n;
-        let hi = if i + 1 == self.n { 1.0 } else { (i + 1) as f64 / n };
+        let hi = if i + 1 == self.n {
+            1.0
+        } else {
+            (i + 1) as f64 / n
+        };
         let x = (i as f64 + self.jitter(i)) / n;
         x.clamp(lo, hi.next_down())
     }

@@ -1,8 +1,8 @@
 //! Choosing a sequence by name, as the CLI and the renderer do.
 
 use crate::{
-    Error, Halton, Hammersley, JitteredHammersley, Random, Randomizer, Result, Sequence, Skip, Sobol, SobolScramble,
-    VanDerCorput,
+    Error, Halton, Hammersley, JitteredHammersley, Random, Randomizer, Result, Sequence, Skip,
+    Sobol, SobolScramble, VanDerCorput,
 };
 use std::fmt;
 use std::str::FromStr;
@@ -95,7 +95,10 @@ impl SequenceKind {
 
     /// Whether the kind is a finite point set that needs [`SequenceOptions::count`].
     pub fn needs_count(self) -> bool {
-        matches!(self, SequenceKind::Hammersley | SequenceKind::JitteredHammersley)
+        matches!(
+            self,
+            SequenceKind::Hammersley | SequenceKind::JitteredHammersley
+        )
     }
 }
 
@@ -142,28 +145,42 @@ pub struct SequenceOptions {
 /// assert_eq!(build_sequence(SequenceKind::Hammersley, 2, &opts).unwrap().len(), Some(16));
 /// assert!(build_sequence(SequenceKind::Hammersley, 2, &SequenceOptions::default()).is_err());
 /// ```
-pub fn build_sequence(kind: SequenceKind, dims: usize, options: &SequenceOptions) -> Result<Box<dyn Sequence>> {
+pub fn build_sequence(
+    kind: SequenceKind,
+    dims: usize,
+    options: &SequenceOptions,
+) -> Result<Box<dyn Sequence>> {
     if dims == 0 {
         return Err(Error::ZeroDimensions);
     }
     let seed = options.seed;
     let count = || {
-        options.count.ok_or_else(|| Error::InvalidParameter(format!("the {kind} set needs a point count")))
+        options
+            .count
+            .ok_or_else(|| Error::InvalidParameter(format!("the {kind} set needs a point count")))
     };
     let seq: Box<dyn Sequence> = match kind {
         SequenceKind::Vdc => {
             if dims != 1 {
-                return Err(Error::TooManyDimensions { what: "van der Corput", requested: dims, max: 1 });
+                return Err(Error::TooManyDimensions {
+                    what: "van der Corput",
+                    requested: dims,
+                    max: 1,
+                });
             }
             Box::new(VanDerCorput::new(2)?)
         }
         SequenceKind::Halton => Box::new(Halton::new(dims)?),
         SequenceKind::HaltonLeaped => Box::new(Halton::leaped(dims, Halton::default_leap(dims))?),
         SequenceKind::FaureHalton => Box::new(Halton::scrambled(dims, Randomizer::Faure)?),
-        SequenceKind::ScrambledHalton => Box::new(Halton::scrambled(dims, Randomizer::Permutation { seed })?),
+        SequenceKind::ScrambledHalton => {
+            Box::new(Halton::scrambled(dims, Randomizer::Permutation { seed })?)
+        }
         SequenceKind::OwenHalton => Box::new(Halton::scrambled(dims, Randomizer::Owen { seed })?),
         SequenceKind::Sobol => Box::new(Sobol::new(dims)?),
-        SequenceKind::ShiftSobol => Box::new(Sobol::scrambled(dims, SobolScramble::Shift { seed })?),
+        SequenceKind::ShiftSobol => {
+            Box::new(Sobol::scrambled(dims, SobolScramble::Shift { seed })?)
+        }
         SequenceKind::LmsSobol => Box::new(Sobol::scrambled(dims, SobolScramble::Lms { seed })?),
         SequenceKind::OwenSobol => Box::new(Sobol::scrambled(dims, SobolScramble::Owen { seed })?),
         SequenceKind::Hammersley => {
@@ -172,11 +189,17 @@ pub fn build_sequence(kind: SequenceKind, dims: usize, options: &SequenceOptions
         }
         SequenceKind::JitteredHammersley => {
             if dims != 2 {
-                return Err(Error::InvalidParameter(format!("the jittered Hammersley set is 2-D (asked for {dims} dimensions)")));
+                return Err(Error::InvalidParameter(format!(
+                    "the jittered Hammersley set is 2-D (asked for {dims} dimensions)"
+                )));
             }
             Box::new(JitteredHammersley::new(count()?, seed)?)
         }
         SequenceKind::Random => Box::new(Random::new(dims, seed)?),
     };
-    if options.skip == 0 { Ok(seq) } else { Ok(Box::new(Skip::new(seq, options.skip)?)) }
+    if options.skip == 0 {
+        Ok(seq)
+    } else {
+        Ok(Box::new(Skip::new(seq, options.skip)?))
+    }
 }

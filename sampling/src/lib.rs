@@ -25,6 +25,7 @@ mod error;
 pub mod float;
 pub mod halton;
 pub mod hammersley;
+pub mod integrands;
 pub mod kind;
 pub mod primes;
 pub mod radical_inverse;

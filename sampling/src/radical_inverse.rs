@@ -45,7 +45,9 @@ pub fn radical_inverse(base: u64, index: u64) -> Result<f64> {
         return Ok(fixed_to_f64(index.reverse_bits()));
     }
     if base >= 1 << 23 {
-        return Err(Error::InvalidParameter(format!("base {base} is too large (at most 2^23)")));
+        return Err(Error::InvalidParameter(format!(
+            "base {base} is too large (at most 2^23)"
+        )));
     }
     Ok(ratio_to_f64(exact(index, base)))
 }
@@ -63,7 +65,9 @@ pub fn radical_inverse_f32(base: u64, index: u64) -> Result<f32> {
         return Ok(fixed_to_f32(index.reverse_bits()));
     }
     if base >= 1 << 23 {
-        return Err(Error::InvalidParameter(format!("base {base} is too large (at most 2^23)")));
+        return Err(Error::InvalidParameter(format!(
+            "base {base} is too large (at most 2^23)"
+        )));
     }
     Ok(ratio_to_f32(exact(index, base)))
 }
@@ -77,7 +81,11 @@ pub(crate) enum Radix {
 
 impl Radix {
     pub(crate) fn new(base: u32, permutation: Option<&[u32]>) -> Self {
-        if base == 2 && permutation.is_none() { Radix::Two } else { Radix::Odd(DigitReverser::new(base, permutation)) }
+        if base == 2 && permutation.is_none() {
+            Radix::Two
+        } else {
+            Radix::Odd(DigitReverser::new(base, permutation))
+        }
     }
     #[inline(always)]
     pub(crate) fn f64(&self, index: u64) -> f64 {
@@ -116,9 +124,13 @@ impl VanDerCorput {
             return Err(Error::NotPrime(base));
         }
         if base >= 1 << 23 {
-            return Err(Error::InvalidParameter(format!("base {base} is too large (at most 2^23)")));
+            return Err(Error::InvalidParameter(format!(
+                "base {base} is too large (at most 2^23)"
+            )));
         }
-        Ok(VanDerCorput { radix: Radix::new(base as u32, None) })
+        Ok(VanDerCorput {
+            radix: Radix::new(base as u32, None),
+        })
     }
 }
 

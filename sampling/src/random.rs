@@ -52,7 +52,11 @@ impl Sequence for Random {
         self.dims
     }
     fn sample(&self, index: u64, dim: usize) -> f64 {
-        assert!(dim < self.dims, "dimension {dim} of a {}-D sequence", self.dims);
+        assert!(
+            dim < self.dims,
+            "dimension {dim} of a {}-D sequence",
+            self.dims
+        );
         let mut rng = self.rng(index);
         (0..dim).for_each(|_| {
             rng.random::<u64>();
@@ -60,7 +64,11 @@ impl Sequence for Random {
         rng.random::<f64>()
     }
     fn sample_f32(&self, index: u64, dim: usize) -> f32 {
-        assert!(dim < self.dims, "dimension {dim} of a {}-D sequence", self.dims);
+        assert!(
+            dim < self.dims,
+            "dimension {dim} of a {}-D sequence",
+            self.dims
+        );
         let mut rng = self.rng(index);
         (0..dim).for_each(|_| {
             rng.random::<u64>();

@@ -42,7 +42,13 @@ impl RqmcEstimate {
 /// assert!(est.covers(0.25));
 /// assert!(est.std_error < 1e-4);
 /// ```
-pub fn rqmc_estimate<S, M, F>(make: M, points: u64, replicates: usize, confidence: f64, f: F) -> Result<RqmcEstimate>
+pub fn rqmc_estimate<S, M, F>(
+    make: M,
+    points: u64,
+    replicates: usize,
+    confidence: f64,
+    f: F,
+) -> Result<RqmcEstimate>
 where
     S: Sequence,
     M: Fn(u64) -> Result<S>,
@@ -52,10 +58,14 @@ where
         return Err(Error::ZeroPoints);
     }
     if replicates < 2 {
-        return Err(Error::InvalidParameter(format!("an RQMC estimate needs at least 2 replicates (got {replicates})")));
+        return Err(Error::InvalidParameter(format!(
+            "an RQMC estimate needs at least 2 replicates (got {replicates})"
+        )));
     }
     if !(confidence > 0.0 && confidence < 1.0) {
-        return Err(Error::InvalidParameter(format!("confidence {confidence} is not inside (0, 1)")));
+        return Err(Error::InvalidParameter(format!(
+            "confidence {confidence} is not inside (0, 1)"
+        )));
     }
     let mut means = Vec::with_capacity(replicates);
     for r in 0..replicates {

@@ -44,9 +44,12 @@ pub fn faure_permutation(b: u32) -> Vec<u32> {
     match b {
         0 | 1 => vec![0],
         2 => vec![0, 1],
-        _ if b % 2 == 0 => {
+        _ if b.is_multiple_of(2) => {
             let half = faure_permutation(b / 2);
-            half.iter().map(|&s| 2 * s).chain(half.iter().map(|&s| 2 * s + 1)).collect()
+            half.iter()
+                .map(|&s| 2 * s)
+                .chain(half.iter().map(|&s| 2 * s + 1))
+                .collect()
         }
         _ => {
             let c = (b - 1) / 2;
@@ -89,7 +92,11 @@ pub fn hashed_permutation(d: u32, b: u32, hash: u64) -> u32 {
         return 0;
     }
     let bits = 32 - (b - 1).leading_zeros();
-    let mask = if bits >= 32 { u32::MAX } else { (1u32 << bits) - 1 };
+    let mask = if bits >= 32 {
+        u32::MAX
+    } else {
+        (1u32 << bits) - 1
+    };
     let h0 = hash as u32;
     let h1 = (hash >> 32) as u32;
     let half = bits.div_ceil(2);
@@ -166,5 +173,7 @@ pub fn lms_rows(seed: u64) -> [u64; 64] {
 /// assert_eq!(apply_lms(&rows, 1 << 63) >> 63, 1);
 /// ```
 pub fn apply_lms(rows: &[u64; 64], v: u64) -> u64 {
-    rows.iter().enumerate().fold(0u64, |acc, (p, &row)| acc | (((row & v).count_ones() as u64 & 1) << (63 - p)))
+    rows.iter().enumerate().fold(0u64, |acc, (p, &row)| {
+        acc | (((row & v).count_ones() as u64 & 1) << (63 - p))
+    })
 }

@@ -57,12 +57,15 @@ pub trait Sequence: Send + Sync {
     /// ```
     fn get(&self, index: u64, dim: usize) -> Result<f64> {
         if dim >= self.dims() {
-            return Err(Error::DimensionOutOfRange { dim, dims: self.dims() });
+            return Err(Error::DimensionOutOfRange {
+                dim,
+                dims: self.dims(),
+            });
         }
-        if let Some(len) = self.len() {
-            if index >= len {
-                return Err(Error::IndexOutOfRange { index, len });
-            }
+        if let Some(len) = self.len()
+            && index >= len
+        {
+            return Err(Error::IndexOutOfRange { index, len });
         }
         Ok(self.sample(index, dim))
     }
@@ -122,7 +125,10 @@ pub trait Sequence: Send + Sync {
     where
         Self: Sized,
     {
-        SampleIter { seq: self, next: Some(start) }
+        SampleIter {
+            seq: self,
+            next: Some(start),
+        }
     }
 }
 
@@ -138,11 +144,11 @@ impl<S: Sequence> Iterator for SampleIter<'_, S> {
     type Item = Vec<f64>;
     fn next(&mut self) -> Option<Vec<f64>> {
         let i = self.next?;
-        if let Some(len) = self.seq.len() {
-            if i >= len {
-                self.next = None;
-                return None;
-            }
+        if let Some(len) = self.seq.len()
+            && i >= len
+        {
+            self.next = None;
+            return None;
         }
         self.next = i.checked_add(1);
         let mut p = vec![0.0; self.seq.dims()];

@@ -21,10 +21,10 @@ pub struct Skip<S> {
 impl<S: Sequence> Skip<S> {
     /// Drops the first `k` points of `inner`.
     pub fn new(inner: S, k: u64) -> Result<Self> {
-        if let Some(len) = inner.len() {
-            if k >= len {
-                return Err(Error::IndexOutOfRange { index: k, len });
-            }
+        if let Some(len) = inner.len()
+            && k >= len
+        {
+            return Err(Error::IndexOutOfRange { index: k, len });
         }
         Ok(Skip { inner, k })
     }

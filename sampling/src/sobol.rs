@@ -44,13 +44,24 @@ pub struct Polynomial {
 pub fn polynomials(dims: usize) -> Vec<Polynomial> {
     let mut out = Vec::with_capacity(dims.saturating_sub(1));
     let mut at = 0usize;
-    let read = |at: usize| u32::from_le_bytes([JOE_KUO[at], JOE_KUO[at + 1], JOE_KUO[at + 2], JOE_KUO[at + 3]]);
+    let read = |at: usize| {
+        u32::from_le_bytes([
+            JOE_KUO[at],
+            JOE_KUO[at + 1],
+            JOE_KUO[at + 2],
+            JOE_KUO[at + 3],
+        ])
+    };
     while out.len() + 1 < dims && at < JOE_KUO.len() {
         let s = JOE_KUO[at] as u32;
         let a = read(at + 1);
         let initial = (0..s as usize).map(|i| read(at + 5 + 4 * i)).collect();
         at += 5 + 4 * s as usize;
-        out.push(Polynomial { degree: s, coefficients: a, initial });
+        out.push(Polynomial {
+            degree: s,
+            coefficients: a,
+            initial,
+        });
     }
     out
 }
@@ -66,8 +77,8 @@ fn direction_vectors(dims: usize) -> Vec<[u64; 64]> {
     for p in polynomials(dims) {
         let s = p.degree as usize;
         let mut v = [0u64; 64];
-        for k in 0..s.min(64) {
-            v[k] = (p.initial[k] as u64) << (63 - k);
+        for (k, (vk, &m)) in v.iter_mut().zip(&p.initial).enumerate() {
+            *vk = (m as u64) << (63 - k);
         }
         for k in s..64 {
             let mut x = v[k - s] ^ (v[k - s] >> s);
@@ -150,7 +161,11 @@ impl Sobol {
             return Err(Error::ZeroDimensions);
         }
         if dims > MAX_DIMS {
-            return Err(Error::TooManyDimensions { what: "Sobol", requested: dims, max: MAX_DIMS });
+            return Err(Error::TooManyDimensions {
+                what: "Sobol",
+                requested: dims,
+                max: MAX_DIMS,
+            });
         }
         let mut vectors = direction_vectors(dims);
         let mut shift = vec![0u64; dims];
@@ -173,7 +188,9 @@ impl Sobol {
                 }
             }
             SobolScramble::Owen { seed } => {
-                owen_seeds = (0..dims).map(|d| derive_seed(seed ^ 0x5eed_0ed0, d as u64)).collect();
+                owen_seeds = (0..dims)
+                    .map(|d| derive_seed(seed ^ 0x5eed_0ed0, d as u64))
+                    .collect();
             }
         }
         if !owen_seeds.is_empty() {
@@ -206,7 +223,15 @@ impl Sobol {
                 }
             }
         }
-        Ok(Sobol { dims, dirs, cum, bytes, shift, owen_seeds, scramble })
+        Ok(Sobol {
+            dims,
+            dirs,
+            cum,
+            bytes,
+            shift,
+            owen_seeds,
+            scramble,
+        })
     }
 
     /// The randomisation in use.
@@ -262,10 +287,57 @@ impl Sobol {
         SobolIter::new(self, start)
     }
 
-    /// Writes the integer coordinates of `count` consecutive points from `start` (natural
-    /// order) into `out` (row-major), applying `emit` to each 64-bit fraction.
+    /// Writes the coordinates of consecutive points from `start` (natural order) into
+    /// `out` (row-major), applying `emit` to each 64-bit fraction.
     #[inline]
-    fn fill_with<T: Copy>(&self, start: u64, out: &mut [T], emit: impl Fn(u64) -> T) {
+    fn fill_with<T: Copy>(&self, start: u64, out: &mut [T], emit: impl Fn(u64) -> T + Copy) {
+        // Few dimensions: fixed-size state in registers, no per-row slicing.
+        match self.dims {
+            1 => self.fill_small::<1, T>(start, out, emit),
+            2 => self.fill_small::<2, T>(start, out, emit),
+            3 => self.fill_small::<3, T>(start, out, emit),
+            4 => self.fill_small::<4, T>(start, out, emit),
+            _ => self.fill_any(start, out, emit),
+        }
+    }
+
+    #[inline]
+    fn fill_small<const D: usize, T: Copy>(
+        &self,
+        start: u64,
+        out: &mut [T],
+        emit: impl Fn(u64) -> T,
+    ) {
+        let mut state = [0u64; D];
+        let mut cum = [[0u64; D]; 64];
+        for j in 0..D {
+            state[j] = self.raw(start, j);
+            for (k, c) in cum.iter_mut().enumerate() {
+                c[j] = self.cum[k * D + j];
+            }
+        }
+        let owen = !self.owen_seeds.is_empty();
+        let mut index = start;
+        for (n, row) in out.chunks_exact_mut(D).enumerate() {
+            if n > 0 {
+                let Some(i) = index.checked_add(1) else { break };
+                index = i;
+                let c = &cum[index.trailing_zeros() as usize];
+                for j in 0..D {
+                    state[j] ^= c[j];
+                }
+            }
+            for j in 0..D {
+                row[j] = if owen {
+                    emit(owen_scramble_reversed(state[j], self.owen_seeds[j]).reverse_bits())
+                } else {
+                    emit(state[j] ^ self.shift[j])
+                };
+            }
+        }
+    }
+
+    fn fill_any<T: Copy>(&self, start: u64, out: &mut [T], emit: impl Fn(u64) -> T) {
         let d = self.dims;
         let mut state: Vec<u64> = (0..d).map(|j| self.raw(start, j)).collect();
         let mut index = start;
@@ -299,22 +371,40 @@ impl Sequence for Sobol {
     }
     #[inline]
     fn sample(&self, index: u64, dim: usize) -> f64 {
-        assert!(dim < self.dims, "dimension {dim} of a {}-D Sobol sequence", self.dims);
+        assert!(
+            dim < self.dims,
+            "dimension {dim} of a {}-D Sobol sequence",
+            self.dims
+        );
         fixed_to_f64(self.sample_bits(index, dim))
     }
     #[inline]
     fn sample_f32(&self, index: u64, dim: usize) -> f32 {
-        assert!(dim < self.dims, "dimension {dim} of a {}-D Sobol sequence", self.dims);
+        assert!(
+            dim < self.dims,
+            "dimension {dim} of a {}-D Sobol sequence",
+            self.dims
+        );
         fixed_to_f32(self.sample_bits(index, dim))
     }
     fn point(&self, index: u64, out: &mut [f64]) {
-        assert!(out.len() <= self.dims, "{} coordinates of a {}-D Sobol sequence", out.len(), self.dims);
+        assert!(
+            out.len() <= self.dims,
+            "{} coordinates of a {}-D Sobol sequence",
+            out.len(),
+            self.dims
+        );
         for (j, o) in out.iter_mut().enumerate() {
             *o = fixed_to_f64(self.finish(self.raw(index, j), j));
         }
     }
     fn point_f32(&self, index: u64, out: &mut [f32]) {
-        assert!(out.len() <= self.dims, "{} coordinates of a {}-D Sobol sequence", out.len(), self.dims);
+        assert!(
+            out.len() <= self.dims,
+            "{} coordinates of a {}-D Sobol sequence",
+            out.len(),
+            self.dims
+        );
         for (j, o) in out.iter_mut().enumerate() {
             *o = fixed_to_f32(self.finish(self.raw(index, j), j));
         }
@@ -347,7 +437,11 @@ impl<'a> SobolIter<'a> {
     fn new(sobol: &'a Sobol, start: u64) -> Self {
         let g = start ^ (start >> 1);
         let state = (0..sobol.dims).map(|j| sobol.raw(g, j)).collect();
-        SobolIter { sobol, position: Some(start), state }
+        SobolIter {
+            sobol,
+            position: Some(start),
+            state,
+        }
     }
 
     /// Jumps ahead by `n` positions in O(dims · 64) (saturating at the end).
@@ -355,7 +449,11 @@ impl<'a> SobolIter<'a> {
         if let Some(p) = self.position {
             *self = match p.checked_add(n) {
                 Some(q) => SobolIter::new(self.sobol, q),
-                None => SobolIter { sobol: self.sobol, position: None, state: Vec::new() },
+                None => SobolIter {
+                    sobol: self.sobol,
+                    position: None,
+                    state: Vec::new(),
+                },
             };
         }
     }
@@ -376,7 +474,11 @@ impl<'a> SobolIter<'a> {
                 // Gray code of q differs from that of p in bit ctz(q).
                 let k = q.trailing_zeros() as usize;
                 let d = self.sobol.dims;
-                for (s, v) in self.state.iter_mut().zip(&self.sobol.dirs[k * d..(k + 1) * d]) {
+                for (s, v) in self
+                    .state
+                    .iter_mut()
+                    .zip(&self.sobol.dirs[k * d..(k + 1) * d])
+                {
                     *s ^= v;
                 }
                 self.position = Some(q);

@@ -15,7 +15,11 @@ use std::f64::consts::PI;
 #[inline]
 pub fn cosine_hemisphere(u: DVec2) -> DVec3 {
     let p = concentric_disk(u);
-    let z = (1.0 - p.length_squared()).max(0.0).sqrt();
+    // The disk radius is max(|2u−1|) exactly; 1 − r² as (1 − r)(1 + r) keeps z accurate at
+    // grazing angles, where 1 − |p|² would cancel.
+    let o = (2.0 * u - DVec2::ONE).abs();
+    let r = o.x.max(o.y);
+    let z = ((1.0 - r) * (1.0 + r)).max(0.0).sqrt();
     DVec3::new(p.x, p.y, z)
 }
 
@@ -96,9 +100,8 @@ pub fn uniform_triangle(u: DVec2) -> DVec3 {
 /// ```
 #[inline]
 pub fn cosine_hemisphere_f32(u: Vec2) -> Vec3 {
-    let p = concentric_disk_f32(u);
-    let z = (1.0 - p.length_squared()).max(0.0).sqrt();
-    Vec3::new(p.x, p.y, z)
+    // Evaluated in f64 and rounded once: the f32 result is within an ulp or two per component.
+    cosine_hemisphere(u.as_dvec2()).as_vec3()
 }
 
 /// `f32` form of [`uniform_hemisphere`].

@@ -5,12 +5,22 @@ mod common;
 use common::{is_correctly_rounded, is_net_2d, t_value_2d};
 use sampling::radical_inverse::exact;
 use sampling::{
-    Error, Halton, Hammersley, JitteredHammersley, Random, Randomizer, Sequence, SequenceKind, SequenceOptions, Skip,
-    Sobol, SobolScramble, VanDerCorput, build_sequence, radical_inverse, radical_inverse_f32, rqmc_estimate,
+    Error, Halton, Hammersley, JitteredHammersley, Random, Randomizer, Sequence, SequenceKind,
+    SequenceOptions, Skip, Sobol, SobolScramble, VanDerCorput, build_sequence, radical_inverse,
+    radical_inverse_f32, rqmc_estimate,
 };
 
-const EDGE_INDICES: [u64; 9] =
-    [0, 1, (1 << 32) - 1, 1 << 32, (1 << 32) + 1, (1 << 53) - 1, 1 << 53, u64::MAX - 1, u64::MAX];
+const EDGE_INDICES: [u64; 9] = [
+    0,
+    1,
+    (1 << 32) - 1,
+    1 << 32,
+    (1 << 32) + 1,
+    (1 << 53) - 1,
+    1 << 53,
+    u64::MAX - 1,
+    u64::MAX,
+];
 
 #[test]
 fn van_der_corput_base_2_published_table() {
@@ -25,14 +35,25 @@ fn halton_matches_exact_rationals_and_is_correctly_rounded() {
     let mut indices: Vec<u64> = (0..2000).collect();
     indices.extend(EDGE_INDICES);
     // Indices whose base-3 expansion is long (den > 2^53: the slow exact path).
-    indices.extend([3u64.pow(34), 3u64.pow(40) - 1, 3u64.pow(40), 12_157_665_459_056_928_800]);
+    indices.extend([
+        3u64.pow(34),
+        3u64.pow(40) - 1,
+        3u64.pow(40),
+        12_157_665_459_056_928_800,
+    ]);
     for &i in &indices {
         for (d, &b) in h.bases().iter().enumerate() {
             let (num, den) = exact(i, b as u64);
             let x = h.sample(i, d);
-            assert!(is_correctly_rounded(x, num, den, 53), "index {i} base {b}: {x} vs {num}/{den}");
+            assert!(
+                is_correctly_rounded(x, num, den, 53),
+                "index {i} base {b}: {x} vs {num}/{den}"
+            );
             let y = h.sample_f32(i, d) as f64;
-            assert!(is_correctly_rounded(y, num, den, 24), "f32 index {i} base {b}: {y} vs {num}/{den}");
+            assert!(
+                is_correctly_rounded(y, num, den, 24),
+                "f32 index {i} base {b}: {y} vs {num}/{den}"
+            );
         }
     }
 }
@@ -43,7 +64,10 @@ fn values_that_round_to_one_stay_below_one() {
     let i = 3u64.pow(40) - 1;
     assert_eq!(radical_inverse(3, i).unwrap(), 1.0 - f64::EPSILON / 2.0);
     assert_eq!(radical_inverse_f32(3, i).unwrap(), 1.0 - f32::EPSILON / 2.0);
-    assert_eq!(radical_inverse(2, u64::MAX).unwrap(), 1.0 - f64::EPSILON / 2.0);
+    assert_eq!(
+        radical_inverse(2, u64::MAX).unwrap(),
+        1.0 - f64::EPSILON / 2.0
+    );
     assert!(Sobol::new(1).unwrap().sample(u64::MAX, 0) < 1.0);
     assert!(Sobol::new(1).unwrap().sample_f32(u64::MAX, 0) < 1.0);
 }
@@ -56,17 +80,32 @@ fn every_sequence_stays_strictly_inside_the_unit_cube_at_edge_indices() {
             SequenceKind::JitteredHammersley => 2,
             _ => 16,
         };
-        let count = if kind == SequenceKind::JitteredHammersley { 1 << 53 } else { u64::MAX };
-        let opts = SequenceOptions { seed: 7, skip: 0, count: Some(count) };
+        let count = if kind == SequenceKind::JitteredHammersley {
+            1 << 53
+        } else {
+            u64::MAX
+        };
+        let opts = SequenceOptions {
+            seed: 7,
+            skip: 0,
+            count: Some(count),
+        };
         let s = build_sequence(kind, dims, &opts).unwrap();
         for &i in &EDGE_INDICES {
-            let i = if kind == SequenceKind::HaltonLeaped { i / 409 } else { i };
+            let i = if kind == SequenceKind::HaltonLeaped {
+                i / 409
+            } else {
+                i
+            };
             for d in 0..dims {
                 let x = s.sample(i, d);
                 let y = s.sample_f32(i, d);
                 assert!((0.0..1.0).contains(&x), "{kind} index {i} dim {d}: {x}");
                 assert!((0.0..1.0).contains(&y), "{kind} f32 index {i} dim {d}: {y}");
-                assert!((x - y as f64).abs() <= 2f64.powi(-23), "{kind} f32/f64 disagree: {x} {y}");
+                assert!(
+                    (x - y as f64).abs() <= 2f64.powi(-23),
+                    "{kind} f32/f64 disagree: {x} {y}"
+                );
             }
         }
     }
@@ -113,7 +152,12 @@ fn sobol_matches_scipy_on_many_dimensions() {
     // scipy lists points in Gray-code order.
     let text = include_str!("data/scipy_sobol.csv");
     let mut lines = text.lines().filter(|l| !l.starts_with('#'));
-    let dims: Vec<usize> = lines.next().unwrap().split(',').map(|x| x.parse().unwrap()).collect();
+    let dims: Vec<usize> = lines
+        .next()
+        .unwrap()
+        .split(',')
+        .map(|x| x.parse().unwrap())
+        .collect();
     let max = *dims.iter().max().unwrap() + 1;
     let s = Sobol::new(max).unwrap();
     let mut count = 0;
@@ -129,17 +173,24 @@ fn sobol_matches_scipy_on_many_dimensions() {
 }
 
 fn first_points_2d(s: &dyn Sequence, d0: usize, d1: usize, n: usize) -> Vec<(f64, f64)> {
-    (0..n as u64).map(|i| (s.sample(i, d0), s.sample(i, d1))).collect()
+    (0..n as u64)
+        .map(|i| (s.sample(i, d0), s.sample(i, d1)))
+        .collect()
 }
 
 #[test]
 fn sobol_dimensions_1_and_2_form_0_m_2_nets() {
     let s = Sobol::new(2).unwrap();
     for m in 1..=12 {
-        assert!(is_net_2d(&first_points_2d(&s, 0, 1, 1 << m), m, 0), "m = {m}");
+        assert!(
+            is_net_2d(&first_points_2d(&s, 0, 1, 1 << m), m, 0),
+            "m = {m}"
+        );
     }
     // Every block of 2^m consecutive points is a net too (a property of digital nets).
-    let block: Vec<(f64, f64)> = (3 * 256..4 * 256).map(|i| (s.sample(i, 0), s.sample(i, 1))).collect();
+    let block: Vec<(f64, f64)> = (3 * 256..4 * 256)
+        .map(|i| (s.sample(i, 0), s.sample(i, 1)))
+        .collect();
     assert!(is_net_2d(&block, 8, 0));
 }
 
@@ -175,7 +226,12 @@ fn scramblings_keep_the_t_values_of_every_2d_projection() {
 #[test]
 fn halton_stratifies_mixed_radix_grids() {
     let h = Halton::new(3).unwrap();
-    for (d0, d1, k0, k1) in [(0usize, 1usize, 3u32, 2u32), (0, 2, 2, 2), (1, 2, 3, 1), (0, 1, 1, 4)] {
+    for (d0, d1, k0, k1) in [
+        (0usize, 1usize, 3u32, 2u32),
+        (0, 2, 2, 2),
+        (1, 2, 3, 1),
+        (0, 1, 1, 4),
+    ] {
         let (b0, b1) = (h.bases()[d0] as u64, h.bases()[d1] as u64);
         let (g0, g1) = (b0.pow(k0), b1.pow(k1));
         let n = g0 * g1;
@@ -185,10 +241,17 @@ fn halton_stratifies_mixed_radix_grids() {
             let y = (h.sample(i, d1) * g1 as f64) as u64;
             counts[(x * g1 + y) as usize] += 1;
         }
-        assert!(counts.iter().all(|&c| c == 1), "bases {b0},{b1} grid {g0}x{g1}");
+        assert!(
+            counts.iter().all(|&c| c == 1),
+            "bases {b0},{b1} grid {g0}x{g1}"
+        );
     }
     // Scrambled Halton keeps the stratification (digit permutations are bijections).
-    for r in [Randomizer::Faure, Randomizer::Permutation { seed: 5 }, Randomizer::Owen { seed: 6 }] {
+    for r in [
+        Randomizer::Faure,
+        Randomizer::Permutation { seed: 5 },
+        Randomizer::Owen { seed: 6 },
+    ] {
         let s = Halton::scrambled(2, r).unwrap();
         let mut counts = vec![0u32; 8 * 9];
         for i in 0..72 {
@@ -207,11 +270,16 @@ fn plain_halton_bases_17_and_19_start_on_a_line_and_scrambling_breaks_it() {
         assert_eq!(plain.sample(i, 0), i as f64 / 17.0);
         assert_eq!(plain.sample(i, 1), i as f64 / 19.0);
     }
-    for r in [Randomizer::Permutation { seed: 1 }, Randomizer::Owen { seed: 2 }] {
+    for r in [
+        Randomizer::Permutation { seed: 1 },
+        Randomizer::Owen { seed: 2 },
+    ] {
         let s = Halton::with_bases(&[17, 19], r).unwrap();
         let pts = first_points_2d(&s, 0, 1, 16);
         // Sample correlation of x and y: near 1 for the line, far from it when scrambled.
-        let (mx, my) = pts.iter().fold((0.0, 0.0), |a, p| (a.0 + p.0 / 16.0, a.1 + p.1 / 16.0));
+        let (mx, my) = pts
+            .iter()
+            .fold((0.0, 0.0), |a, p| (a.0 + p.0 / 16.0, a.1 + p.1 / 16.0));
         let cov: f64 = pts.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
         let vx: f64 = pts.iter().map(|p| (p.0 - mx).powi(2)).sum();
         let vy: f64 = pts.iter().map(|p| (p.1 - my).powi(2)).sum();
@@ -232,7 +300,10 @@ fn faure_halton_digits_use_the_faure_permutation() {
 
 #[test]
 fn scrambled_tails_are_not_stuck_on_the_b_adic_grid() {
-    for r in [Randomizer::Permutation { seed: 9 }, Randomizer::Owen { seed: 9 }] {
+    for r in [
+        Randomizer::Permutation { seed: 9 },
+        Randomizer::Owen { seed: 9 },
+    ] {
         let s = Halton::scrambled(3, r).unwrap();
         for d in 0..3 {
             let b = s.bases()[d] as f64;
@@ -300,8 +371,14 @@ fn gray_code_iteration_and_fast_forward() {
     assert!(end.next().is_some());
     assert!(end.next().is_none());
     // The first 2^m Gray-code points are the first 2^m points as a set.
-    let mut gray: Vec<u64> = s.gray_iter(0).take(64).map(|p| (p[1] * 2f64.powi(40)) as u64).collect();
-    let mut natural: Vec<u64> = (0..64).map(|i| (s.sample(i, 1) * 2f64.powi(40)) as u64).collect();
+    let mut gray: Vec<u64> = s
+        .gray_iter(0)
+        .take(64)
+        .map(|p| (p[1] * 2f64.powi(40)) as u64)
+        .collect();
+    let mut natural: Vec<u64> = (0..64)
+        .map(|i| (s.sample(i, 1) * 2f64.powi(40)) as u64)
+        .collect();
     gray.sort();
     natural.sort();
     assert_eq!(gray, natural);
@@ -316,9 +393,15 @@ fn skip_and_leap_are_index_maps() {
     assert_eq!(l.sample(7, 1), h.sample(7 * 409, 1));
     assert_eq!(l.len(), Some(u64::MAX / 409 + 1));
     assert!(l.get(u64::MAX / 409, 0).is_ok());
-    assert!(matches!(l.get(u64::MAX / 409 + 1, 0), Err(Error::IndexOutOfRange { .. })));
+    assert!(matches!(
+        l.get(u64::MAX / 409 + 1, 0),
+        Err(Error::IndexOutOfRange { .. })
+    ));
     assert!(Halton::leaped(3, 5).is_err()); // a base
-    let opts = SequenceOptions { skip: 3, ..Default::default() };
+    let opts = SequenceOptions {
+        skip: 3,
+        ..Default::default()
+    };
     let b = build_sequence(SequenceKind::Sobol, 2, &opts).unwrap();
     assert_eq!(b.sample(0, 0), 0.75);
     assert!(JitteredHammersley::new((1 << 53) + 1, 0).is_err());
@@ -338,7 +421,10 @@ fn hammersley_and_jittered_hammersley() {
         let step = (n / 300).max(1);
         for i in (0..n).step_by(step as usize).chain([n - 1]) {
             let x = j.sample(i, 0);
-            assert!(x * n as f64 >= i as f64 && x < (i + 1) as f64 / n as f64, "n {n} i {i} x {x}");
+            assert!(
+                x * n as f64 >= i as f64 && x < (i + 1) as f64 / n as f64,
+                "n {n} i {i} x {x}"
+            );
             let xf = j.sample_f32(i, 0) as f64;
             assert!(xf >= (i as f64 / n as f64) as f32 as f64 - 1e-12 && xf < 1.0);
             assert_eq!(j.sample(i, 1), radical_inverse(2, i).unwrap());
@@ -348,27 +434,58 @@ fn hammersley_and_jittered_hammersley() {
     let a = JitteredHammersley::new(16, 1).unwrap();
     let b = JitteredHammersley::new(16, 2).unwrap();
     assert_ne!(a.sample(3, 0), b.sample(3, 0));
-    assert_eq!(a.sample(3, 0), JitteredHammersley::new(16, 1).unwrap().sample(3, 0));
+    assert_eq!(
+        a.sample(3, 0),
+        JitteredHammersley::new(16, 1).unwrap().sample(3, 0)
+    );
 }
 
 #[test]
 fn bad_input_gives_typed_errors() {
     assert_eq!(Halton::new(0).unwrap_err(), Error::ZeroDimensions);
-    assert!(matches!(Halton::new(10_001), Err(Error::TooManyDimensions { max: 10_000, .. })));
+    assert!(matches!(
+        Halton::new(10_001),
+        Err(Error::TooManyDimensions { max: 10_000, .. })
+    ));
     assert!(Halton::new(10_000).is_ok());
     assert_eq!(Sobol::new(0).unwrap_err(), Error::ZeroDimensions);
-    assert!(matches!(Sobol::new(21_202), Err(Error::TooManyDimensions { max: 21_201, .. })));
+    assert!(matches!(
+        Sobol::new(21_202),
+        Err(Error::TooManyDimensions { max: 21_201, .. })
+    ));
     assert_eq!(VanDerCorput::new(1).unwrap_err(), Error::NotPrime(1));
     assert_eq!(VanDerCorput::new(21).unwrap_err(), Error::NotPrime(21));
     assert_eq!(radical_inverse(0, 3).unwrap_err(), Error::NotPrime(0));
     assert_eq!(Hammersley::new(2, 0).unwrap_err(), Error::ZeroPoints);
-    assert_eq!(JitteredHammersley::new(0, 1).unwrap_err(), Error::ZeroPoints);
-    assert!(matches!("nope".parse::<SequenceKind>(), Err(Error::UnknownSequence(_))));
+    assert_eq!(
+        JitteredHammersley::new(0, 1).unwrap_err(),
+        Error::ZeroPoints
+    );
+    assert!(matches!(
+        "nope".parse::<SequenceKind>(),
+        Err(Error::UnknownSequence(_))
+    ));
     assert!(build_sequence(SequenceKind::Vdc, 2, &SequenceOptions::default()).is_err());
-    assert!(build_sequence(SequenceKind::JitteredHammersley, 3, &SequenceOptions { count: Some(4), ..Default::default() }).is_err());
+    assert!(
+        build_sequence(
+            SequenceKind::JitteredHammersley,
+            3,
+            &SequenceOptions {
+                count: Some(4),
+                ..Default::default()
+            }
+        )
+        .is_err()
+    );
     let h = Hammersley::new(2, 4).unwrap();
-    assert!(matches!(h.get(4, 0), Err(Error::IndexOutOfRange { index: 4, len: 4 })));
-    assert!(matches!(h.get(0, 2), Err(Error::DimensionOutOfRange { dim: 2, dims: 2 })));
+    assert!(matches!(
+        h.get(4, 0),
+        Err(Error::IndexOutOfRange { index: 4, len: 4 })
+    ));
+    assert!(matches!(
+        h.get(0, 2),
+        Err(Error::DimensionOutOfRange { dim: 2, dims: 2 })
+    ));
     assert!(Skip::new(h, 4).is_err());
 }
 
@@ -402,7 +519,16 @@ fn rqmc_means_are_unbiased_for_a_polynomial() {
     for kind in kinds {
         for n in [64u64, 100] {
             let est = rqmc_estimate(
-                |r| build_sequence(kind, 3, &SequenceOptions { seed: 1000 + r, ..Default::default() }),
+                |r| {
+                    build_sequence(
+                        kind,
+                        3,
+                        &SequenceOptions {
+                            seed: 1000 + r,
+                            ..Default::default()
+                        },
+                    )
+                },
                 n,
                 64,
                 0.999,
@@ -419,7 +545,17 @@ fn owen_scrambled_sobol_converges_faster_than_random() {
     // Variance of the RQMC mean for a smooth integrand: Owen's scrambled nets reach
     // O(N^-3/2) RMSE, random O(N^-1/2): at N = 4096 the gap is large.
     let f = |x: &[f64]| (x[0] + x[1]).exp();
-    let owen = rqmc_estimate(|r| Sobol::scrambled(2, SobolScramble::Owen { seed: r }), 4096, 16, 0.95, f).unwrap();
+    let owen = rqmc_estimate(
+        |r| Sobol::scrambled(2, SobolScramble::Owen { seed: r }),
+        4096,
+        16,
+        0.95,
+        f,
+    )
+    .unwrap();
     let rand = rqmc_estimate(|r| Random::new(2, r), 4096, 16, 0.95, f).unwrap();
-    assert!(owen.std_error * 100.0 < rand.std_error, "{owen:?} vs {rand:?}");
+    assert!(
+        owen.std_error * 100.0 < rand.std_error,
+        "{owen:?} vs {rand:?}"
+    );
 }

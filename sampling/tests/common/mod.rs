@@ -31,7 +31,11 @@ pub fn is_correctly_rounded(x: f64, num: u128, den: u128, mantissa: u32) -> bool
     let k = BigInt::from(scaled as u128);
     // |num/den - k/2^s| <= 1/2^(s+1)  <=>  |2 num 2^s - 2 k den| <= den
     let lhs = BigInt::from(2) * &num * pow2(s) - BigInt::from(2) * &k * &den;
-    let abs = if lhs < BigInt::zero() { -lhs.clone() } else { lhs.clone() };
+    let abs = if lhs < BigInt::zero() {
+        -lhs.clone()
+    } else {
+        lhs.clone()
+    };
     let one_minus = 1.0 - 2f64.powi(-(mantissa as i32));
     if abs < den {
         true
