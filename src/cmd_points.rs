@@ -41,8 +41,8 @@ pub struct Args {
     pub output: Option<PathBuf>,
 }
 
-/// Points generated per block: bounded memory whatever the count.
-const BLOCK: usize = 4096;
+/// Coordinates generated per block: bounded memory whatever the count and dimension.
+const BLOCK_COORDS: usize = 1 << 16;
 
 pub fn run(args: Args) -> Result<()> {
     let kind: SequenceKind = args.sequence.parse()?;
@@ -65,11 +65,12 @@ pub fn run(args: Args) -> Result<()> {
         if format == Format::Npy {
             write_npy_header(w, n, d)?;
         }
-        let mut buf = vec![0.0f64; BLOCK * d];
+        let block = (BLOCK_COORDS / d).max(1);
+        let mut buf = vec![0.0f64; block * d];
         let mut line = String::new();
         let mut start = 0u64;
         while start < n {
-            let rows = ((n - start) as usize).min(BLOCK);
+            let rows = ((n - start).min(block as u64)) as usize;
             seq.fill(start, &mut buf[..rows * d]);
             match format {
                 Format::Csv => {

@@ -3,6 +3,7 @@
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
+mod cmd_converge;
 mod cmd_discrepancy;
 mod cmd_points;
 mod cmd_render;
@@ -29,6 +30,8 @@ enum Command {
     Reference(cmd_render::ReferenceArgs),
     /// Merge partial renders made with `--vpl-range` into one image.
     Merge(cmd_render::MergeArgs),
+    /// Measure convergence rates (error against N and against run time) and plot them.
+    Converge(cmd_converge::Args),
 }
 
 fn main() -> ExitCode {
@@ -39,6 +42,7 @@ fn main() -> ExitCode {
         Command::Render(a) => cmd_render::run_render(a),
         Command::Reference(a) => cmd_render::run_reference(a),
         Command::Merge(a) => cmd_render::run_merge(a),
+        Command::Converge(a) => cmd_converge::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -184,7 +184,7 @@ impl Integrand {
         let inside = center
             .iter()
             .all(|&c| c.is_finite() && c - radius >= 0.0 && c + radius <= 1.0);
-        if !(radius > 0.0) || !inside {
+        if radius.is_nan() || radius <= 0.0 || !inside {
             return Err(Error::InvalidParameter(format!(
                 "the disc at {center:?} with radius {radius} is not a non-empty disc inside the unit square"
             )));
@@ -196,7 +196,7 @@ impl Integrand {
     pub fn triangle(vertices: [[f64; 2]; 3]) -> Result<Self> {
         let inside = vertices.iter().flatten().all(|&c| (0.0..=1.0).contains(&c));
         let t = Integrand::Triangle { vertices };
-        if !inside || !(t.exact() > 1e-12) {
+        if !inside || t.exact().is_nan() || t.exact() <= 1e-12 {
             return Err(Error::InvalidParameter(format!(
                 "the triangle {vertices:?} is not a non-degenerate triangle inside the unit square"
             )));

@@ -22,10 +22,16 @@ pub struct Random {
 }
 
 impl Random {
+    /// Largest dimension accepted (a point of 2^20 coordinates is already 8 MiB).
+    pub const MAX_DIMS: usize = 1 << 20;
+
     /// `dims`-dimensional random points with `seed`.
     pub fn new(dims: usize, seed: u64) -> Result<Self> {
         if dims == 0 {
             return Err(Error::ZeroDimensions);
+        }
+        if dims > Self::MAX_DIMS {
+            return Err(Error::TooManyDimensions { what: "Random", requested: dims, max: Self::MAX_DIMS });
         }
         Ok(Random { dims, seed })
     }

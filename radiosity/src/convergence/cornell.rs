@@ -1,0 +1,509 @@
+//! Study 3 (the Cornell box: image error against the number of VPLs, for several walk
+//! sequences) and study 4 (error against wall time, Instant Radiosity against the path tracer).
+//!
+//! Both compare against a path-traced reference computed once at a high sample count and cached
+//! ([`reference`]). The error is the relative RMSE with the reference's own noise taken out
+//! ([`crate::metrics::relative_rmse_debiased`]), reported twice: over all pixels (case
+//! `all`) and without the luminaire and its one-pixel border (case `masked`), whose
+//! anti-aliased edge otherwise dominates.
+
+use super::{Row, rep_seed};
+use crate::error::{Error, Result};
+use crate::image::Image;
+use crate::metrics::{luminaire_mask, relative_rmse_debiased};
+use crate::reference::{ReferenceImage, ReferenceSettings, path_trace};
+use crate::scene::Scene;
+use crate::{RenderConfig, WalkSettings};
+use glam::DVec3;
+use sampling::SequenceKind;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// The converged reference of the Cornell box: loaded from `cache`
+/// (`reference_cornell_WxH_Sspp_seedK.exr` and its `_var.exr` variance) if present, else
+/// path-traced and, with a cache directory, saved there. The cache is keyed by the settings
+/// only: delete it after changing the scene or the path tracer.
+pub fn reference(
+    scene: &Scene,
+    width: usize,
+    height: usize,
+    spp: u32,
+    seed: u64,
+    cache: Option<&Path>,
+) -> Result<ReferenceImage> {
+    let stem = format!("reference_cornell_{width}x{height}_{spp}spp_seed{seed}");
+    let paths: Option<(PathBuf, PathBuf)> = cache.map(|d| {
+        (
+            d.join(format!("{stem}.exr")),
+            d.join(format!("{stem}_var.exr")),
+        )
+    });
+    if let Some((m, v)) = paths.as_ref().filter(|(m, v)| m.is_file() && v.is_file()) {
+        {
+            let mean = crate::io::read_image(m)?;
+            let variance = crate::io::read_image(v)?;
+            if (mean.width, mean.height) == (width, height)
+                && (variance.width, variance.height) == (width, height)
+            {
+                return Ok(ReferenceImage {
+                    mean,
+                    variance,
+                    spp,
+                });
+            }
+        }
+    }
+    let r = path_trace(
+        scene,
+        &ReferenceSettings {
+            width,
+            height,
+            spp,
+            seed,
+            ..ReferenceSettings::default()
+        },
+        &|_| {},
+    )?;
+    if let Some((m, v)) = &paths {
+        for (path, im) in [(m, &r.mean), (v, &r.variance)] {
+            let mut bytes = Vec::new();
+            crate::io::write_exr(im, &mut bytes)?;
+            std::fs::write(path, bytes).map_err(|e| Error::Io {
+                path: path.clone(),
+                source: e,
+            })?;
+        }
+    }
+    Ok(r)
+}
+
+/// Relative RMSE of `x` against the reference, over all pixels and over `mask`.
+fn errors(x: &Image, r: &ReferenceImage, mask: &[bool]) -> Result<[f64; 2]> {
+    let all = relative_rmse_debiased(x, &r.mean, &r.variance, None)?.0;
+    let masked = relative_rmse_debiased(x, &r.mean, &r.variance, Some(mask))?.0;
+    Ok([all, masked])
+}
+
+fn mean_radiance(im: &Image) -> f64 {
+    let m = im.mean();
+    f64::from(m.x + m.y + m.z) / 3.0
+}
+
+/// Study 3: relative RMSE of the Instant Radiosity image against the reference as the number
+/// of light paths (and so of VPLs) grows, for several walk sequences.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CornellStudy {
+    /// Image width.
+    pub width: usize,
+    /// Image height.
+    pub height: usize,
+    /// Numbers of light paths `N`; the VPL count (≈ `N/(1 − ρ̄)`) is what the rows report.
+    pub paths: Vec<u32>,
+    /// Walk sequences. Plain Halton is deterministic: its repetitions differ only in the
+    /// sub-pixel jitter, so its spread is the anti-aliasing noise alone.
+    pub sequences: Vec<SequenceKind>,
+    /// Repetitions per sequence and `N`.
+    pub reps: u32,
+    /// Sub-pixel passes of the gather.
+    pub passes: u32,
+    /// Samples per pixel of the reference.
+    pub reference_spp: u32,
+    /// Also render scrambled Halton without the clamp's bias compensation, to show the bias
+    /// floor the clamp leaves (series `scrambled-halton-clamped`).
+    pub clamp_floor: bool,
+    /// Base seed.
+    pub seed: u64,
+}
+
+impl CornellStudy {
+    /// The reduced study of `ir converge --quick`: 32×32, `N = 4 … 1024` paths (≈ 10 … 2 400
+    /// VPLs), 4 repetitions, a 4096-spp reference.
+    pub fn quick() -> Self {
+        Self {
+            width: 32,
+            height: 32,
+            paths: vec![4, 16, 64, 256, 1024],
+            sequences: vec![
+                SequenceKind::Halton,
+                SequenceKind::ScrambledHalton,
+                SequenceKind::OwenSobol,
+                SequenceKind::Random,
+            ],
+            reps: 4,
+            passes: 16,
+            reference_spp: 4096,
+            clamp_floor: true,
+            seed: 1,
+        }
+    }
+
+    /// The full study: 128×128, `N = 4 … 4096` paths (≈ 10 … 10^4 VPLs), 8 repetitions, a
+    /// 16384-spp reference.
+    pub fn full() -> Self {
+        Self {
+            width: 128,
+            height: 128,
+            paths: vec![4, 16, 64, 256, 1024, 4096],
+            reps: 8,
+            reference_spp: 16384,
+            ..Self::quick()
+        }
+    }
+
+    /// Runs the study (each render uses all cores). Rows: case `all` / `masked` (one per
+    /// sequence × N × repetition, `error` = debiased relative RMSE) and `masked-bias` (one per
+    /// sequence × N: the error of the mean of the repetitions, i.e. the bias once the variance
+    /// is averaged away, up to a `1/√R` remainder).
+    pub fn run(&self, scene: &Scene, cache: Option<&Path>) -> Result<Vec<Row>> {
+        if self.reps < 2 {
+            return Err(Error::InvalidSetting {
+                name: "reps",
+                reason: format!("an RMSE needs at least 2 repetitions (got {})", self.reps),
+            });
+        }
+        if self.paths.is_empty() || self.paths.contains(&0) {
+            return Err(Error::InvalidSetting {
+                name: "paths",
+                reason: "need at least one positive path count".into(),
+            });
+        }
+        let r = reference(
+            scene,
+            self.width,
+            self.height,
+            self.reference_spp,
+            self.seed,
+            cache,
+        )?;
+        let mask = luminaire_mask(scene, self.width, self.height, 1)?;
+        let mut variants: Vec<(String, SequenceKind, bool)> = self
+            .sequences
+            .iter()
+            .map(|&k| (k.name().to_string(), k, true))
+            .collect();
+        if self.clamp_floor {
+            variants.push((
+                "scrambled-halton-clamped".into(),
+                SequenceKind::ScrambledHalton,
+                false,
+            ));
+        }
+        let mut rows = Vec::new();
+        for (vi, (name, kind, compensate)) in variants.iter().enumerate() {
+            for &paths in &self.paths {
+                let mut sum = vec![DVec3::ZERO; self.width * self.height];
+                let mut n_vpls = 0;
+                let mut walls = 0.0;
+                for rep in 0..self.reps {
+                    let seed = rep_seed(self.seed, 0xc0 + vi as u64, rep);
+                    let mut cfg = RenderConfig {
+                        sequence: *kind,
+                        seed,
+                        ..RenderConfig::default()
+                    };
+                    cfg.walk = WalkSettings {
+                        paths,
+                        ..WalkSettings::default()
+                    };
+                    cfg.gather.width = self.width;
+                    cfg.gather.height = self.height;
+                    cfg.gather.passes = self.passes;
+                    cfg.gather.seed = seed;
+                    cfg.gather.compensate = *compensate;
+                    let t = Instant::now();
+                    let (vpls, acc) = crate::render::render(scene, &cfg)?;
+                    let image = acc.image();
+                    let wall_s = t.elapsed().as_secs_f64();
+                    walls += wall_s;
+                    n_vpls = vpls.vpls.len() as u64;
+                    for (s, p) in sum.iter_mut().zip(&image.pixels) {
+                        *s += p.as_dvec3();
+                    }
+                    let [all, masked] = errors(&image, &r, &mask)?;
+                    for (case, error) in [("all", all), ("masked", masked)] {
+                        rows.push(Row {
+                            study: "cornell".into(),
+                            case: case.into(),
+                            dims: 0,
+                            sequence: name.clone(),
+                            n: n_vpls,
+                            rep,
+                            seed,
+                            estimate: mean_radiance(&image),
+                            exact: mean_radiance(&r.mean),
+                            error,
+                            wall_s,
+                        });
+                    }
+                }
+                let k = f64::from(self.reps);
+                let mean = Image {
+                    width: self.width,
+                    height: self.height,
+                    pixels: sum.iter().map(|s| (*s / k).as_vec3()).collect(),
+                };
+                let [_, masked] = errors(&mean, &r, &mask)?;
+                rows.push(Row {
+                    study: "cornell".into(),
+                    case: "masked-bias".into(),
+                    dims: 0,
+                    sequence: name.clone(),
+                    n: n_vpls,
+                    rep: 0,
+                    seed: self.seed,
+                    estimate: mean_radiance(&mean),
+                    exact: mean_radiance(&r.mean),
+                    error: masked,
+                    wall_s: walls / k,
+                });
+            }
+        }
+        Ok(rows)
+    }
+}
+
+/// Study 4: error against wall time, Instant Radiosity (CPU) at growing path counts against
+/// the path tracer at growing samples per pixel, on the same image.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TimeStudy {
+    /// Image width.
+    pub width: usize,
+    /// Image height.
+    pub height: usize,
+    /// Light-path counts of the Instant Radiosity renders.
+    pub paths: Vec<u32>,
+    /// Samples per pixel of the path-traced renders.
+    pub spp: Vec<u32>,
+    /// Walk sequence of Instant Radiosity.
+    pub sequence: SequenceKind,
+    /// Samples per pixel of the reference (must be far above the largest of `spp`).
+    pub reference_spp: u32,
+    /// Base seed (the reference uses another seed than the path-traced renders it judges).
+    pub seed: u64,
+}
+
+impl TimeStudy {
+    /// The reduced study: 64×64, IR with 16 … 4096 paths, the path tracer at 1 … 256 spp,
+    /// a 4096-spp reference.
+    pub fn quick() -> Self {
+        Self {
+            width: 64,
+            height: 64,
+            paths: vec![16, 64, 256, 1024, 4096],
+            spp: vec![1, 4, 16, 64, 256],
+            sequence: crate::DEFAULT_SEQUENCE,
+            reference_spp: 4096,
+            seed: 1,
+        }
+    }
+
+    /// The full study of the issue: 256×256, IR with 16 … 16384 paths, the path tracer at
+    /// 1 … 1024 spp, a 16384-spp reference (computed once, then cached).
+    pub fn full() -> Self {
+        Self {
+            width: 256,
+            height: 256,
+            paths: vec![16, 64, 256, 1024, 4096, 16384],
+            spp: vec![1, 4, 16, 64, 256, 1024],
+            reference_spp: 16384,
+            ..Self::quick()
+        }
+    }
+
+    /// Runs the study; rows have sequence `ir-cpu` (n = VPLs) or `path-tracer` (n = spp), cases
+    /// `all` and `masked`, and the wall time of the whole render on all cores.
+    pub fn run(&self, scene: &Scene, cache: Option<&Path>) -> Result<Vec<Row>> {
+        if self.paths.contains(&0) || self.spp.contains(&0) {
+            return Err(Error::InvalidSetting {
+                name: "paths",
+                reason: "path and sample counts must be positive".into(),
+            });
+        }
+        // The reference's seed differs from the judged renders', so its noise is independent.
+        let r = reference(
+            scene,
+            self.width,
+            self.height,
+            self.reference_spp,
+            self.seed ^ 0x5eed,
+            cache,
+        )?;
+        let mask = luminaire_mask(scene, self.width, self.height, 1)?;
+        let mut rows = Vec::new();
+        let mut push = |sequence: &str, n: u64, image: &Image, wall_s: f64| -> Result<()> {
+            let [all, masked] = errors(image, &r, &mask)?;
+            for (case, error) in [("all", all), ("masked", masked)] {
+                rows.push(Row {
+                    study: "time".into(),
+                    case: case.into(),
+                    dims: 0,
+                    sequence: sequence.into(),
+                    n,
+                    rep: 0,
+                    seed: self.seed,
+                    estimate: mean_radiance(image),
+                    exact: mean_radiance(&r.mean),
+                    error,
+                    wall_s,
+                });
+            }
+            Ok(())
+        };
+        for &paths in &self.paths {
+            let mut cfg = RenderConfig {
+                sequence: self.sequence,
+                seed: self.seed,
+                ..RenderConfig::default()
+            };
+            cfg.walk = WalkSettings {
+                paths,
+                ..WalkSettings::default()
+            };
+            cfg.gather.width = self.width;
+            cfg.gather.height = self.height;
+            cfg.gather.seed = self.seed;
+            let t = Instant::now();
+            let (vpls, acc) = crate::render::render(scene, &cfg)?;
+            let image = acc.image();
+            push(
+                "ir-cpu",
+                vpls.vpls.len() as u64,
+                &image,
+                t.elapsed().as_secs_f64(),
+            )?;
+        }
+        for &spp in &self.spp {
+            let t = Instant::now();
+            let pt = path_trace(
+                scene,
+                &ReferenceSettings {
+                    width: self.width,
+                    height: self.height,
+                    spp,
+                    seed: self.seed,
+                    ..ReferenceSettings::default()
+                },
+                &|_| {},
+            )?;
+            push(
+                "path-tracer",
+                u64::from(spp),
+                &pt.mean,
+                t.elapsed().as_secs_f64(),
+            )?;
+        }
+        Ok(rows)
+    }
+}
+
+/// How much faster method `fast` reaches the error `target` than method `slow`: the ratio of
+/// their wall times at that error, each interpolated linearly in log error – log time between
+/// the two measurements around it. `None` when either curve does not reach `target` (no
+/// extrapolation) or the data are not positive.
+///
+/// ```
+/// use radiosity::convergence::cornell::equal_error_speedup;
+/// // slow: error 0.1 at 1 s, 0.01 at 100 s; fast: 0.1 at 0.01 s, 0.01 at 1 s.
+/// let s = equal_error_speedup(&[(1.0, 0.1), (100.0, 0.01)], &[(0.01, 0.1), (1.0, 0.01)], 0.03).unwrap();
+/// assert!((s - 100.0).abs() < 1e-9);
+/// ```
+pub fn equal_error_speedup(slow: &[(f64, f64)], fast: &[(f64, f64)], target: f64) -> Option<f64> {
+    Some(time_at_error(slow, target)? / time_at_error(fast, target)?)
+}
+
+/// The error a (time, error) curve has at wall time `t`, interpolated in log–log between the
+/// two measurements around it; `None` outside the measured times.
+///
+/// ```
+/// use radiosity::convergence::cornell::error_at_time;
+/// assert!((error_at_time(&[(1.0, 0.1), (100.0, 0.01)], 10.0).unwrap() - 0.1f64.powf(1.5)).abs() < 1e-12);
+/// assert!(error_at_time(&[(1.0, 0.1), (100.0, 0.01)], 1000.0).is_none());
+/// ```
+pub fn error_at_time(curve: &[(f64, f64)], t: f64) -> Option<f64> {
+    let swapped: Vec<(f64, f64)> = curve.iter().map(|&(t, e)| (e, t)).collect();
+    // The same interpolation with the roles of the axes exchanged.
+    time_at_error(&swapped, t)
+}
+
+/// Wall time at which a (time, error) curve reaches `target`, interpolated in log–log.
+fn time_at_error(curve: &[(f64, f64)], target: f64) -> Option<f64> {
+    if target.is_nan() || target <= 0.0 {
+        return None;
+    }
+    let mut pts: Vec<(f64, f64)> = curve
+        .iter()
+        .copied()
+        .filter(|&(t, e)| t > 0.0 && e > 0.0)
+        .collect();
+    pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+    pts.windows(2).find_map(|w| {
+        let ((t0, e0), (t1, e1)) = (w[0], w[1]);
+        let (lo, hi) = (e0.min(e1), e0.max(e1));
+        if !(lo <= target && target <= hi) || e0 == e1 {
+            return None;
+        }
+        let u = (target.ln() - e0.ln()) / (e1.ln() - e0.ln());
+        Some((t0.ln() + u * (t1.ln() - t0.ln())).exp())
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn interpolation_stays_inside_the_data() {
+        let c = [(1.0, 0.1), (10.0, 0.05), (100.0, 0.01)];
+        assert!((time_at_error(&c, 0.05).unwrap() - 10.0).abs() < 1e-9);
+        assert!(time_at_error(&c, 0.001).is_none());
+        assert!(time_at_error(&c, 0.5).is_none());
+        assert!(time_at_error(&c, f64::NAN).is_none());
+    }
+
+    #[test]
+    fn tiny_cornell_study_improves_with_more_vpls() {
+        let scene = crate::cornell_box().unwrap();
+        let study = CornellStudy {
+            width: 8,
+            height: 8,
+            paths: vec![4, 64],
+            sequences: vec![SequenceKind::ScrambledHalton],
+            reps: 2,
+            passes: 4,
+            reference_spp: 256,
+            clamp_floor: false,
+            seed: 3,
+        };
+        let rows = study.run(&scene, None).unwrap();
+        // (2 cases × 2 reps + 1 bias row) × 2 path counts.
+        assert_eq!(rows.len(), 10);
+        let few = rows
+            .iter()
+            .filter(|r| r.case == "masked")
+            .map(|r| r.n)
+            .min()
+            .unwrap();
+        let many = rows
+            .iter()
+            .filter(|r| r.case == "masked")
+            .map(|r| r.n)
+            .max()
+            .unwrap();
+        assert!(many > 10 * few);
+        let mean_at = |n: u64| {
+            let v: Vec<f64> = rows
+                .iter()
+                .filter(|r| r.case == "masked" && r.n == n)
+                .map(|r| r.error)
+                .collect();
+            v.iter().sum::<f64>() / v.len() as f64
+        };
+        assert!(
+            mean_at(many) < mean_at(few),
+            "{} vs {}",
+            mean_at(many),
+            mean_at(few)
+        );
+        assert!(rows.iter().all(|r| r.error.is_finite() && r.error >= 0.0));
+    }
+}

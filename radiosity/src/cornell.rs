@@ -1,0 +1,126 @@
+//! The built-in Cornell box, built from the measured data embedded in the crate
+//! (`data/cornell_box.json`), following its `conventions_for_comparison`:
+//!
+//! * the ceiling has an opening where the light is (`derived.ceiling_with_opening`), so the
+//!   light quad and the ceiling do not overlap;
+//! * every quad is split as `(v0,v1,v2)`, `(v0,v2,v3)`;
+//! * reflectors are two-sided Lambertian; the light is a one-sided emitter (towards −y) that
+//!   also reflects like the white paint;
+//! * the camera looks along +z with +y up, so +x (the red wall) is on the left of the image.
+//!
+//! Together with the box pixel filter and row 0 at the top (see [`crate::render`]) the images
+//! compare pixel for pixel with other renderers' Cornell boxes made with the same RGB set.
+
+use crate::camera::Camera;
+use crate::error::{Error, Result};
+use crate::scene::{Material, MaterialId, Scene, SceneBuilder};
+use glam::Vec3;
+use serde::Deserialize;
+use std::collections::HashMap;
+
+/// The measured data, as shipped (geometry in mm, linear-sRGB reflectances and radiance).
+pub const CORNELL_BOX_JSON: &str = include_str!("../data/cornell_box.json");
+
+#[derive(Deserialize)]
+struct Data {
+    camera: CameraData,
+    materials: HashMap<String, MaterialData>,
+    light: LightData,
+    surfaces: Vec<Surface>,
+    derived: Derived,
+}
+
+#[derive(Deserialize)]
+struct CameraData {
+    position_mm: [f32; 3],
+    direction: [f32; 3],
+    up: [f32; 3],
+    fov_deg_derived: f32,
+}
+
+#[derive(Deserialize)]
+struct MaterialData {
+    reflectance_linear_srgb: [f32; 3],
+}
+
+#[derive(Deserialize)]
+struct LightData {
+    vertices_mm: [[f32; 3]; 4],
+    radiance_linear_srgb: [f32; 3],
+}
+
+#[derive(Deserialize)]
+struct Surface {
+    name: String,
+    material: String,
+    vertices_mm: [[f32; 3]; 4],
+}
+
+#[derive(Deserialize)]
+struct Derived {
+    ceiling_with_opening: Vec<Surface>,
+}
+
+/// Builds the Cornell box scene.
+///
+/// ```
+/// let scene = radiosity::cornell_box().unwrap();
+/// // 5 walls (the ceiling as 4 quads around the opening), 2 blocks of 5 quads, the light.
+/// assert_eq!(scene.triangle_count(), 2 * (4 + 4 + 10 + 1));
+/// let p = scene.lights().power();
+/// assert!((p.x - std::f32::consts::PI * 18.387 * 13650.0).abs() < 1.0);
+/// ```
+pub fn cornell_box() -> Result<Scene> {
+    let bad = |e: String| Error::SceneFile {
+        path: "cornell_box.json (built in)".into(),
+        reason: e,
+    };
+    let data: Data = serde_json::from_str(CORNELL_BOX_JSON).map_err(|e| bad(e.to_string()))?;
+    let v3 = |a: [f32; 3]| Vec3::from_array(a);
+    let mut b = SceneBuilder::new();
+    let mut ids: HashMap<String, MaterialId> = HashMap::new();
+    let mut names: Vec<&String> = data.materials.keys().collect();
+    names.sort(); // deterministic material order
+    for name in names {
+        let m = &data.materials[name];
+        ids.insert(
+            name.clone(),
+            b.material(Material::diffuse(
+                name.clone(),
+                v3(m.reflectance_linear_srgb),
+            )),
+        );
+    }
+    let white = data
+        .materials
+        .get("white")
+        .ok_or_else(|| bad("no 'white' material".into()))?;
+    let light = b.material(Material::emissive(
+        "light",
+        v3(white.reflectance_linear_srgb),
+        v3(data.light.radiance_linear_srgb),
+    ));
+    let surfaces = data
+        .surfaces
+        .iter()
+        .filter(|s| s.name != "ceiling")
+        .chain(data.derived.ceiling_with_opening.iter());
+    for s in surfaces {
+        let m = *ids.get(&s.material).ok_or_else(|| {
+            bad(format!(
+                "surface '{}' has unknown material '{}'",
+                s.name, s.material
+            ))
+        })?;
+        b.quad(s.name.clone(), s.vertices_mm.map(v3), m);
+    }
+    b.quad("light", data.light.vertices_mm.map(v3), light);
+    let c = &data.camera;
+    b.camera(Camera::new(
+        v3(c.position_mm),
+        v3(c.direction),
+        v3(c.up),
+        c.fov_deg_derived,
+    )?);
+    b.build()
+}

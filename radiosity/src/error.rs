@@ -1,0 +1,112 @@
+//! The one error type of the crate: every way a scene, a setting or a file can be wrong.
+
+use std::path::PathBuf;
+
+/// Result alias used throughout the crate.
+pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+/// Everything that can go wrong when building a scene, rendering it or reading and
+/// writing render files. Each variant names the offending object so that a user can fix it.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// The scene has no emissive surface, so nothing can be lit.
+    #[error("the scene has no light: no material has a positive emission (Ke)")]
+    NoLight,
+    /// The scene has no triangles at all.
+    #[error("the scene has no triangles")]
+    EmptyScene,
+    /// A vertex coordinate is NaN or infinite.
+    #[error("mesh '{mesh}': vertex {vertex} has a non-finite coordinate {value:?}")]
+    NonFiniteVertex {
+        /// Mesh name.
+        mesh: String,
+        /// Vertex index inside the mesh.
+        vertex: usize,
+        /// The offending position.
+        value: [f32; 3],
+    },
+    /// A triangle has (numerically) zero area, so it has no normal.
+    #[error("mesh '{mesh}': triangle {triangle} is degenerate (zero area)")]
+    DegenerateTriangle {
+        /// Mesh name.
+        mesh: String,
+        /// Triangle index inside the mesh.
+        triangle: usize,
+    },
+    /// A triangle refers to a vertex that does not exist.
+    #[error(
+        "mesh '{mesh}': triangle {triangle} refers to vertex {index}, but the mesh has {count} vertices"
+    )]
+    BadIndex {
+        /// Mesh name.
+        mesh: String,
+        /// Triangle index inside the mesh.
+        triangle: usize,
+        /// The out-of-range vertex index.
+        index: u32,
+        /// Number of vertices of the mesh.
+        count: usize,
+    },
+    /// A material has a reflectance outside `[0, 1)` or a negative / non-finite emission.
+    #[error("material '{name}': {reason}")]
+    InvalidMaterial {
+        /// Material name.
+        name: String,
+        /// What is wrong.
+        reason: String,
+    },
+    /// The camera is ill-defined (zero direction, up parallel to direction, bad field of view).
+    #[error("invalid camera: {0}")]
+    InvalidCamera(String),
+    /// A render setting is out of range.
+    #[error("invalid setting '{name}': {reason}")]
+    InvalidSetting {
+        /// Setting (or command-line flag) name.
+        name: &'static str,
+        /// What is wrong.
+        reason: String,
+    },
+    /// A file could not be read or written.
+    #[error("{}: {source}", path.display())]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The underlying error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// An OBJ or MTL file could not be parsed.
+    #[error("{}: cannot load the OBJ/MTL mesh: {reason}", path.display())]
+    Obj {
+        /// The OBJ file.
+        path: PathBuf,
+        /// The parser's message.
+        reason: String,
+    },
+    /// A scene file (TOML or JSON) is malformed.
+    #[error("{}: {reason}", path.display())]
+    SceneFile {
+        /// The scene file.
+        path: PathBuf,
+        /// What is wrong.
+        reason: String,
+    },
+    /// An image could not be encoded or decoded.
+    #[error("image: {0}")]
+    Image(String),
+    /// A partial-render file is malformed, or partial renders do not fit together.
+    #[error("partial render: {0}")]
+    Partial(String),
+    /// Two images that should be compared have different sizes.
+    #[error("image sizes differ: {a:?} vs {b:?}")]
+    SizeMismatch {
+        /// Width and height of the first image.
+        a: (usize, usize),
+        /// Width and height of the second image.
+        b: (usize, usize),
+    },
+    /// The sequence library refused a request.
+    #[error("sampling: {0}")]
+    Sampling(#[from] sampling::Error),
+}

@@ -1,0 +1,192 @@
+//! Files: linear OpenEXR and tone-mapped PNG images, and the binary partial-render format
+//! that `--vpl-range` writes and `merge` reads.
+//!
+//! Encoders write to any `Write` (the CLI passes a temporary file that is renamed into place
+//! only when complete).
+
+use crate::error::{Error, Result};
+use crate::image::Image;
+use crate::render::Accumulation;
+use glam::{DVec3, Vec3};
+use image::{ExtendedColorType, ImageEncoder};
+use serde::{Deserialize, Serialize};
+use std::io::{Read, Write};
+use std::path::Path;
+
+fn img_err(e: impl std::fmt::Display) -> Error {
+    Error::Image(e.to_string())
+}
+
+fn dims_u32(im: &Image) -> Result<(u32, u32)> {
+    let w = u32::try_from(im.width).map_err(img_err)?;
+    let h = u32::try_from(im.height).map_err(img_err)?;
+    Ok((w, h))
+}
+
+/// Encodes `im` as a 32-bit float RGB OpenEXR file (linear radiance).
+pub fn write_exr(im: &Image, out: &mut dyn Write) -> Result<()> {
+    let (w, h) = dims_u32(im)?;
+    let bytes: Vec<u8> = im
+        .to_rgb_f32()
+        .iter()
+        .flat_map(|f| f.to_ne_bytes())
+        .collect();
+    // The EXR encoder needs Seek; encode in memory, then copy.
+    let mut cur = std::io::Cursor::new(Vec::new());
+    image::codecs::openexr::OpenExrEncoder::new(&mut cur)
+        .write_image(&bytes, w, h, ExtendedColorType::Rgb32F)
+        .map_err(img_err)?;
+    out.write_all(cur.get_ref()).map_err(img_err)
+}
+
+/// Encodes `im` as an 8-bit sRGB PNG after scaling by `exposure` (see [`Image::to_srgb8`]).
+pub fn write_png(im: &Image, exposure: f32, out: &mut dyn Write) -> Result<()> {
+    let (w, h) = dims_u32(im)?;
+    image::codecs::png::PngEncoder::new(out)
+        .write_image(&im.to_srgb8(exposure), w, h, ExtendedColorType::Rgb8)
+        .map_err(img_err)
+}
+
+/// Reads an image file (EXR for linear data; any format the `image` crate decodes) as linear
+/// f32 RGB. Note that 8-bit formats are read as their encoded values, not linearised.
+pub fn read_image(path: &Path) -> Result<Image> {
+    let reader = image::ImageReader::open(path).map_err(|e| Error::Io {
+        path: path.to_path_buf(),
+        source: e,
+    })?;
+    let dynimg = reader
+        .with_guessed_format()
+        .map_err(|e| Error::Io {
+            path: path.to_path_buf(),
+            source: e,
+        })?
+        .decode()
+        .map_err(|e| Error::Image(format!("{}: {e}", path.display())))?;
+    let rgb = dynimg.into_rgb32f();
+    let (w, h) = (rgb.width() as usize, rgb.height() as usize);
+    let pixels = rgb
+        .pixels()
+        .map(|p| Vec3::new(p.0[0], p.0[1], p.0[2]))
+        .collect();
+    Ok(Image {
+        width: w,
+        height: h,
+        pixels,
+    })
+}
+
+const MAGIC: &[u8; 8] = b"IRPART01";
+
+#[derive(Serialize, Deserialize)]
+struct Header {
+    width: usize,
+    height: usize,
+    passes: u32,
+    total_vpls: usize,
+    vpl_ranges: Vec<[usize; 2]>,
+    kept_energy: f64,
+    clamped_energy: f64,
+    compensated_energy: f64,
+    shadow_rays: u64,
+    /// Whatever the writer wants to check at merge time (scene, settings).
+    meta: serde_json::Value,
+}
+
+/// Writes a partial render: magic `IRPART01`, the header length (u64 LE), a JSON header with
+/// the sizes, ranges and `meta`, then the f64 LE sums (`vpl_sum`, then `emitted_sum`, RGB per pixel).
+pub fn write_partial(
+    acc: &Accumulation,
+    meta: &serde_json::Value,
+    out: &mut dyn Write,
+) -> Result<()> {
+    let header = Header {
+        width: acc.width,
+        height: acc.height,
+        passes: acc.passes,
+        total_vpls: acc.total_vpls,
+        vpl_ranges: acc.vpl_ranges.iter().map(|r| [r.start, r.end]).collect(),
+        kept_energy: acc.kept_energy,
+        clamped_energy: acc.clamped_energy,
+        compensated_energy: acc.compensated_energy,
+        shadow_rays: acc.shadow_rays,
+        meta: meta.clone(),
+    };
+    let h = serde_json::to_vec(&header).map_err(|e| Error::Partial(e.to_string()))?;
+    let io = |e: std::io::Error| Error::Partial(e.to_string());
+    out.write_all(MAGIC).map_err(io)?;
+    out.write_all(&(h.len() as u64).to_le_bytes()).map_err(io)?;
+    out.write_all(&h).map_err(io)?;
+    let mut buf = Vec::with_capacity(24 * acc.vpl_sum.len());
+    for v in acc.vpl_sum.iter().chain(&acc.emitted_sum) {
+        for c in v.to_array() {
+            buf.extend_from_slice(&c.to_le_bytes());
+        }
+    }
+    out.write_all(&buf).map_err(io)
+}
+
+/// Reads a partial render written by [`write_partial`]; returns it and its `meta`.
+pub fn read_partial(input: &mut dyn Read) -> Result<(Accumulation, serde_json::Value)> {
+    let bad = |what: &str| Error::Partial(format!("not a partial render file ({what})"));
+    let mut magic = [0u8; 8];
+    input.read_exact(&mut magic).map_err(|_| bad("too short"))?;
+    if &magic != MAGIC {
+        return Err(bad("wrong magic bytes"));
+    }
+    let mut len = [0u8; 8];
+    input
+        .read_exact(&mut len)
+        .map_err(|_| bad("truncated header"))?;
+    let len = u64::from_le_bytes(len);
+    if len > 1 << 26 {
+        return Err(bad("header length is absurd"));
+    }
+    let mut h = vec![0u8; len as usize];
+    input
+        .read_exact(&mut h)
+        .map_err(|_| bad("truncated header"))?;
+    let h: Header =
+        serde_json::from_slice(&h).map_err(|e| Error::Partial(format!("bad header: {e}")))?;
+    crate::camera::check_resolution(h.width, h.height)?;
+    let n = h.width * h.height;
+    let mut data = vec![0u8; 2 * 24 * n];
+    input
+        .read_exact(&mut data)
+        .map_err(|_| bad("truncated pixel data"))?;
+    let mut it = data.chunks_exact(8).map(|b| {
+        let mut a = [0u8; 8];
+        a.copy_from_slice(b);
+        f64::from_le_bytes(a)
+    });
+    let mut next = || {
+        DVec3::new(
+            it.next().unwrap_or(0.0),
+            it.next().unwrap_or(0.0),
+            it.next().unwrap_or(0.0),
+        )
+    };
+    let vpl_sum: Vec<DVec3> = (0..n).map(|_| next()).collect();
+    let emitted_sum: Vec<DVec3> = (0..n).map(|_| next()).collect();
+    let mut extra = [0u8; 1];
+    if input
+        .read(&mut extra)
+        .map_err(|e| Error::Partial(e.to_string()))?
+        != 0
+    {
+        return Err(bad("trailing data"));
+    }
+    let acc = Accumulation {
+        width: h.width,
+        height: h.height,
+        passes: h.passes,
+        vpl_ranges: h.vpl_ranges.iter().map(|r| r[0]..r[1]).collect(),
+        total_vpls: h.total_vpls,
+        vpl_sum,
+        emitted_sum,
+        kept_energy: h.kept_energy,
+        clamped_energy: h.clamped_energy,
+        compensated_energy: h.compensated_energy,
+        shadow_rays: h.shadow_rays,
+    };
+    Ok((acc, h.meta))
+}

@@ -1,0 +1,114 @@
+//! # radiosity — Instant Radiosity (Keller 1997) on the CPU, with an unbiased reference
+//!
+//! * [`Scene`]: triangle meshes with Lambertian materials, area lights chosen by power and a
+//!   pinhole [`Camera`], validated into typed errors ([`Error`]) and packed with a binned-SAH
+//!   [`bvh::Bvh`]. The measured Cornell box is built in ([`cornell_box`]); user scenes come from
+//!   OBJ + MTL files and a small TOML/JSON scene file ([`loader`]).
+//! * Phase 1, [`vpl`]: Keller's quasi-random walk with fractional absorption, driven by any
+//!   [`sampling::Sequence`].
+//! * Phase 2, [`render`]: gathering the virtual point lights with shadow rays, a clamped
+//!   geometry term and jittered-Hammersley anti-aliasing passes; partial renders by VPL range
+//!   merge exactly.
+//! * [`reference`]: an independent path tracer (next-event estimation, cosine sampling,
+//!   Russian roulette) for ground truth, and [`metrics`] to compare images.
+//!
+//! ```
+//! use radiosity::{cornell_box, RenderConfig, render::render};
+//! let scene = cornell_box().unwrap();
+//! let mut cfg = RenderConfig::default();
+//! cfg.walk.paths = 16;
+//! cfg.gather.width = 8;
+//! cfg.gather.height = 8;
+//! cfg.gather.passes = 4;
+//! let (vpls, acc) = render(&scene, &cfg).unwrap();
+//! let image = acc.image();
+//! assert!(vpls.vpls.len() >= 16);
+//! assert!(image.is_finite());
+//! // Red wall on the left, green on the right (row 4 is mid-height).
+//! let (l, r) = (image.get(0, 4), image.get(7, 4));
+//! assert!(l.x > l.y && r.y > r.x);
+//! ```
+#![warn(missing_docs)]
+#![cfg_attr(not(test), warn(clippy::unwrap_used, clippy::expect_used))]
+
+pub mod bvh;
+pub mod camera;
+pub mod convergence;
+pub mod cornell;
+mod error;
+pub mod geometry;
+pub mod image;
+pub mod io;
+pub mod light;
+pub mod loader;
+pub mod metrics;
+pub mod reference;
+pub mod render;
+pub mod scene;
+pub mod vpl;
+
+pub use camera::Camera;
+pub use cornell::cornell_box;
+pub use error::{Error, Result};
+pub use image::Image;
+pub use render::{Accumulation, AntiAliasing, GatherSettings};
+pub use scene::{Material, MaterialId, Scene, SceneBuilder};
+pub use vpl::{Vpl, VplSet, WalkSettings};
+
+/// The vector types of the API (so that dependants use the same glam version).
+pub use glam;
+
+use sampling::{SequenceKind, SequenceOptions, build_sequence};
+
+/// Default number of light paths `N`. With the Cornell box's `ρ̄ ≈ 0.58` that is ≈ 4 900 VPLs.
+pub const DEFAULT_PATHS: u32 = 2048;
+/// Default walk sequence: Sobol with random linear scrambling and a digital shift. Measured
+/// against the path-traced reference (64×64 Cornell box, 4096 paths) it was the most accurate of
+/// halton, scrambled-halton, owen-halton, faure-halton, sobol, owen-sobol, lms-sobol and random;
+/// plain and digit-permuted Halton were 2–3× worse, their high dimensions (the deep bounces)
+/// being correlated over the low indices that fractional absorption sends that deep.
+pub const DEFAULT_SEQUENCE: SequenceKind = SequenceKind::LmsSobol;
+
+/// Everything an Instant Radiosity render needs besides the scene.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RenderConfig {
+    /// Phase 1 settings.
+    pub walk: WalkSettings,
+    /// The sequence driving the walk.
+    pub sequence: SequenceKind,
+    /// Seed of randomised sequences (the gather's jitter has its own, in `gather.seed`).
+    pub seed: u64,
+    /// Phase 2 settings.
+    pub gather: GatherSettings,
+}
+
+impl Default for RenderConfig {
+    fn default() -> Self {
+        Self {
+            walk: WalkSettings {
+                paths: DEFAULT_PATHS,
+                ..WalkSettings::default()
+            },
+            sequence: DEFAULT_SEQUENCE,
+            seed: 0,
+            gather: GatherSettings::default(),
+        }
+    }
+}
+
+/// Builds the walk's sequence (with as many dimensions as the walk needs) and runs Phase 1.
+pub fn walk(scene: &Scene, config: &RenderConfig) -> Result<VplSet> {
+    let rho = vpl::resolve_absorption(scene, &config.walk)?;
+    let counts = vpl::depth_counts(config.walk.paths, rho, config.walk.max_bounces);
+    let dims = vpl::walk_dims(&counts);
+    // Skip point 0: for the unscrambled sequences it is the origin, which starts path 0 exactly
+    // on a luminaire vertex and sends it along the luminaire's edge lines, where it can slip
+    // between faces that meet there (a measure-zero start that a sequence hits by design).
+    let opts = SequenceOptions {
+        seed: config.seed,
+        skip: 1,
+        count: Some(u64::from(config.walk.paths) + 1),
+    };
+    let seq = build_sequence(config.sequence, dims, &opts)?;
+    vpl::generate_vpls(scene, seq.as_ref(), &config.walk)
+}

@@ -1,0 +1,200 @@
+//! User scenes: a Wavefront OBJ + MTL mesh (`Kd` is the reflectance, `Ke` the emission) and a
+//! small scene file, TOML or JSON, naming the mesh, the camera and optional render settings:
+//!
+//! ```toml
+//! mesh = "room.obj"            # relative to the scene file
+//! [camera]
+//! position = [0.0, 1.0, -3.0]
+//! look_at = [0.0, 1.0, 0.0]    # or: direction = [0.0, 0.0, 1.0]
+//! up = [0.0, 1.0, 0.0]
+//! fov_deg = 40.0               # full vertical angle
+//! [render]                     # optional; command-line flags override these
+//! width = 256
+//! height = 256
+//! vpls = 1024
+//! ```
+
+use crate::camera::Camera;
+use crate::error::{Error, Result};
+use crate::scene::{Material, Scene, SceneBuilder};
+use glam::Vec3;
+use serde::Deserialize;
+use std::path::{Path, PathBuf};
+
+/// The scene file.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct SceneFile {
+    /// Path of the OBJ file, relative to the scene file.
+    pub mesh: PathBuf,
+    /// The camera.
+    pub camera: CameraSpec,
+    /// Render settings (all optional).
+    #[serde(default)]
+    pub render: RenderDefaults,
+}
+
+/// Camera as written in a scene file: `look_at` or `direction` (exactly one).
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct CameraSpec {
+    /// Centre of projection.
+    pub position: [f32; 3],
+    /// Point looked at.
+    pub look_at: Option<[f32; 3]>,
+    /// Viewing direction.
+    pub direction: Option<[f32; 3]>,
+    /// Up vector (default +y).
+    #[serde(default = "default_up")]
+    pub up: [f32; 3],
+    /// Full vertical field of view in degrees.
+    pub fov_deg: f32,
+}
+
+fn default_up() -> [f32; 3] {
+    [0.0, 1.0, 0.0]
+}
+
+/// Render settings a scene file may carry; `None` means "the command's default".
+#[derive(Clone, Debug, Default, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct RenderDefaults {
+    /// Image width.
+    pub width: Option<u32>,
+    /// Image height.
+    pub height: Option<u32>,
+    /// Number of light paths.
+    pub vpls: Option<u32>,
+    /// Largest number of bounces.
+    pub bounces: Option<u32>,
+    /// Sequence name.
+    pub sequence: Option<String>,
+    /// Geometry-term clamp (`1/D²` units).
+    pub clamp: Option<f32>,
+    /// Anti-aliasing name.
+    pub aa: Option<String>,
+    /// Number of passes.
+    pub passes: Option<u32>,
+    /// Seed.
+    pub seed: Option<u64>,
+    /// Samples per pixel of `ir reference`.
+    pub spp: Option<u32>,
+}
+
+impl CameraSpec {
+    /// The camera this describes.
+    pub fn camera(&self) -> Result<Camera> {
+        let p = Vec3::from_array(self.position);
+        let up = Vec3::from_array(self.up);
+        match (self.look_at, self.direction) {
+            (Some(t), None) => Camera::look_at(p, Vec3::from_array(t), up, self.fov_deg),
+            (None, Some(d)) => Camera::new(p, Vec3::from_array(d), up, self.fov_deg),
+            _ => Err(Error::InvalidCamera(
+                "give exactly one of 'look_at' and 'direction'".into(),
+            )),
+        }
+    }
+}
+
+/// Parses a scene file (`.toml` or `.json`, by extension).
+pub fn parse_scene_file(path: &Path, text: &str) -> Result<SceneFile> {
+    let bad = |reason: String| Error::SceneFile {
+        path: path.to_path_buf(),
+        reason,
+    };
+    match path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase)
+        .as_deref()
+    {
+        Some("toml") => toml::from_str(text).map_err(|e| bad(e.to_string())),
+        Some("json") => serde_json::from_str(text).map_err(|e| bad(e.to_string())),
+        _ => Err(bad(
+            "a scene file must end in .toml or .json (or give an .obj directly)".into(),
+        )),
+    }
+}
+
+/// Loads a scene: a scene file (`.toml`/`.json`), or an `.obj` directly (then the camera is
+/// placed to look at the mesh's bounding box from −z, 40° field of view).
+pub fn load_scene(path: &Path) -> Result<(Scene, RenderDefaults)> {
+    let is_obj = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("obj"));
+    if is_obj {
+        let mut b = SceneBuilder::new();
+        let bounds = add_obj(&mut b, path)?;
+        let c = (bounds.0 + bounds.1) * 0.5;
+        let r = (bounds.1 - bounds.0).length().max(f32::MIN_POSITIVE);
+        b.camera(Camera::look_at(c - Vec3::Z * (1.6 * r), c, Vec3::Y, 40.0)?);
+        return Ok((b.build()?, RenderDefaults::default()));
+    }
+    let text = std::fs::read_to_string(path).map_err(|e| Error::Io {
+        path: path.to_path_buf(),
+        source: e,
+    })?;
+    let file = parse_scene_file(path, &text)?;
+    let dir = path.parent().unwrap_or(Path::new("."));
+    let mut b = SceneBuilder::new();
+    add_obj(&mut b, &dir.join(&file.mesh))?;
+    b.camera(file.camera.camera()?);
+    Ok((b.build()?, file.render))
+}
+
+/// Adds every model of an OBJ file (triangulated) with its MTL material; returns the bounds.
+pub fn add_obj(b: &mut SceneBuilder, path: &Path) -> Result<(Vec3, Vec3)> {
+    if !path.is_file() {
+        let source =
+            std::io::Error::new(std::io::ErrorKind::NotFound, "the mesh file does not exist");
+        return Err(Error::Io {
+            path: path.to_path_buf(),
+            source,
+        });
+    }
+    let opts = tobj::LoadOptions {
+        triangulate: true,
+        single_index: true,
+        ..Default::default()
+    };
+    let obj_err = |reason: String| Error::Obj {
+        path: path.to_path_buf(),
+        reason,
+    };
+    let (models, materials) = tobj::load_obj(path, &opts).map_err(|e| obj_err(e.to_string()))?;
+    let materials = materials.map_err(|e| obj_err(format!("cannot load its MTL file: {e}")))?;
+    let ids: Vec<_> = materials
+        .iter()
+        .map(|m| {
+            let kd = m.diffuse.map(Vec3::from_array).unwrap_or(Vec3::ZERO);
+            let ke = m.emissive.map(Vec3::from_array).unwrap_or(Vec3::ZERO);
+            b.material(Material::emissive(m.name.clone(), kd, ke))
+        })
+        .collect();
+    let mut lo = Vec3::INFINITY;
+    let mut hi = Vec3::NEG_INFINITY;
+    for model in models {
+        let mesh = &model.mesh;
+        let mat = mesh
+            .material_id
+            .and_then(|i| ids.get(i).copied())
+            .ok_or_else(|| obj_err(format!("object '{}' has no material (usemtl)", model.name)))?;
+        let positions: Vec<Vec3> = mesh
+            .positions
+            .chunks_exact(3)
+            .map(|p| Vec3::new(p[0], p[1], p[2]))
+            .collect();
+        for p in &positions {
+            lo = lo.min(*p);
+            hi = hi.max(*p);
+        }
+        let indices = mesh
+            .indices
+            .chunks_exact(3)
+            .map(|t| [t[0], t[1], t[2]])
+            .collect();
+        b.mesh(model.name.clone(), positions, indices, mat);
+    }
+    Ok((lo, hi))
+}

@@ -1,0 +1,179 @@
+//! The unbiased reference: a Monte Carlo path tracer with next-event estimation, cosine
+//! sampling and Russian roulette. It shares nothing with the VPL code but the scene and its
+//! BVH, so agreement between the two is evidence for both.
+//!
+//! Estimator: at every path vertex one light point is sampled by area (light chosen by power)
+//! and connected with a shadow ray; the continuation direction is cosine-weighted, so the path
+//! weight only picks up the reflectance. Emission found by the continuation rays is *not* added
+//! (next-event estimation already counted it), except on the camera ray, where it is the
+//! directly seen luminaire. After [`RR_START`] bounces a path survives with probability equal to
+//! its largest weight channel (at most 0.95) and is reweighted, which keeps it unbiased.
+
+use crate::camera::check_resolution;
+use crate::error::{Error, Result};
+use crate::geometry::{Frame, Ray, offset_origin};
+use crate::image::Image;
+use crate::render::hash3;
+use crate::scene::Scene;
+use glam::{DVec3, Vec2, Vec3};
+use rand::rngs::SmallRng;
+use rand::{Rng, SeedableRng};
+use rayon::prelude::*;
+use std::f32::consts::PI;
+
+/// Bounces before Russian roulette starts.
+pub const RR_START: u32 = 3;
+/// A hard stop far beyond where roulette ends any path in practice: its bias is below
+/// `0.95^(MAX_DEPTH − RR_START)` ≈ 1e-11 of the light.
+pub const MAX_DEPTH: u32 = 512;
+
+/// Reference settings.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ReferenceSettings {
+    /// Image width.
+    pub width: usize,
+    /// Image height.
+    pub height: usize,
+    /// Samples per pixel (uniform over the pixel: a box filter).
+    pub spp: u32,
+    /// Seed; each pixel's random stream is derived from it and the pixel index.
+    pub seed: u64,
+    /// Largest number of bounces after the camera hit (`None`: unbounded, the unbiased
+    /// estimate). `Some(0)` is direct light only; it matches `ir render --bounces B`.
+    pub max_bounces: Option<u32>,
+}
+
+impl Default for ReferenceSettings {
+    fn default() -> Self {
+        Self {
+            width: 512,
+            height: 512,
+            spp: 256,
+            seed: 0,
+            max_bounces: None,
+        }
+    }
+}
+
+/// A reference image with its per-pixel uncertainty.
+#[derive(Clone, Debug)]
+pub struct ReferenceImage {
+    /// Mean radiance.
+    pub mean: Image,
+    /// Per pixel and channel, the estimated variance *of the mean* (sample variance / spp).
+    pub variance: Image,
+    /// Samples per pixel.
+    pub spp: u32,
+}
+
+/// Renders the reference. Deterministic for a seed, whatever the thread count.
+pub fn path_trace(
+    scene: &Scene,
+    s: &ReferenceSettings,
+    progress: &(dyn Fn(u64) + Sync),
+) -> Result<ReferenceImage> {
+    check_resolution(s.width, s.height)?;
+    if s.spp == 0 {
+        return Err(Error::InvalidSetting {
+            name: "spp",
+            reason: "at least one sample per pixel is needed".into(),
+        });
+    }
+    let frame = scene.camera().frame(s.width, s.height)?;
+    let w = s.width;
+    let mut mean = vec![Vec3::ZERO; w * s.height];
+    let mut var = vec![Vec3::ZERO; w * s.height];
+    mean.par_chunks_mut(w)
+        .zip(var.par_chunks_mut(w))
+        .enumerate()
+        .for_each(|(row, (mrow, vrow))| {
+            for col in 0..w {
+                let pixel = (row * w + col) as u64;
+                let mut rng = SmallRng::seed_from_u64(hash3(s.seed, pixel, 0x7265_6665_7265_6e63));
+                let mut sum = DVec3::ZERO;
+                let mut sum2 = DVec3::ZERO;
+                for _ in 0..s.spp {
+                    let (ox, oy): (f32, f32) = (rng.random(), rng.random());
+                    let l = radiance(
+                        scene,
+                        frame.ray(col as f32 + ox, row as f32 + oy),
+                        s.max_bounces,
+                        &mut rng,
+                    )
+                    .as_dvec3();
+                    sum += l;
+                    sum2 += l * l;
+                }
+                let n = f64::from(s.spp);
+                let m = sum / n;
+                mrow[col] = m.as_vec3();
+                vrow[col] = if s.spp > 1 {
+                    ((sum2 - sum * m) / (n - 1.0)).max(DVec3::ZERO).as_vec3() / s.spp as f32
+                } else {
+                    Vec3::INFINITY // unknown with one sample
+                };
+            }
+            progress(1);
+        });
+    Ok(ReferenceImage {
+        mean: Image {
+            width: w,
+            height: s.height,
+            pixels: mean,
+        },
+        variance: Image {
+            width: w,
+            height: s.height,
+            pixels: var,
+        },
+        spp: s.spp,
+    })
+}
+
+/// One path-traced radiance sample along a camera ray, with at most `max_bounces` bounces
+/// after the camera hit (`None`: unbounded).
+pub fn radiance(scene: &Scene, mut ray: Ray, max_bounces: Option<u32>, rng: &mut SmallRng) -> Vec3 {
+    let last = max_bounces.map_or(MAX_DEPTH, |b| b.min(MAX_DEPTH - 1) + 1);
+    let eps = scene.ray_epsilon();
+    let lights = scene.lights();
+    let mut l = Vec3::ZERO;
+    let mut beta = Vec3::ONE;
+    for depth in 0..last {
+        let Some(hit) = scene.intersect(&ray, f32::INFINITY) else {
+            break;
+        };
+        let mat = scene.material(hit.material);
+        if depth == 0 && hit.front_face {
+            l += beta * mat.emission;
+        }
+        let rho = mat.reflectance;
+        if rho == Vec3::ZERO {
+            break;
+        }
+        let x = hit.position;
+        let n = hit.normal;
+        // Next-event estimation: one light point by area.
+        let ls = lights.sample(Vec2::new(rng.random(), rng.random()));
+        let d = ls.position - x;
+        let r2 = d.length_squared();
+        let cx = n.dot(d);
+        let cl = -ls.normal.dot(d);
+        if cx > 0.0 && cl > 0.0 && r2 > 0.0 && scene.visible(x, n, ls.position, ls.normal) {
+            let g = (cx / r2) * (cl / r2);
+            l += beta * rho / PI * ls.emission * (g / ls.pdf_area);
+        }
+        // Continue with a cosine-weighted direction: weight × ρ.
+        beta *= rho;
+        if depth + 1 >= RR_START {
+            let q = beta.max_element().min(0.95);
+            if rng.random::<f32>() >= q {
+                break;
+            }
+            beta /= q;
+        }
+        let u = Vec2::new(rng.random(), rng.random());
+        let dir = Frame::from_normal(n).to_world(sampling::warp::cosine_hemisphere_f32(u));
+        ray = Ray::new(offset_origin(x, n, dir, eps), dir);
+    }
+    l
+}

@@ -1,0 +1,566 @@
+//! Phase 2 of Instant Radiosity: every camera ray's first hit gathers the light of the VPLs
+//! (shadow ray, Lambertian BRDF, clamped geometry term), and the luminaire is seen directly.
+//!
+//! # Passes: anti-aliasing and VPLs integrated together
+//! The image is rendered in `M` passes. Pass `k` shoots one camera ray per pixel, through the
+//! sub-pixel offset `k` (with [`AntiAliasing::Hammersley`], point `k` of a jittered Hammersley
+//! set of `M` points, the same for the whole image: Keller's accumulation-buffer jitter), and
+//! shades it with *slice* `k` of the VPLs only. Slice `k` holds, for every depth `j`, the VPLs of
+//! the paths `i` with `⌊i·M/N_j⌋ = k`: a contiguous block of each depth's paths, which for a
+//! low-discrepancy sequence is itself well distributed over the light and the directions.
+//! The slices partition the VPL set, so the pixel value is `Σ_k Σ_{v∈slice k} c_v(x_k)`:
+//! inside a surface (where `x_k` barely moves) exactly the full VPL sum, at edges the box-filtered
+//! mix of the surfaces — anti-aliasing for the price of one camera ray per VPL slice, and every
+//! VPL is used once per pixel.
+//!
+//! # Clamping
+//! The geometry term `cosθx cosθy / r²` is clamped to `clamp / D²`, where `D` is the diagonal of
+//! the scene's bounding box, so the bound is independent of the scene's units. The clamp removes
+//! the bright splotches VPLs make on nearby surfaces (their 1/r² singularity) at the price of
+//! darkening concave corners slightly; the energy it removes is counted and reported.
+//!
+//! # Partial renders
+//! A render can be restricted to a range of VPL indices (in [`VplSet::vpls`] order). Partial
+//! [`Accumulation`]s hold f64 sums, so [`Accumulation::merge`] of the parts of a VPL range
+//! partition reproduces the full render (up to f64 rounding).
+
+use crate::camera::check_resolution;
+use crate::error::{Error, Result};
+use crate::geometry::offset_origin;
+use crate::image::Image;
+use crate::scene::{Scene, mean3};
+use crate::vpl::VplSet;
+use glam::{DVec3, Vec2, Vec3};
+use rayon::prelude::*;
+use sampling::Sequence;
+use std::f32::consts::PI;
+use std::ops::Range;
+use std::str::FromStr;
+
+/// Default geometry-term clamp, in units of `1/D²` (`D`: scene diagonal): `G ≤ 30/D²`, i.e.
+/// the clamp acts only where two facing points are closer than `D/√30 ≈ 0.18·D` (176 mm in the
+/// Cornell box). With the bias compensation on (the default) the light it removes is added back
+/// by short cosine-sampled paths, so a strong clamp removes the VPL splotches without darkening
+/// corners; chosen by measurement against the path-traced reference (30 beat 100 and 300).
+pub const DEFAULT_CLAMP: f32 = 30.0;
+/// Default number of passes (sub-pixel samples).
+pub const DEFAULT_PASSES: u32 = 16;
+
+/// How the sub-pixel positions of the passes are chosen.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum AntiAliasing {
+    /// Pass `k` shifts the whole image by point `k` of a jittered Hammersley set (Keller).
+    #[default]
+    Hammersley,
+    /// Per-pixel supersampling: each pixel has its own jittered (stratified) sub-pixel grid,
+    /// decorrelated from its neighbours'.
+    Stratified,
+    /// Every pass through the pixel centre (aliased; for comparisons).
+    None,
+}
+
+impl AntiAliasing {
+    /// Names accepted by [`FromStr`].
+    pub const NAMES: [&'static str; 3] = ["hammersley", "stratified", "none"];
+
+    /// The name.
+    pub fn name(self) -> &'static str {
+        match self {
+            AntiAliasing::Hammersley => "hammersley",
+            AntiAliasing::Stratified => "stratified",
+            AntiAliasing::None => "none",
+        }
+    }
+}
+
+impl FromStr for AntiAliasing {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self> {
+        match s {
+            "hammersley" => Ok(AntiAliasing::Hammersley),
+            "stratified" => Ok(AntiAliasing::Stratified),
+            "none" => Ok(AntiAliasing::None),
+            _ => Err(Error::InvalidSetting {
+                name: "aa",
+                reason: format!(
+                    "unknown anti-aliasing '{s}' (expected one of: {})",
+                    Self::NAMES.join(", ")
+                ),
+            }),
+        }
+    }
+}
+
+/// Settings of the gathering phase.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GatherSettings {
+    /// Image width.
+    pub width: usize,
+    /// Image height.
+    pub height: usize,
+    /// Number of passes `M` (sub-pixel samples, and VPL slices).
+    pub passes: u32,
+    /// Sub-pixel pattern.
+    pub aa: AntiAliasing,
+    /// Geometry-term bound in units of `1/D²`; `None` disables clamping.
+    pub clamp: Option<f32>,
+    /// Seed of the sub-pixel jitter.
+    pub seed: u64,
+    /// Render only these VPL indices (`None`: all).
+    pub vpl_range: Option<Range<usize>>,
+    /// Add back the light the clamp removed with Kollig & Keller's bias compensation
+    /// (one cosine-sampled ray per camera hit and pass, recursing only where the clamp acts).
+    pub compensate: bool,
+}
+
+impl Default for GatherSettings {
+    fn default() -> Self {
+        Self {
+            width: 512,
+            height: 512,
+            passes: DEFAULT_PASSES,
+            aa: AntiAliasing::Hammersley,
+            clamp: Some(DEFAULT_CLAMP),
+            seed: 0,
+            vpl_range: None,
+            compensate: true,
+        }
+    }
+}
+
+/// The f64 sums of a (possibly partial) render; [`Accumulation::image`] turns them into radiance.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Accumulation {
+    /// Width.
+    pub width: usize,
+    /// Height.
+    pub height: usize,
+    /// Number of passes.
+    pub passes: u32,
+    /// VPL index ranges covered (sorted, disjoint).
+    pub vpl_ranges: Vec<Range<usize>>,
+    /// Size of the full VPL set.
+    pub total_vpls: usize,
+    /// Per pixel: `Σ_k Σ_{v ∈ slice k ∩ range}` VPL radiance (not divided by the passes).
+    pub vpl_sum: Vec<DVec3>,
+    /// Per pixel: `Σ_k` emitted radiance seen directly (divide by `passes`).
+    pub emitted_sum: Vec<DVec3>,
+    /// Channel-mean VPL radiance summed over pixels, after clamping.
+    pub kept_energy: f64,
+    /// Channel-mean VPL radiance the clamp removed, summed over pixels.
+    pub clamped_energy: f64,
+    /// Channel-mean radiance the bias compensation added back, summed over pixels.
+    pub compensated_energy: f64,
+    /// Shadow rays traced.
+    pub shadow_rays: u64,
+}
+
+impl Accumulation {
+    /// The radiance image: `emitted_sum / passes + vpl_sum`.
+    pub fn image(&self) -> Image {
+        let inv = 1.0 / f64::from(self.passes);
+        let pixels = self
+            .vpl_sum
+            .iter()
+            .zip(&self.emitted_sum)
+            .map(|(v, e)| (*v + *e * inv).as_vec3())
+            .collect();
+        Image {
+            width: self.width,
+            height: self.height,
+            pixels,
+        }
+    }
+
+    /// Fraction of the VPL light the clamp removed, `clamped / (kept + clamped)`.
+    pub fn clamped_fraction(&self) -> f64 {
+        let t = self.kept_energy + self.clamped_energy;
+        if t > 0.0 {
+            self.clamped_energy / t
+        } else {
+            0.0
+        }
+    }
+
+    /// Fraction of the clamped-away light the compensation restored (≈ 1 when it works;
+    /// it is a Monte Carlo estimate, so it fluctuates).
+    pub fn compensated_fraction(&self) -> f64 {
+        if self.clamped_energy > 0.0 {
+            self.compensated_energy / self.clamped_energy
+        } else {
+            0.0
+        }
+    }
+
+    /// Whether the VPL ranges cover the whole set `0..total_vpls`.
+    pub fn is_complete(&self) -> bool {
+        let mut next = 0;
+        for r in &self.vpl_ranges {
+            if r.start != next {
+                return false;
+            }
+            next = r.end;
+        }
+        next == self.total_vpls
+    }
+
+    /// Adds partial renders of the same scene and settings with disjoint VPL ranges. The
+    /// directly seen emission, which every part computes identically, is taken once.
+    pub fn merge(parts: &[Accumulation]) -> Result<Accumulation> {
+        let first = parts
+            .first()
+            .ok_or_else(|| Error::Partial("nothing to merge".into()))?;
+        let mut out = first.clone();
+        for p in &parts[1..] {
+            if (p.width, p.height, p.passes, p.total_vpls)
+                != (first.width, first.height, first.passes, first.total_vpls)
+            {
+                return Err(Error::Partial(format!(
+                    "parts differ: {}×{}, {} passes, {} VPLs vs {}×{}, {} passes, {} VPLs",
+                    p.width,
+                    p.height,
+                    p.passes,
+                    p.total_vpls,
+                    first.width,
+                    first.height,
+                    first.passes,
+                    first.total_vpls
+                )));
+            }
+            if p.emitted_sum != first.emitted_sum {
+                return Err(Error::Partial(
+                    "parts were rendered with different cameras or sub-pixel offsets".into(),
+                ));
+            }
+            for (a, b) in out.vpl_sum.iter_mut().zip(&p.vpl_sum) {
+                *a += *b;
+            }
+            out.kept_energy += p.kept_energy;
+            out.clamped_energy += p.clamped_energy;
+            out.compensated_energy += p.compensated_energy;
+            out.shadow_rays += p.shadow_rays;
+            out.vpl_ranges.extend(p.vpl_ranges.iter().cloned());
+        }
+        out.vpl_ranges.sort_by_key(|r| r.start);
+        for w in out.vpl_ranges.windows(2) {
+            if w[1].start < w[0].end {
+                return Err(Error::Partial(format!(
+                    "VPL ranges {:?} and {:?} overlap",
+                    w[0], w[1]
+                )));
+            }
+        }
+        Ok(out)
+    }
+}
+
+/// A VPL as the gather loop wants it: 36 bytes, nothing it does not read.
+#[derive(Clone, Copy, Debug)]
+struct GatherVpl {
+    position: Vec3,
+    normal: Vec3,
+    power: Vec3,
+}
+
+/// The slice (pass) VPL `path` at depth `depth` belongs to: `⌊path·M / N_depth⌋`.
+pub fn pass_of(path: u32, depth_count: u64, passes: u32) -> u32 {
+    ((u64::from(path) * u64::from(passes)) / depth_count.max(1)) as u32
+}
+
+/// Checks gather settings; returns the VPL range to render.
+fn validate(s: &GatherSettings, vpls: &VplSet) -> Result<Range<usize>> {
+    check_resolution(s.width, s.height)?;
+    if s.passes == 0 || s.passes > 1 << 16 {
+        return Err(Error::InvalidSetting {
+            name: "passes",
+            reason: format!("{} is outside 1..=65536", s.passes),
+        });
+    }
+    if let Some(c) = s.clamp {
+        if !(c > 0.0) || c.is_nan() {
+            return Err(Error::InvalidSetting {
+                name: "clamp",
+                reason: format!("the bound {c} must be positive (or none)"),
+            });
+        }
+    }
+    let n = vpls.vpls.len();
+    let r = s.vpl_range.clone().unwrap_or(0..n);
+    if r.start > r.end || r.end > n {
+        return Err(Error::InvalidSetting {
+            name: "vpl-range",
+            reason: format!(
+                "{}..{} is not inside the {n} VPLs of this walk (0..{n})",
+                r.start, r.end
+            ),
+        });
+    }
+    Ok(r)
+}
+
+/// Gathers the VPLs into an image (Phase 2). Deterministic: every pixel is computed
+/// independently in a fixed order, so the result does not depend on the thread count.
+///
+/// `progress` is called with the number of rows finished since its last call.
+pub fn gather(
+    scene: &Scene,
+    vpls: &VplSet,
+    s: &GatherSettings,
+    progress: &(dyn Fn(u64) + Sync),
+) -> Result<Accumulation> {
+    let range = validate(s, vpls)?;
+    let frame = scene.camera().frame(s.width, s.height)?;
+    let m = s.passes as usize;
+    // Sort the VPLs of the range into their passes (stable: path order within a pass).
+    let mut slices: Vec<Vec<GatherVpl>> = vec![Vec::new(); m];
+    for v in &vpls.vpls[range.clone()] {
+        if v.power == Vec3::ZERO {
+            continue;
+        }
+        let k = pass_of(v.path, vpls.depth_counts[v.depth as usize], s.passes) as usize;
+        slices[k.min(m - 1)].push(GatherVpl {
+            position: v.position,
+            normal: v.normal,
+            power: v.power,
+        });
+    }
+    let offsets: Vec<Vec2> = match s.aa {
+        AntiAliasing::Hammersley => {
+            let jh = sampling::JitteredHammersley::new(m as u64, s.seed)?;
+            (0..m as u64)
+                .map(|k| Vec2::new(jh.sample_f32(k, 0), jh.sample_f32(k, 1)))
+                .collect()
+        }
+        AntiAliasing::None => vec![Vec2::splat(0.5); m],
+        AntiAliasing::Stratified => Vec::new(), // per pixel, below
+    };
+    let grid = strata_grid(m);
+    let diag = scene.bounds().diagonal();
+    let bound = s.clamp.map_or(f32::INFINITY, |c| c / (diag * diag));
+    let eps = scene.ray_epsilon();
+    let w = s.width;
+    let mut vpl_sum = vec![DVec3::ZERO; w * s.height];
+    let mut emitted_sum = vec![DVec3::ZERO; w * s.height];
+    let stats: Vec<(f64, f64, f64, u64)> = vpl_sum
+        .par_chunks_mut(w)
+        .zip(emitted_sum.par_chunks_mut(w))
+        .enumerate()
+        .map(|(row, (vrow, erow))| {
+            let mut kept = 0.0f64;
+            let mut clamped = 0.0f64;
+            let mut compensated = 0.0f64;
+            let mut rays = 0u64;
+            for col in 0..w {
+                let pixel = (row * w + col) as u64;
+                let mut vacc = DVec3::ZERO;
+                let mut eacc = DVec3::ZERO;
+                let shift = (hash3(s.seed, pixel, u64::MAX) % m as u64) as usize;
+                for (k, slice) in slices.iter().enumerate() {
+                    let off = match s.aa {
+                        AntiAliasing::Stratified => {
+                            stratified_offset(grid, (k + shift) % m, s.seed, pixel, k as u64)
+                        }
+                        _ => offsets[k],
+                    };
+                    let ray = frame.ray(col as f32 + off.x, row as f32 + off.y);
+                    let Some(hit) = scene.intersect(&ray, f32::INFINITY) else {
+                        continue;
+                    };
+                    let mat = scene.material(hit.material);
+                    if hit.front_face {
+                        eacc += mat.emission.as_dvec3();
+                    }
+                    if mat.reflectance == Vec3::ZERO || slice.is_empty() {
+                        continue;
+                    }
+                    let f = mat.reflectance / (PI * PI);
+                    let (acc, removed, nrays) =
+                        gather_point(scene, hit.position, hit.normal, slice, bound, eps);
+                    rays += nrays;
+                    // Lambertian BRDF ρ/π at x, VPL radiant intensity power·cos/π.
+                    let mut c = (acc * f).as_dvec3();
+                    kept += (c.x + c.y + c.z) / 3.0;
+                    clamped += f64::from(mean3(removed * f));
+                    if s.compensate && bound.is_finite() {
+                        let (comp, nrays) = compensate(
+                            scene,
+                            &hit,
+                            slice,
+                            bound,
+                            eps,
+                            m,
+                            [s.seed, pixel, k as u64],
+                        );
+                        rays += nrays;
+                        let comp = comp.as_dvec3();
+                        compensated += (comp.x + comp.y + comp.z) / 3.0;
+                        c += comp;
+                    }
+                    vacc += c;
+                }
+                vrow[col] = vacc;
+                erow[col] = eacc;
+            }
+            progress(1);
+            (kept, clamped, compensated, rays)
+        })
+        .collect();
+    let (kept_energy, clamped_energy, compensated_energy, shadow_rays) =
+        stats.iter().fold((0.0, 0.0, 0.0, 0), |a, b| {
+            (a.0 + b.0, a.1 + b.1, a.2 + b.2, a.3 + b.3)
+        });
+    Ok(Accumulation {
+        width: s.width,
+        height: s.height,
+        passes: s.passes,
+        vpl_ranges: vec![range],
+        total_vpls: vpls.vpls.len(),
+        vpl_sum,
+        emitted_sum,
+        kept_energy,
+        clamped_energy,
+        compensated_energy,
+        shadow_rays,
+    })
+}
+
+/// `Σ_v power_v · min(G, bound) · V` over the VPLs of `slice` at the surface point `x` with
+/// unit normal `n` (facing the viewer), the energy the clamp removed from the visible ones,
+/// and the number of shadow rays traced.
+#[inline]
+fn gather_point(
+    scene: &Scene,
+    x: Vec3,
+    n: Vec3,
+    slice: &[GatherVpl],
+    bound: f32,
+    eps: f32,
+) -> (Vec3, Vec3, u64) {
+    let origin = offset_origin(x, n, n, eps);
+    let mut acc = Vec3::ZERO;
+    let mut removed = Vec3::ZERO;
+    let mut rays = 0u64;
+    for v in slice {
+        let d = v.position - x;
+        let cx = n.dot(d);
+        let cy = -v.normal.dot(d);
+        if cx <= 0.0 || cy <= 0.0 {
+            continue; // facing away: no light, no shadow ray
+        }
+        let r2 = d.length_squared();
+        // (cx/r²)(cy/r²) rather than cx·cy/r⁴: r⁴ underflows for a VPL within 1e-10 of
+        // the point, r² does not until 1e-19.
+        let g = (cx / r2) * (cy / r2);
+        if !g.is_finite() {
+            continue; // coincident points: measure zero, and no direction
+        }
+        let gc = g.min(bound);
+        rays += 1;
+        let end = v.position + v.normal * eps;
+        if scene.occluded(&crate::geometry::Ray::new(origin, end - origin), 1.0) {
+            continue;
+        }
+        acc += v.power * gc;
+        removed += v.power * (g - gc);
+    }
+    (acc, removed, rays)
+}
+
+/// Largest number of compensation bounces; each needs the clamp to have acted again, so
+/// deeper levels are rare and their share of the light is far below the noise.
+const MAX_COMPENSATION_DEPTH: u32 = 4;
+
+/// Bias compensation for the clamp (Kollig & Keller 2004): the light the clamp removed at `x`
+/// is `∫ ρ/π · L(y) · (G − bound)₊ dA_y = ∫ ρ/π · L(y) · (1 − bound/G)₊ cosθ dω`. One
+/// cosine-sampled ray estimates it as `ρ · (1 − bound/G)₊ · L(y)`, where `L(y)` is the IR
+/// radiance at the hit (this pass's VPL slice, plus `Le/M` on a luminaire's front face) plus,
+/// recursively, its own compensation. Only rays that land where the clamp acts (`G > bound`,
+/// near geometry) contribute, so the extra cost is small away from corners.
+fn compensate(
+    scene: &Scene,
+    hit: &crate::scene::SurfaceHit,
+    slice: &[GatherVpl],
+    bound: f32,
+    eps: f32,
+    passes: usize,
+    key: [u64; 3],
+) -> (Vec3, u64) {
+    let mut out = Vec3::ZERO;
+    let mut rays = 0;
+    let mut weight = scene.material(hit.material).reflectance;
+    let (mut x, mut n) = (hit.position, hit.normal);
+    for level in 0..MAX_COMPENSATION_DEPTH {
+        let h = hash3(
+            key[0] ^ 0x636f_6d70_656e_7361,
+            key[1],
+            key[2] * 8 + u64::from(level),
+        );
+        let u = Vec2::new(
+            (h >> 40) as f32 * (1.0 / (1u64 << 24) as f32),
+            ((h >> 16) & 0xff_ffff) as f32 * (1.0 / (1u64 << 24) as f32),
+        );
+        let dir = crate::geometry::Frame::from_normal(n)
+            .to_world(sampling::warp::cosine_hemisphere_f32(u));
+        let ray = crate::geometry::Ray::new(offset_origin(x, n, dir, eps), dir);
+        let Some(y) = scene.intersect(&ray, f32::INFINITY) else {
+            break;
+        };
+        let d = y.position - x;
+        let r2 = d.length_squared();
+        let g = (n.dot(d) / r2) * (-y.normal.dot(d) / r2);
+        if !(g > bound) || !g.is_finite() {
+            break;
+        }
+        weight *= 1.0 - bound / g;
+        let my = scene.material(y.material);
+        let (acc, _, nrays) = gather_point(scene, y.position, y.normal, slice, bound, eps);
+        rays += nrays;
+        let mut ly = acc * my.reflectance / (PI * PI);
+        if y.front_face {
+            ly += my.emission / passes as f32;
+        }
+        out += weight * ly;
+        weight *= my.reflectance;
+        if weight == Vec3::ZERO {
+            break;
+        }
+        x = y.position;
+        n = y.normal;
+    }
+    (out, rays)
+}
+
+/// The most square `a × b = m` grid (`a ≤ b`).
+fn strata_grid(m: usize) -> (usize, usize) {
+    let mut a = (m as f64).sqrt() as usize;
+    while a > 1 && m % a != 0 {
+        a -= 1;
+    }
+    let a = a.max(1);
+    (a, m / a)
+}
+
+/// A jittered point in stratum `s` of the `a × b` grid.
+fn stratified_offset((a, b): (usize, usize), s: usize, seed: u64, pixel: u64, k: u64) -> Vec2 {
+    let h = hash3(seed, pixel, k);
+    let j1 = (h >> 40) as f32 * (1.0 / (1u64 << 24) as f32);
+    let j2 = ((h >> 16) & 0xff_ffff) as f32 * (1.0 / (1u64 << 24) as f32);
+    Vec2::new(
+        ((s % a) as f32 + j1) / a as f32,
+        ((s / a) as f32 + j2) / b as f32,
+    )
+}
+
+/// A well-mixed 64-bit hash of three words (splitmix64 finaliser chained).
+pub(crate) fn hash3(a: u64, b: u64, c: u64) -> u64 {
+    sampling::scramble::splitmix64(
+        sampling::scramble::splitmix64(sampling::scramble::splitmix64(a) ^ b) ^ c,
+    )
+}
+
+/// Convenience for tests and benches: builds the walk's sequence, runs Phase 1 and Phase 2.
+pub fn render(scene: &Scene, config: &crate::RenderConfig) -> Result<(VplSet, Accumulation)> {
+    let vpls = crate::walk(scene, config)?;
+    let acc = gather(scene, &vpls, &config.gather, &|_| {})?;
+    Ok((vpls, acc))
+}

@@ -1,0 +1,414 @@
+//! Scenes: Lambertian materials, triangle meshes, area lights and a camera, validated once
+//! and packed with their BVH for the integrators.
+
+use crate::bvh::{Bvh, Hit};
+use crate::camera::Camera;
+use crate::error::{Error, Result};
+use crate::geometry::{Aabb, Ray};
+use crate::light::LightSampler;
+use glam::Vec3;
+
+/// A Lambertian material: diffuse reflectance and (for luminaires) emitted radiance.
+///
+/// Reflectors are two-sided; emission is one-sided, leaving the front face (the side of
+/// `(v1 − v0) × (v2 − v0)`), as in the Cornell box data.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Material {
+    /// Name, for error messages.
+    pub name: String,
+    /// Diffuse reflectance per linear-sRGB channel, each in `[0, 1)`.
+    pub reflectance: Vec3,
+    /// Emitted radiance per channel (zero for reflectors).
+    pub emission: Vec3,
+}
+
+impl Material {
+    /// A pure reflector.
+    pub fn diffuse(name: impl Into<String>, reflectance: Vec3) -> Self {
+        Self {
+            name: name.into(),
+            reflectance,
+            emission: Vec3::ZERO,
+        }
+    }
+
+    /// A luminaire that emits `emission` (radiance) and reflects `reflectance`.
+    pub fn emissive(name: impl Into<String>, reflectance: Vec3, emission: Vec3) -> Self {
+        Self {
+            name: name.into(),
+            reflectance,
+            emission,
+        }
+    }
+
+    /// Whether the material emits in any channel.
+    pub fn is_emissive(&self) -> bool {
+        self.emission.max_element() > 0.0
+    }
+
+    fn validate(&self) -> Result<()> {
+        let bad = |reason: String| {
+            Err(Error::InvalidMaterial {
+                name: self.name.clone(),
+                reason,
+            })
+        };
+        let r = self.reflectance;
+        if !r.is_finite() || r.min_element() < 0.0 || r.max_element() >= 1.0 {
+            // ρ = 1 would make the light-transport series diverge in a closed scene.
+            return bad(format!(
+                "reflectance {r:?} must lie in [0, 1) in every channel"
+            ));
+        }
+        let e = self.emission;
+        if !e.is_finite() || e.min_element() < 0.0 {
+            return bad(format!("emission {e:?} must be finite and non-negative"));
+        }
+        Ok(())
+    }
+}
+
+/// Index of a material inside its [`SceneBuilder`] / [`Scene`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct MaterialId(pub u32);
+
+/// Collects materials, meshes and a camera, and validates them into a [`Scene`].
+///
+/// ```
+/// use glam::Vec3;
+/// use radiosity::{Camera, Material, SceneBuilder};
+/// let mut b = SceneBuilder::new();
+/// let white = b.material(Material::diffuse("white", Vec3::splat(0.5)));
+/// let lamp = b.material(Material::emissive("lamp", Vec3::ZERO, Vec3::ONE));
+/// b.quad("floor", [Vec3::new(-1., 0., -1.), Vec3::new(-1., 0., 1.), Vec3::new(1., 0., 1.), Vec3::new(1., 0., -1.)], white);
+/// b.quad("lamp", [Vec3::new(-0.2, 1., -0.2), Vec3::new(0.2, 1., -0.2), Vec3::new(0.2, 1., 0.2), Vec3::new(-0.2, 1., 0.2)], lamp);
+/// b.camera(Camera::new(Vec3::new(0., 0.5, -3.), Vec3::Z, Vec3::Y, 40.).unwrap());
+/// let scene = b.build().unwrap();
+/// assert_eq!(scene.triangle_count(), 4);
+/// ```
+#[derive(Clone, Debug, Default)]
+pub struct SceneBuilder {
+    materials: Vec<Material>,
+    meshes: Vec<MeshInput>,
+    camera: Option<Camera>,
+}
+
+#[derive(Clone, Debug)]
+struct MeshInput {
+    name: String,
+    positions: Vec<Vec3>,
+    indices: Vec<[u32; 3]>,
+    material: MaterialId,
+}
+
+impl SceneBuilder {
+    /// An empty builder.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Adds a material and returns its id.
+    pub fn material(&mut self, m: Material) -> MaterialId {
+        self.materials.push(m);
+        MaterialId(self.materials.len() as u32 - 1)
+    }
+
+    /// Adds an indexed triangle mesh with one material.
+    pub fn mesh(
+        &mut self,
+        name: impl Into<String>,
+        positions: Vec<Vec3>,
+        indices: Vec<[u32; 3]>,
+        material: MaterialId,
+    ) {
+        self.meshes.push(MeshInput {
+            name: name.into(),
+            positions,
+            indices,
+            material,
+        });
+    }
+
+    /// Adds a planar quad `v0 v1 v2 v3`, split as `(v0,v1,v2)` and `(v0,v2,v3)` (the Cornell
+    /// data's convention, which matters only for its slightly non-planar red wall).
+    pub fn quad(&mut self, name: impl Into<String>, v: [Vec3; 4], material: MaterialId) {
+        self.mesh(name, v.to_vec(), vec![[0, 1, 2], [0, 2, 3]], material);
+    }
+
+    /// Sets the camera.
+    pub fn camera(&mut self, camera: Camera) {
+        self.camera = Some(camera);
+    }
+
+    /// Validates everything and builds the BVH and the light sampler.
+    ///
+    /// Fails with a typed error for: no triangles, a non-finite vertex, an index out of range,
+    /// a degenerate triangle, an invalid material, an unknown material id, no light, no camera.
+    pub fn build(self) -> Result<Scene> {
+        for m in &self.materials {
+            m.validate()?;
+        }
+        let camera = self
+            .camera
+            .ok_or_else(|| Error::InvalidCamera("the scene has no camera".into()))?;
+        let mut tris = Vec::new();
+        let mut info = Vec::new();
+        let mut bounds = Aabb::EMPTY;
+        for mesh in &self.meshes {
+            if mesh.material.0 as usize >= self.materials.len() {
+                return Err(Error::InvalidMaterial {
+                    name: format!("#{}", mesh.material.0),
+                    reason: format!("mesh '{}' uses a material that was never added", mesh.name),
+                });
+            }
+            for (i, p) in mesh.positions.iter().enumerate() {
+                if !p.is_finite() {
+                    return Err(Error::NonFiniteVertex {
+                        mesh: mesh.name.clone(),
+                        vertex: i,
+                        value: p.to_array(),
+                    });
+                }
+                bounds.grow(*p);
+            }
+        }
+        if self.meshes.iter().all(|m| m.indices.is_empty()) {
+            return Err(Error::EmptyScene);
+        }
+        let diag = bounds.diagonal();
+        for (mi, mesh) in self.meshes.iter().enumerate() {
+            for (ti, idx) in mesh.indices.iter().enumerate() {
+                let mut v = [Vec3::ZERO; 3];
+                for (k, &j) in idx.iter().enumerate() {
+                    v[k] = *mesh
+                        .positions
+                        .get(j as usize)
+                        .ok_or_else(|| Error::BadIndex {
+                            mesh: mesh.name.clone(),
+                            triangle: ti,
+                            index: j,
+                            count: mesh.positions.len(),
+                        })?;
+                }
+                let c = (v[1] - v[0]).cross(v[2] - v[0]);
+                let area = 0.5 * c.length();
+                // Degenerate relative to the scene's size: an area below (1e-6·diagonal)² is
+                // rounding noise, and its normal would be meaningless.
+                if !(area > (1e-6 * diag) * (1e-6 * diag)) || !c.is_finite() {
+                    return Err(Error::DegenerateTriangle {
+                        mesh: mesh.name.clone(),
+                        triangle: ti,
+                    });
+                }
+                tris.push(v);
+                info.push(TriInfo {
+                    normal: c / (2.0 * area),
+                    area,
+                    material: mesh.material.0,
+                    mesh: mi as u32,
+                });
+            }
+        }
+        let lights = LightSampler::new(&tris, &info, &self.materials).ok_or(Error::NoLight)?;
+        // Keller's ρ̄: the area-weighted mean reflectance (channel average) of the scene.
+        let total_area: f64 = info.iter().map(|t| f64::from(t.area)).sum();
+        let rho_sum: f64 = info
+            .iter()
+            .map(|t| {
+                f64::from(t.area)
+                    * f64::from(mean3(self.materials[t.material as usize].reflectance))
+            })
+            .sum();
+        let average_reflectivity = (rho_sum / total_area) as f32;
+        // Ray offsets scale with the largest coordinate magnitude: that is what sets the
+        // absolute rounding error of f32 positions (a fixed epsilon fails for scenes in km or µm).
+        let ray_epsilon = 64.0 * f32::EPSILON * bounds.max_abs().max(diag);
+        let bvh = Bvh::build(&tris);
+        Ok(Scene {
+            materials: self.materials,
+            mesh_names: self.meshes.into_iter().map(|m| m.name).collect(),
+            tris,
+            info,
+            bvh,
+            lights,
+            camera,
+            bounds,
+            ray_epsilon,
+            average_reflectivity,
+            total_area,
+        })
+    }
+}
+
+/// Mean of the three channels.
+pub(crate) fn mean3(v: Vec3) -> f32 {
+    (v.x + v.y + v.z) / 3.0
+}
+
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct TriInfo {
+    pub(crate) normal: Vec3,
+    pub(crate) area: f32,
+    pub(crate) material: u32,
+    pub(crate) mesh: u32,
+}
+
+/// A validated scene with its acceleration structure and light sampler.
+#[derive(Clone, Debug)]
+pub struct Scene {
+    materials: Vec<Material>,
+    mesh_names: Vec<String>,
+    tris: Vec<[Vec3; 3]>,
+    info: Vec<TriInfo>,
+    bvh: Bvh,
+    lights: LightSampler,
+    camera: Camera,
+    bounds: Aabb,
+    ray_epsilon: f32,
+    average_reflectivity: f32,
+    total_area: f64,
+}
+
+/// What a ray hit: position, the geometric normal oriented towards the ray's origin, and material.
+#[derive(Clone, Copy, Debug)]
+pub struct SurfaceHit {
+    /// Hit position (from barycentrics, which is more accurate than `o + t·d`).
+    pub position: Vec3,
+    /// Unit geometric normal on the side the ray came from (reflectors are two-sided).
+    pub normal: Vec3,
+    /// Whether the ray hit the front face (the side emission leaves from).
+    pub front_face: bool,
+    /// Ray parameter.
+    pub t: f32,
+    /// Triangle index.
+    pub triangle: u32,
+    /// Material index.
+    pub material: u32,
+}
+
+impl Scene {
+    /// The camera.
+    pub fn camera(&self) -> &Camera {
+        &self.camera
+    }
+
+    /// Replaces the camera (scene files and tests reuse geometry with another view).
+    pub fn set_camera(&mut self, camera: Camera) {
+        self.camera = camera;
+    }
+
+    /// The materials, indexed by [`SurfaceHit::material`].
+    pub fn materials(&self) -> &[Material] {
+        &self.materials
+    }
+
+    /// The material of a hit.
+    pub fn material(&self, index: u32) -> &Material {
+        &self.materials[index as usize]
+    }
+
+    /// Number of triangles.
+    pub fn triangle_count(&self) -> usize {
+        self.tris.len()
+    }
+
+    /// Vertices of triangle `i`.
+    pub fn triangle(&self, i: usize) -> [Vec3; 3] {
+        self.tris[i]
+    }
+
+    /// Unit geometric (front-face) normal of triangle `i`.
+    pub fn triangle_normal(&self, i: usize) -> Vec3 {
+        self.info[i].normal
+    }
+
+    /// Area of triangle `i`.
+    pub fn triangle_area(&self, i: usize) -> f32 {
+        self.info[i].area
+    }
+
+    /// Name of the mesh triangle `i` belongs to.
+    pub fn triangle_mesh_name(&self, i: usize) -> &str {
+        &self.mesh_names[self.info[i].mesh as usize]
+    }
+
+    /// Material index of triangle `i`.
+    pub fn triangle_material(&self, i: usize) -> u32 {
+        self.info[i].material
+    }
+
+    /// Total surface area.
+    pub fn total_area(&self) -> f64 {
+        self.total_area
+    }
+
+    /// The BVH.
+    pub fn bvh(&self) -> &Bvh {
+        &self.bvh
+    }
+
+    /// The luminaires and their power-proportional sampler.
+    pub fn lights(&self) -> &LightSampler {
+        &self.lights
+    }
+
+    /// Bounding box of all geometry.
+    pub fn bounds(&self) -> Aabb {
+        self.bounds
+    }
+
+    /// The scale-aware ray offset: 64 ulps of the largest coordinate magnitude.
+    pub fn ray_epsilon(&self) -> f32 {
+        self.ray_epsilon
+    }
+
+    /// Keller's ρ̄: the area-weighted mean reflectance (averaged over the three channels).
+    pub fn average_reflectivity(&self) -> f32 {
+        self.average_reflectivity
+    }
+
+    /// Closest hit along `ray` with `t < tmax`, with its surface data.
+    #[inline]
+    pub fn intersect(&self, ray: &Ray, tmax: f32) -> Option<SurfaceHit> {
+        let h = self.bvh.closest_hit(ray, tmax)?;
+        Some(self.surface(ray, &h))
+    }
+
+    /// Whether anything blocks `ray` for `0 < t < tmax`.
+    #[inline]
+    pub fn occluded(&self, ray: &Ray, tmax: f32) -> bool {
+        self.bvh.occluded(ray, tmax)
+    }
+
+    fn surface(&self, ray: &Ray, h: &Hit) -> SurfaceHit {
+        let i = h.triangle as usize;
+        let v = &self.tris[i];
+        let info = &self.info[i];
+        let position = v[0] * (1.0 - h.b1 - h.b2) + v[1] * h.b1 + v[2] * h.b2;
+        let front_face = info.normal.dot(ray.dir) < 0.0;
+        let normal = if front_face {
+            info.normal
+        } else {
+            -info.normal
+        };
+        SurfaceHit {
+            position,
+            normal,
+            front_face,
+            t: h.t,
+            triangle: h.triangle,
+            material: info.material,
+        }
+    }
+
+    /// Whether the segment between two surface points (each offset off its surface along
+    /// its normal, towards the other) is free of occluders.
+    #[inline]
+    pub fn visible(&self, x: Vec3, nx: Vec3, y: Vec3, ny: Vec3) -> bool {
+        let eps = self.ray_epsilon;
+        let d = y - x;
+        let o = crate::geometry::offset_origin(x, nx, d, eps);
+        let e = crate::geometry::offset_origin(y, ny, -d, eps);
+        !self.bvh.occluded(&Ray::new(o, e - o), 1.0)
+    }
+}

@@ -1,0 +1,224 @@
+//! Phase 1 of Instant Radiosity: Keller's quasi-random walk, which turns the light leaving the
+//! luminaires into a set of virtual point lights (VPLs).
+//!
+//! Path `i` starts on a luminaire at the point given by coordinates 0 and 1 of point `i` of a
+//! (quasi-)random sequence (area sampling, light chosen by power); after `j` bounces it leaves in
+//! the cosine-weighted direction given by coordinates `2j+2` and `2j+3`. With a Halton sequence
+//! these are the bases `p_{2j+2}, p_{2j+3}` of the paper. Every vertex stores a VPL.
+//!
+//! *Fractional absorption* (Keller 1997, §3): instead of Russian roulette, of `N` paths exactly
+//! `N_j = ⌊N·ρ̄^j⌋` reach bounce `j` — the paths with the lowest indices, so every depth uses a
+//! prefix of the sequence — and the power of a depth-`j` VPL is divided by `N_j` rather than `N`.
+//! Deep bounces therefore cost what they contribute, and the estimate stays unbiased whatever
+//! `ρ̄` is; `ρ̄` only moves work between depths.
+
+use crate::error::{Error, Result};
+use crate::geometry::{Frame, Ray, offset_origin};
+use crate::scene::Scene;
+use glam::{Vec2, Vec3};
+use sampling::Sequence;
+use std::f32::consts::PI;
+
+/// A virtual point light.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Vpl {
+    /// Position on the surface.
+    pub position: Vec3,
+    /// Unit normal of the side the VPL lights (the emitting face of a luminaire, or the side
+    /// the incoming light arrived on for a reflection).
+    pub normal: Vec3,
+    /// Unit direction pointing back to where the light came from (the previous path vertex);
+    /// zero for a VPL on a luminaire, which emits rather than reflects.
+    pub incoming: Vec3,
+    /// Flux it re-emits (per channel), so that it lights a point at distance `r` with radiant
+    /// intensity `power·cosθ/π`. The powers of all depth-0 VPLs sum to the luminaires' flux.
+    pub power: Vec3,
+    /// Index of the light path.
+    pub path: u32,
+    /// Number of reflections before this vertex (0: on a luminaire).
+    pub depth: u32,
+}
+
+/// Settings of the walk.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct WalkSettings {
+    /// Number of light paths `N` (the number of depth-0 VPLs).
+    pub paths: u32,
+    /// Largest number of reflections (`None`: until fractional absorption leaves no path).
+    pub max_bounces: Option<u32>,
+    /// Keller's `ρ̄`, the fraction of paths continuing at each bounce (`None`: the scene's
+    /// area-weighted mean reflectance).
+    pub absorption: Option<f32>,
+}
+
+impl Default for WalkSettings {
+    fn default() -> Self {
+        Self {
+            paths: 1024,
+            max_bounces: None,
+            absorption: None,
+        }
+    }
+}
+
+/// The VPLs of a walk, in path order (path 0's vertices first), with the walk's bookkeeping.
+#[derive(Clone, Debug)]
+pub struct VplSet {
+    /// The VPLs.
+    pub vpls: Vec<Vpl>,
+    /// `N_j`: how many paths were continued to depth `j` (index 0: all `N` paths). Escaped
+    /// paths still count: their missing VPLs are the estimate's zeros.
+    pub depth_counts: Vec<u64>,
+    /// The `ρ̄` used.
+    pub absorption: f32,
+}
+
+impl VplSet {
+    /// Number of light paths `N`.
+    pub fn paths(&self) -> u64 {
+        self.depth_counts.first().copied().unwrap_or(0)
+    }
+
+    /// Deepest bounce any path was continued to.
+    pub fn max_depth(&self) -> usize {
+        self.depth_counts.len().saturating_sub(1)
+    }
+
+    /// Total power of the VPLs at each depth.
+    pub fn power_by_depth(&self) -> Vec<Vec3> {
+        let mut out = vec![Vec3::ZERO; self.depth_counts.len()];
+        for v in &self.vpls {
+            out[v.depth as usize] += v.power;
+        }
+        out
+    }
+}
+
+/// `N_j = ⌊N·ρ̄^j⌋` for `j = 0, 1, …` while positive (and `j ≤ max_bounces`), computed as in
+/// Keller's listing by repeated multiplication.
+///
+/// ```
+/// assert_eq!(radiosity::vpl::depth_counts(100, 0.5, None), vec![100, 50, 25, 12, 6, 3, 1]);
+/// assert_eq!(radiosity::vpl::depth_counts(100, 0.5, Some(2)), vec![100, 50, 25]);
+/// ```
+pub fn depth_counts(paths: u32, absorption: f32, max_bounces: Option<u32>) -> Vec<u64> {
+    let mut out = Vec::new();
+    let mut start = f64::from(paths);
+    let cap = max_bounces.map_or(usize::MAX, |b| b as usize);
+    while out.len() <= cap {
+        let n = start.floor() as u64;
+        if n == 0 {
+            break;
+        }
+        out.push(n);
+        start *= f64::from(absorption);
+    }
+    out
+}
+
+/// Number of sequence dimensions the walk needs: 2 for the light point, 2 per bounce.
+pub fn walk_dims(depth_counts: &[u64]) -> usize {
+    2 * depth_counts.len().max(1)
+}
+
+/// Checks the walk settings against the scene and returns the `ρ̄` to use.
+pub fn resolve_absorption(scene: &Scene, s: &WalkSettings) -> Result<f32> {
+    if s.paths == 0 {
+        return Err(Error::InvalidSetting {
+            name: "vpls",
+            reason: "the number of light paths must be at least 1".into(),
+        });
+    }
+    let rho = s.absorption.unwrap_or_else(|| scene.average_reflectivity());
+    if !(rho > 0.0 && rho < 1.0) {
+        return Err(Error::InvalidSetting {
+            name: "absorption",
+            reason: format!(
+                "ρ̄ = {rho} must lie in (0, 1) (a black scene has no indirect light to walk for; use --bounces 0)"
+            ),
+        });
+    }
+    Ok(rho)
+}
+
+/// Runs the quasi-random walk with the points of `seq` (which needs at least
+/// [`walk_dims`] dimensions) and returns the VPLs.
+///
+/// ```
+/// use radiosity::vpl::{generate_vpls, WalkSettings, depth_counts, walk_dims, resolve_absorption};
+/// let scene = radiosity::cornell_box().unwrap();
+/// let s = WalkSettings { paths: 64, ..Default::default() };
+/// let rho = resolve_absorption(&scene, &s).unwrap();
+/// let dims = walk_dims(&depth_counts(64, rho, None));
+/// let seq = sampling::Halton::new(dims).unwrap();
+/// let set = generate_vpls(&scene, &seq, &s).unwrap();
+/// // Every path leaves a VPL on the light; the first bounce power can only be smaller.
+/// let p = set.power_by_depth();
+/// assert!(((p[0] - scene.lights().power()) / scene.lights().power()).abs().max_element() < 1e-5);
+/// assert!(p[1].x < p[0].x);
+/// ```
+pub fn generate_vpls(scene: &Scene, seq: &dyn Sequence, settings: &WalkSettings) -> Result<VplSet> {
+    let absorption = resolve_absorption(scene, settings)?;
+    let counts = depth_counts(settings.paths, absorption, settings.max_bounces);
+    let dims = walk_dims(&counts);
+    if seq.dims() < dims {
+        return Err(Error::InvalidSetting {
+            name: "sequence",
+            reason: format!(
+                "the walk needs {dims} dimensions but the sequence has {}",
+                seq.dims()
+            ),
+        });
+    }
+    let eps = scene.ray_epsilon();
+    let lights = scene.lights();
+    let total: u64 = counts.iter().sum();
+    let mut vpls = Vec::with_capacity(total as usize);
+    for i in 0..u64::from(settings.paths) {
+        // Depth of path i: the deepest j with i < N_j (the counts decrease, so a prefix).
+        let depth = counts.iter().take_while(|&&n| i < n).count() - 1;
+        let ls = lights.sample(Vec2::new(seq.sample_f32(i, 0), seq.sample_f32(i, 1)));
+        // β: the flux this path carries, π·Le/pdf; E[β] = Φ, the luminaires' flux.
+        let mut beta = PI * ls.emission / ls.pdf_area;
+        let mut pos = ls.position;
+        let mut normal = ls.normal;
+        vpls.push(Vpl {
+            position: pos,
+            normal,
+            incoming: Vec3::ZERO,
+            power: beta / counts[0] as f32,
+            path: i as u32,
+            depth: 0,
+        });
+        for j in 0..depth {
+            let u = Vec2::new(seq.sample_f32(i, 2 * j + 2), seq.sample_f32(i, 2 * j + 3));
+            let dir = Frame::from_normal(normal).to_world(sampling::warp::cosine_hemisphere_f32(u));
+            let ray = Ray::new(offset_origin(pos, normal, dir, eps), dir);
+            // Cosine sampling cancels the cosine and π of the Lambertian BRDF, so the flux
+            // only picks up the reflectance at the next vertex.
+            let Some(hit) = scene.intersect(&ray, f32::INFINITY) else {
+                break; // escaped through the open side: contributes nothing further
+            };
+            beta *= scene.material(hit.material).reflectance;
+            pos = hit.position;
+            normal = hit.normal;
+            let power = beta / counts[j + 1] as f32;
+            vpls.push(Vpl {
+                position: pos,
+                normal,
+                incoming: -dir,
+                power,
+                path: i as u32,
+                depth: j as u32 + 1,
+            });
+            if beta == Vec3::ZERO {
+                break; // a black surface ends the path (its VPLs would carry nothing)
+            }
+        }
+    }
+    Ok(VplSet {
+        vpls,
+        depth_counts: counts,
+        absorption,
+    })
+}

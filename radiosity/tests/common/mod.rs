@@ -1,0 +1,47 @@
+//! Shared scenes for the integration tests.
+#![allow(dead_code)]
+
+use radiosity::glam::Vec3;
+use radiosity::{Camera, Material, Scene, SceneBuilder};
+
+/// A closed unit cube whose six faces all reflect `rho` and emit `le` towards the inside
+/// (quads wound so the front faces point inwards), seen from its centre.
+pub fn furnace(rho: f32, le: f32) -> Scene {
+    let mut b = SceneBuilder::new();
+    let m = b.material(Material::emissive(
+        "furnace",
+        Vec3::splat(rho),
+        Vec3::splat(le),
+    ));
+    let p = |x: f32, y: f32, z: f32| Vec3::new(x, y, z);
+    // The six faces; each is re-wound below if needed so its front face points inwards.
+    let faces = [
+        [p(0., 0., 0.), p(1., 0., 0.), p(1., 0., 1.), p(0., 0., 1.)], // floor y=0, normal +y
+        [p(0., 1., 0.), p(0., 1., 1.), p(1., 1., 1.), p(1., 1., 0.)], // ceiling, −y
+        [p(0., 0., 0.), p(0., 0., 1.), p(0., 1., 1.), p(0., 1., 0.)], // x=0, +x
+        [p(1., 0., 0.), p(1., 1., 0.), p(1., 1., 1.), p(1., 0., 1.)], // x=1, −x
+        [p(0., 0., 0.), p(0., 1., 0.), p(1., 1., 0.), p(1., 0., 0.)], // z=0, +z
+        [p(0., 0., 1.), p(1., 0., 1.), p(1., 1., 1.), p(0., 1., 1.)], // z=1, −z
+    ];
+    for (i, mut f) in faces.into_iter().enumerate() {
+        if (f[1] - f[0])
+            .cross(f[2] - f[0])
+            .dot(Vec3::splat(0.5) - f[0])
+            < 0.0
+        {
+            f.reverse();
+        }
+        b.quad(format!("face{i}"), f, m);
+    }
+    b.camera(Camera::new(Vec3::splat(0.5), Vec3::Z, Vec3::Y, 60.0).expect("camera"));
+    let s = b.build().expect("furnace scene");
+    // Sanity: every face emits inwards (the centre is on the front side of every triangle).
+    for i in 0..s.triangle_count() {
+        let t = s.triangle(i);
+        assert!(
+            s.triangle_normal(i).dot(Vec3::splat(0.5) - t[0]) > 0.0,
+            "face {i} faces outwards"
+        );
+    }
+    s
+}

@@ -1,0 +1,289 @@
+//! No NaN or infinity ever, even with VPLs on edges; bad scenes and settings are typed errors.
+
+mod common;
+
+use radiosity::glam::Vec3;
+use radiosity::render::gather;
+use radiosity::vpl::{Vpl, VplSet};
+use radiosity::{
+    AntiAliasing, Camera, Error, GatherSettings, Material, RenderConfig, SceneBuilder,
+    WalkSettings, cornell_box,
+};
+
+#[test]
+fn vpls_on_edges_and_corners_give_finite_pixels() {
+    let scene = cornell_box().unwrap();
+    // VPLs exactly on the floor/back-wall edge, on a block's base edge, on a vertex and on
+    // the light's rim, all unclamped.
+    let spots = [
+        (Vec3::new(300.0, 0.0, 559.2), Vec3::Y),
+        (Vec3::new(290.0, 0.0, 114.0), Vec3::Y),
+        (Vec3::new(0.0, 0.0, 0.0), Vec3::X),
+        (Vec3::new(213.0, 548.8, 227.0), -Vec3::Y),
+        (Vec3::new(130.0, 165.0, 65.0), Vec3::Y),
+    ];
+    let vpls: Vec<Vpl> = spots
+        .iter()
+        .enumerate()
+        .map(|(i, &(p, n))| Vpl {
+            position: p,
+            normal: n,
+            incoming: Vec3::ZERO,
+            power: Vec3::splat(1e4),
+            path: i as u32,
+            depth: 0,
+        })
+        .collect();
+    let set = VplSet {
+        vpls,
+        depth_counts: vec![spots.len() as u64],
+        absorption: 0.5,
+    };
+    for aa in [
+        AntiAliasing::Hammersley,
+        AntiAliasing::Stratified,
+        AntiAliasing::None,
+    ] {
+        let s = GatherSettings {
+            width: 48,
+            height: 48,
+            passes: 4,
+            aa,
+            clamp: None,
+            seed: 1,
+            vpl_range: None,
+            compensate: false,
+        };
+        let im = gather(&scene, &set, &s, &|_| {}).unwrap().image();
+        assert!(im.is_finite(), "{aa:?}");
+        let s = GatherSettings {
+            clamp: Some(30.0),
+            compensate: true,
+            ..s
+        };
+        assert!(
+            gather(&scene, &set, &s, &|_| {})
+                .unwrap()
+                .image()
+                .is_finite()
+        );
+    }
+}
+
+#[test]
+fn renders_are_deterministic_and_partial_renders_merge_exactly() {
+    let scene = cornell_box().unwrap();
+    let mut cfg = RenderConfig {
+        walk: WalkSettings {
+            paths: 64,
+            ..Default::default()
+        },
+        ..Default::default()
+    };
+    cfg.gather.width = 24;
+    cfg.gather.height = 24;
+    cfg.gather.passes = 4;
+    let vpls = radiosity::walk(&scene, &cfg).unwrap();
+    let full = gather(&scene, &vpls, &cfg.gather, &|_| {}).unwrap();
+    let one = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    let again = one.install(|| gather(&scene, &vpls, &cfg.gather, &|_| {}).unwrap());
+    assert_eq!(
+        full.image(),
+        again.image(),
+        "thread count changed the image"
+    );
+    let n = vpls.vpls.len();
+    let parts: Vec<_> = [0..n / 3, n / 3..n / 2, n / 2..n]
+        .into_iter()
+        .map(|r| {
+            let mut g = cfg.gather.clone();
+            g.vpl_range = Some(r);
+            gather(&scene, &vpls, &g, &|_| {}).unwrap()
+        })
+        .collect();
+    let merged = radiosity::Accumulation::merge(&parts).unwrap();
+    assert!(merged.is_complete());
+    for (a, b) in merged.image().pixels.iter().zip(&full.image().pixels) {
+        assert!(
+            (*a - *b).abs().max_element() <= 1e-5 * b.max_element().max(1e-6),
+            "{a} vs {b}"
+        );
+    }
+    // Overlapping parts are refused.
+    assert!(radiosity::Accumulation::merge(&[parts[0].clone(), parts[0].clone()]).is_err());
+}
+
+fn builder_with_light() -> SceneBuilder {
+    let mut b = SceneBuilder::new();
+    let lamp = b.material(Material::emissive("lamp", Vec3::ZERO, Vec3::ONE));
+    b.quad(
+        "lamp",
+        [
+            Vec3::new(0., 1., 0.),
+            Vec3::new(1., 1., 0.),
+            Vec3::new(1., 1., 1.),
+            Vec3::new(0., 1., 1.),
+        ],
+        lamp,
+    );
+    b.camera(Camera::new(Vec3::new(0.5, 0.5, -2.), Vec3::Z, Vec3::Y, 40.).unwrap());
+    b
+}
+
+#[test]
+fn scene_errors_are_typed_and_name_the_culprit() {
+    // No light.
+    let mut b = SceneBuilder::new();
+    let w = b.material(Material::diffuse("white", Vec3::splat(0.5)));
+    b.quad(
+        "floor",
+        [Vec3::ZERO, Vec3::X, Vec3::new(1., 0., 1.), Vec3::Z],
+        w,
+    );
+    b.camera(Camera::new(Vec3::new(0.5, 0.5, -2.), Vec3::Z, Vec3::Y, 40.).unwrap());
+    assert!(matches!(b.build(), Err(Error::NoLight)));
+    // NaN and infinite coordinates.
+    for bad in [f32::NAN, f32::INFINITY] {
+        let mut b = builder_with_light();
+        let w = b.material(Material::diffuse("white", Vec3::splat(0.5)));
+        b.mesh(
+            "broken",
+            vec![Vec3::ZERO, Vec3::new(bad, 0., 0.), Vec3::Z],
+            vec![[0, 1, 2]],
+            w,
+        );
+        match b.build() {
+            Err(Error::NonFiniteVertex {
+                mesh, vertex: 1, ..
+            }) => assert_eq!(mesh, "broken"),
+            other => panic!("expected NonFiniteVertex, got {other:?}"),
+        }
+    }
+    // Degenerate triangle.
+    let mut b = builder_with_light();
+    let w = b.material(Material::diffuse("white", Vec3::splat(0.5)));
+    b.mesh(
+        "sliver",
+        vec![Vec3::ZERO, Vec3::X, Vec3::X * 2.0],
+        vec![[0, 1, 2]],
+        w,
+    );
+    let e = b.build().unwrap_err();
+    assert!(matches!(&e, Error::DegenerateTriangle { mesh, triangle: 0 } if mesh == "sliver"));
+    assert!(e.to_string().contains("sliver"));
+    // Index out of range; reflectance ≥ 1.
+    let mut b = builder_with_light();
+    let w = b.material(Material::diffuse("white", Vec3::splat(0.5)));
+    b.mesh("holey", vec![Vec3::ZERO, Vec3::X], vec![[0, 1, 5]], w);
+    assert!(matches!(b.build(), Err(Error::BadIndex { index: 5, .. })));
+    let mut b = builder_with_light();
+    b.material(Material::diffuse("mirrorish", Vec3::splat(1.0)));
+    assert!(matches!(b.build(), Err(Error::InvalidMaterial { .. })));
+}
+
+#[test]
+fn missing_and_malformed_files_are_errors() {
+    let dir = std::env::temp_dir().join(format!("radiosity-test-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let e = radiosity::loader::load_scene(&dir.join("nope.toml")).unwrap_err();
+    assert!(matches!(e, Error::Io { .. }), "{e}");
+    let scene = dir.join("s.toml");
+    std::fs::write(
+        &scene,
+        "mesh = \"missing.obj\"\n[camera]\nposition = [0,0,-1]\nlook_at = [0,0,0]\nfov_deg = 40\n",
+    )
+    .unwrap();
+    let e = radiosity::loader::load_scene(&scene).unwrap_err();
+    assert!(
+        matches!(&e, Error::Io { path, .. } if path.ends_with("missing.obj")),
+        "{e}"
+    );
+    std::fs::write(&scene, "mesh = 3\n").unwrap();
+    assert!(matches!(
+        radiosity::loader::load_scene(&scene),
+        Err(Error::SceneFile { .. })
+    ));
+    // A valid OBJ + MTL scene with Kd and Ke loads and renders.
+    std::fs::write(
+        dir.join("m.mtl"),
+        "newmtl white\nKd 0.5 0.5 0.5\nnewmtl lamp\nKd 0 0 0\nKe 5 5 5\n",
+    )
+    .unwrap();
+    std::fs::write(
+        dir.join("m.obj"),
+        "mtllib m.mtl\no floor\nv 0 0 0\nv 1 0 0\nv 1 0 1\nv 0 0 1\nusemtl white\nf 1 4 3 2\n\
+         o lamp\nv 0.4 1 0.4\nv 0.6 1 0.4\nv 0.6 1 0.6\nv 0.4 1 0.6\nusemtl lamp\nf 5 6 7 8\n",
+    )
+    .unwrap();
+    std::fs::write(&scene, "mesh = \"m.obj\"\n[camera]\nposition = [0.5,0.5,-2]\nlook_at = [0.5,0.3,0.5]\nfov_deg = 40\n[render]\nwidth = 8\n").unwrap();
+    let (s, d) = radiosity::loader::load_scene(&scene).unwrap();
+    assert_eq!(d.width, Some(8));
+    assert_eq!(s.triangle_count(), 4);
+    assert!(s.lights().power().x > 0.0);
+    // The lamp quad is wound upwards in the file: its emission faces +y, away from the floor,
+    // which the renderer must respect (one-sided emitters).
+    let n = s.triangle_normal(2);
+    assert!(n.y.abs() > 0.99);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn absurd_settings_are_refused() {
+    let scene = cornell_box().unwrap();
+    let cfg = RenderConfig::default();
+    let vpls = radiosity::walk(
+        &scene,
+        &RenderConfig {
+            walk: WalkSettings {
+                paths: 4,
+                ..Default::default()
+            },
+            ..cfg.clone()
+        },
+    )
+    .unwrap();
+    for (w, h) in [(0, 16), (16, 0), (1_000_000, 1_000_000)] {
+        let s = GatherSettings {
+            width: w,
+            height: h,
+            ..GatherSettings::default()
+        };
+        assert!(
+            matches!(
+                gather(&scene, &vpls, &s, &|_| {}),
+                Err(Error::InvalidSetting { .. })
+            ),
+            "{w}×{h}"
+        );
+    }
+    let s = GatherSettings {
+        width: 4,
+        height: 4,
+        vpl_range: Some(0..1000),
+        ..GatherSettings::default()
+    };
+    assert!(gather(&scene, &vpls, &s, &|_| {}).is_err());
+    let s = GatherSettings {
+        width: 4,
+        height: 4,
+        passes: 0,
+        ..GatherSettings::default()
+    };
+    assert!(gather(&scene, &vpls, &s, &|_| {}).is_err());
+    assert!(
+        radiosity::walk(
+            &scene,
+            &RenderConfig {
+                walk: WalkSettings {
+                    paths: 0,
+                    ..Default::default()
+                },
+                ..cfg
+            }
+        )
+        .is_err()
+    );
+}

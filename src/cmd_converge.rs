@@ -1,0 +1,362 @@
+//! `ir converge`: the convergence studies of [`radiosity::convergence`], written as CSV + JSON
+//! (one row per sequence × N × repetition), plotted (PNG and SVG) and summarised as a table of
+//! fitted slopes.
+//!
+//! Files, for each study `S` in `-o DIR` (default `out/converge`):
+//! * `S.csv`: the rows (`study,case,dims,sequence,n,rep,seed,estimate,exact,error,wall_s`);
+//! * `S.json`: the settings, the series (RMSE by N) with their fits, and the rows;
+//! * `S_<group>.png|svg`: log–log RMSE against N, one panel per case, with the fitted lines
+//!   and their 95 % confidence bands; `S_<group>_time.png|svg`: RMSE against wall time.
+
+mod plot;
+
+use crate::output::write_atomic;
+use anyhow::{Context, Result, bail};
+use radiosity::convergence::cornell::{
+    CornellStudy, TimeStudy, equal_error_speedup, error_at_time,
+};
+use radiosity::convergence::integrals::{IntegralStudy, PixelStudy, expected_slope};
+use radiosity::convergence::{Row, Series, summarise, to_csv};
+use serde_json::json;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// A study of `ir converge`.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Study {
+    /// Study 1: Genz integrands in d = 2…32, disc and triangle indicators in 2-D.
+    Integrals,
+    /// Study 2: anti-aliasing of pixels crossed by an edge.
+    Pixels,
+    /// Study 3: the Cornell box image error against the number of VPLs.
+    Cornell,
+    /// Study 4: error against wall time, Instant Radiosity against the path tracer.
+    Time,
+}
+
+impl Study {
+    fn name(self) -> &'static str {
+        match self {
+            Study::Integrals => "integrals",
+            Study::Pixels => "pixels",
+            Study::Cornell => "cornell",
+            Study::Time => "time",
+        }
+    }
+}
+
+/// `ir converge`: measure convergence rates and error against run time.
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// Run the reduced studies (seconds instead of minutes).
+    #[arg(long)]
+    pub quick: bool,
+    /// Studies to run, comma-separated or repeated [default: all].
+    #[arg(long = "study", value_enum, value_delimiter = ',')]
+    pub studies: Vec<Study>,
+    /// Output directory (created if missing).
+    #[arg(short, long, default_value = "out/converge")]
+    pub out: PathBuf,
+    /// Base seed of the randomisations.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Repetitions (studies 1 and 3) or edges (study 2), instead of the preset's.
+    #[arg(long)]
+    pub reps: Option<u32>,
+    /// Largest log2 N of studies 1 and 2, instead of the preset's.
+    #[arg(long)]
+    pub log2_max: Option<u32>,
+    /// Write CSV and JSON only.
+    #[arg(long)]
+    pub no_plots: bool,
+    /// Worker threads [default: all cores].
+    #[arg(long)]
+    pub threads: Option<usize>,
+}
+
+/// Runs `ir converge`.
+pub fn run(args: Args) -> Result<()> {
+    if let Some(t) = args.threads {
+        if t == 0 {
+            bail!("--threads must be at least 1");
+        }
+        // A second initialisation (impossible here: one command per process) would only keep the first.
+        let _ = rayon::ThreadPoolBuilder::new()
+            .num_threads(t)
+            .build_global();
+    }
+    std::fs::create_dir_all(&args.out).with_context(|| {
+        format!(
+            "cannot create the output directory '{}'",
+            args.out.display()
+        )
+    })?;
+    let studies = if args.studies.is_empty() {
+        vec![Study::Integrals, Study::Pixels, Study::Cornell, Study::Time]
+    } else {
+        args.studies.clone()
+    };
+    if !args.no_plots {
+        plot::register_font()?;
+    }
+    for study in studies {
+        let t = Instant::now();
+        let (rows, settings) = match study {
+            Study::Integrals => {
+                let mut s = if args.quick {
+                    IntegralStudy::quick()
+                } else {
+                    IntegralStudy::full()
+                };
+                s.seed = args.seed;
+                if let Some(r) = args.reps {
+                    s.reps = r;
+                }
+                if let Some(k) = args.log2_max {
+                    s.log2_max = k;
+                }
+                let settings = json!({
+                    "families": s.families.iter().map(|f| f.name()).collect::<Vec<_>>(),
+                    "dims": s.dims, "indicators": s.indicators,
+                    "sequences": s.sequences.iter().map(|k| k.name()).collect::<Vec<_>>(),
+                    "log2_min": s.log2_min, "log2_max": s.log2_max, "reps": s.reps, "seed": s.seed,
+                    "randomisation": "seeded scrambling for randomised kinds; Cranley–Patterson rotation for halton, sobol, hammersley",
+                    "error": "relative |estimate - exact| / |exact| (oscillatory: / L2 norm of the integrand)",
+                });
+                (s.run()?, settings)
+            }
+            Study::Pixels => {
+                let mut s = if args.quick {
+                    PixelStudy::quick()
+                } else {
+                    PixelStudy::full()
+                };
+                s.seed = args.seed;
+                if let Some(r) = args.reps {
+                    s.edges = r;
+                }
+                if let Some(k) = args.log2_max {
+                    s.log2_max = k;
+                }
+                let settings = json!({
+                    "edges": s.edges,
+                    "samplers": s.samplers.iter().map(|k| k.name()).collect::<Vec<_>>(),
+                    "log2_min": s.log2_min, "log2_max": s.log2_max, "seed": s.seed,
+                    "error": "absolute |estimate - coverage| of the unit pixel",
+                });
+                (s.run()?, settings)
+            }
+            Study::Cornell => {
+                let mut s = if args.quick {
+                    CornellStudy::quick()
+                } else {
+                    CornellStudy::full()
+                };
+                s.seed = args.seed;
+                if let Some(r) = args.reps {
+                    s.reps = r;
+                }
+                let settings = json!({
+                    "scene": "cornell", "width": s.width, "height": s.height, "paths": s.paths,
+                    "sequences": s.sequences.iter().map(|k| k.name()).collect::<Vec<_>>(),
+                    "reps": s.reps, "passes": s.passes, "reference_spp": s.reference_spp,
+                    "clamp_floor": s.clamp_floor, "seed": s.seed,
+                    "n": "number of VPLs",
+                    "error": "relative RMSE against the path-traced reference, its noise subtracted; all pixels, or without the luminaire and its 1-pixel border (masked); masked-bias: error of the mean of the repetitions",
+                });
+                (
+                    s.run(&radiosity::cornell_box()?, Some(&args.out))?,
+                    settings,
+                )
+            }
+            Study::Time => {
+                let s = if args.quick {
+                    TimeStudy::quick()
+                } else {
+                    TimeStudy::full()
+                };
+                let s = TimeStudy {
+                    seed: args.seed,
+                    ..s
+                };
+                let settings = json!({
+                    "scene": "cornell", "width": s.width, "height": s.height, "paths": s.paths, "spp": s.spp,
+                    "sequence": s.sequence.name(), "reference_spp": s.reference_spp, "seed": s.seed,
+                    "n": "VPLs (ir-cpu) or samples per pixel (path-tracer)",
+                    "wall_s": "whole render on all threads",
+                });
+                (
+                    s.run(&radiosity::cornell_box()?, Some(&args.out))?,
+                    settings,
+                )
+            }
+        };
+        let elapsed = t.elapsed().as_secs_f64();
+        let series = summarise(&rows, expected_slope);
+        write_outputs(
+            &args.out,
+            study.name(),
+            &rows,
+            &series,
+            settings,
+            args.quick,
+            elapsed,
+        )?;
+        if !args.no_plots {
+            plot_study(&args.out, study, &series)?;
+        }
+        print_table(study.name(), &series, elapsed);
+        if study == Study::Time {
+            print_ratios(&series);
+        }
+    }
+    eprintln!("ir converge: wrote {}", args.out.display());
+    Ok(())
+}
+
+fn write_outputs(
+    dir: &Path,
+    name: &str,
+    rows: &[Row],
+    series: &[Series],
+    settings: serde_json::Value,
+    quick: bool,
+    elapsed: f64,
+) -> Result<()> {
+    let csv = to_csv(rows);
+    write_atomic(&dir.join(format!("{name}.csv")), |w| {
+        Ok(w.write_all(csv.as_bytes())?)
+    })?;
+    let doc = json!({
+        "study": name,
+        "quick": quick,
+        "settings": settings,
+        "wall_s": elapsed,
+        "threads": rayon::current_num_threads(),
+        "series": series,
+        "rows": rows,
+    });
+    write_atomic(&dir.join(format!("{name}.json")), |w| {
+        Ok(serde_json::to_writer(w, &doc)?)
+    })
+}
+
+fn plot_study(dir: &Path, study: Study, series: &[Series]) -> Result<()> {
+    match study {
+        Study::Integrals => {
+            let mut dims: Vec<usize> = series.iter().map(|s| s.dims).collect();
+            dims.sort_unstable();
+            dims.dedup();
+            for d in dims {
+                let group: Vec<&Series> = series.iter().filter(|s| s.dims == d).collect();
+                let title = format!("Integrals with known values, d = {d}: relative RMSE");
+                plot::figure(&dir.join(format!("integrals_d{d}")), &title, &group, true)?;
+            }
+        }
+        Study::Pixels => {
+            let group: Vec<&Series> = series.iter().collect();
+            plot::figure(
+                &dir.join("pixels"),
+                "Pixels crossed by an edge: coverage RMSE",
+                &group,
+                true,
+            )?;
+        }
+        Study::Cornell => {
+            let group: Vec<&Series> = series.iter().collect();
+            plot::figure(
+                &dir.join("cornell"),
+                "Cornell box: relative RMSE against the number of VPLs",
+                &group,
+                true,
+            )?;
+        }
+        Study::Time => {
+            // VPLs and samples per pixel share no axis: only the time plot is meaningful.
+            let group: Vec<&Series> = series.iter().collect();
+            plot::figure(
+                &dir.join("time"),
+                "Cornell box: Instant Radiosity and path tracing",
+                &group,
+                false,
+            )?;
+        }
+    }
+    Ok(())
+}
+
+/// The slope table: one line per series, with the fitted rate, its standard error and 95 %
+/// interval, the rate theory expects, and the RMSE at the largest N.
+fn print_table(name: &str, series: &[Series], elapsed: f64) {
+    println!("\n{name} ({elapsed:.1} s): RMSE ∝ N^slope, least squares on log–log data");
+    println!(
+        "{:<22} {:<20} {:>7} {:>6} {:>17} {:>8} {:>10}",
+        "case", "sequence", "slope", "±se", "95% CI", "theory", "rmse@Nmax"
+    );
+    for s in series {
+        let last = s.points.last().map_or(f64::NAN, |p| p.rmse);
+        let theory = s
+            .expected_slope
+            .map_or("—".to_string(), |e| format!("{e:.2}"));
+        match &s.fit {
+            Some(f) => println!(
+                "{:<22} {:<20} {:>7.3} {:>6.3} [{:>6.3}, {:>6.3}] {:>8} {:>10.2e}",
+                s.case,
+                s.sequence,
+                f.slope,
+                f.slope_se,
+                f.slope_ci_low,
+                f.slope_ci_high,
+                theory,
+                last
+            ),
+            None => println!(
+                "{:<22} {:<20} {:>7} {:>6} {:>17} {:>8} {:>10.2e}",
+                s.case, s.sequence, "—", "", "", theory, last
+            ),
+        }
+    }
+}
+
+/// Equal-error speed-ups of Instant Radiosity over the path tracer, at each path-traced
+/// render's error, and equal-time error ratios at each IR render's time.
+fn print_ratios(series: &[Series]) {
+    for case in ["all", "masked"] {
+        let curve = |seq: &str| -> Vec<(f64, f64)> {
+            series
+                .iter()
+                .find(|s| s.case == case && s.sequence == seq)
+                .map(|s| s.points.iter().map(|p| (p.wall_s, p.rmse)).collect())
+                .unwrap_or_default()
+        };
+        let (ir, pt) = (curve("ir-cpu"), curve("path-tracer"));
+        let pt_n: Vec<u64> = series
+            .iter()
+            .find(|s| s.case == case && s.sequence == "path-tracer")
+            .map(|s| s.points.iter().map(|p| p.n).collect())
+            .unwrap_or_default();
+        println!("\n{case} pixels: equal-error speed-up of ir-cpu over the path tracer");
+        for (&(t, e), n) in pt.iter().zip(&pt_n) {
+            match equal_error_speedup(&pt, &ir, e) {
+                Some(x) => println!(
+                    "  path tracer {n:>5} spp: error {:>6.2} % in {t:>8.3} s; IR {x:>7.1}× faster",
+                    100.0 * e
+                ),
+                None => println!(
+                    "  path tracer {n:>5} spp: error {:>6.2} % in {t:>8.3} s; IR does not reach it in the measured range",
+                    100.0 * e
+                ),
+            }
+        }
+        for &(t, e) in &ir {
+            if let Some(ept) = error_at_time(&pt, t) {
+                println!(
+                    "  at {t:>8.3} s: IR error {:>6.2} %, path tracer {:>6.2} % ({:.1}× IR's)",
+                    100.0 * e,
+                    100.0 * ept,
+                    ept / e
+                );
+            }
+        }
+    }
+}
