@@ -96,5 +96,10 @@ fn bench_render(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench_bvh, bench_walk, bench_render);
+criterion_group! {
+    name = benches;
+    // No plots: criterion's HTML plots need fonts this machine lacks.
+    config = Criterion::default().without_plots();
+    targets = bench_bvh, bench_walk, bench_render
+}
 criterion_main!(benches);

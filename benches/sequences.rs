@@ -15,38 +15,54 @@ fn sobol_sequential(c: &mut Criterion) {
         g.throughput(Throughput::Elements(POINTS * dims as u64));
         let ours = Sobol::new(dims).unwrap();
         let mut buf = vec![0.0f64; POINTS as usize * dims];
-        g.bench_with_input(BenchmarkId::new("sampling_fill_f64", dims), &dims, |b, _| {
-            b.iter(|| {
-                ours.fill(black_box(1), &mut buf);
-                black_box(&buf);
-            })
-        });
+        g.bench_with_input(
+            BenchmarkId::new("sampling_fill_f64", dims),
+            &dims,
+            |b, _| {
+                b.iter(|| {
+                    ours.fill(black_box(1), &mut buf);
+                    black_box(&buf);
+                })
+            },
+        );
         let mut buf32 = vec![0.0f32; POINTS as usize * dims];
-        g.bench_with_input(BenchmarkId::new("sampling_fill_f32", dims), &dims, |b, _| {
-            b.iter(|| {
-                ours.fill_f32(black_box(1), &mut buf32);
-                black_box(&buf32);
-            })
-        });
-        g.bench_with_input(BenchmarkId::new("sampling_gray_iter", dims), &dims, |b, _| {
-            let mut p = vec![0.0; dims];
-            b.iter(|| {
-                let mut it = ours.gray_iter(0);
-                for _ in 0..POINTS {
-                    it.next_into(&mut p);
-                    black_box(&p);
-                }
-            })
-        });
+        g.bench_with_input(
+            BenchmarkId::new("sampling_fill_f32", dims),
+            &dims,
+            |b, _| {
+                b.iter(|| {
+                    ours.fill_f32(black_box(1), &mut buf32);
+                    black_box(&buf32);
+                })
+            },
+        );
+        g.bench_with_input(
+            BenchmarkId::new("sampling_gray_iter", dims),
+            &dims,
+            |b, _| {
+                let mut p = vec![0.0; dims];
+                b.iter(|| {
+                    let mut it = ours.gray_iter(0);
+                    for _ in 0..POINTS {
+                        it.next_into(&mut p);
+                        black_box(&p);
+                    }
+                })
+            },
+        );
         let params = sobol::params::JoeKuoD6::minimal();
-        g.bench_with_input(BenchmarkId::new("sobol_crate_iter", dims), &dims, |b, &d| {
-            b.iter(|| {
-                let seq = sobol::Sobol::<f64>::new(d, &params);
-                for p in seq.take(POINTS as usize) {
-                    black_box(p);
-                }
-            })
-        });
+        g.bench_with_input(
+            BenchmarkId::new("sobol_crate_iter", dims),
+            &dims,
+            |b, &d| {
+                b.iter(|| {
+                    let seq = sobol::Sobol::<f64>::new(d, &params);
+                    for p in seq.take(POINTS as usize) {
+                        black_box(p);
+                    }
+                })
+            },
+        );
     }
     g.finish();
 }
@@ -57,50 +73,70 @@ fn owen_sobol_random_access(c: &mut Criterion) {
         g.throughput(Throughput::Elements(POINTS * dims as u64));
         let ours = Sobol::scrambled(dims, SobolScramble::Owen { seed: 7 }).unwrap();
         // Scattered indices: random access, not a disguised sequential walk.
-        let idx: Vec<u64> = (0..POINTS).map(|i| (i.wrapping_mul(0x9e37_79b9) >> 7) & 0xffff).collect();
-        g.bench_with_input(BenchmarkId::new("sampling_sample_f32", dims), &dims, |b, &d| {
-            b.iter(|| {
-                for &i in &idx {
-                    for j in 0..d {
-                        black_box(ours.sample_f32(i, j));
+        let idx: Vec<u64> = (0..POINTS)
+            .map(|i| (i.wrapping_mul(0x9e37_79b9) >> 7) & 0xffff)
+            .collect();
+        g.bench_with_input(
+            BenchmarkId::new("sampling_sample_f32", dims),
+            &dims,
+            |b, &d| {
+                b.iter(|| {
+                    for &i in &idx {
+                        for j in 0..d {
+                            black_box(ours.sample_f32(i, j));
+                        }
                     }
-                }
-            })
-        });
+                })
+            },
+        );
         let mut p = vec![0.0f32; dims];
-        g.bench_with_input(BenchmarkId::new("sampling_point_f32", dims), &dims, |b, _| {
-            b.iter(|| {
-                for &i in &idx {
-                    ours.point_f32(i, &mut p);
-                    black_box(&p);
-                }
-            })
-        });
-        g.bench_with_input(BenchmarkId::new("sobol_burley_sample", dims), &dims, |b, &d| {
-            b.iter(|| {
-                for &i in &idx {
-                    for j in 0..d as u32 {
-                        black_box(sobol_burley::sample(i as u32, j, 7));
+        g.bench_with_input(
+            BenchmarkId::new("sampling_point_f32", dims),
+            &dims,
+            |b, _| {
+                b.iter(|| {
+                    for &i in &idx {
+                        ours.point_f32(i, &mut p);
+                        black_box(&p);
                     }
-                }
-            })
-        });
-        g.bench_with_input(BenchmarkId::new("sobol_burley_sample_4d", dims), &dims, |b, &d| {
-            b.iter(|| {
-                for &i in &idx {
-                    for set in 0..(d / 4) as u32 {
-                        black_box(sobol_burley::sample_4d(i as u32, set, 7));
+                })
+            },
+        );
+        g.bench_with_input(
+            BenchmarkId::new("sobol_burley_sample", dims),
+            &dims,
+            |b, &d| {
+                b.iter(|| {
+                    for &i in &idx {
+                        for j in 0..d as u32 {
+                            black_box(sobol_burley::sample(i as u32, j, 7));
+                        }
                     }
-                }
-            })
-        });
+                })
+            },
+        );
+        g.bench_with_input(
+            BenchmarkId::new("sobol_burley_sample_4d", dims),
+            &dims,
+            |b, &d| {
+                b.iter(|| {
+                    for &i in &idx {
+                        for set in 0..(d / 4) as u32 {
+                            black_box(sobol_burley::sample_4d(i as u32, set, 7));
+                        }
+                    }
+                })
+            },
+        );
     }
     g.finish();
 }
 
 fn halton_random_access(c: &mut Criterion) {
     let mut g = c.benchmark_group("halton_random_access_f64");
-    let idx: Vec<u64> = (0..POINTS).map(|i| (i.wrapping_mul(0x9e37_79b9) >> 3) & 0xf_ffff).collect();
+    let idx: Vec<u64> = (0..POINTS)
+        .map(|i| (i.wrapping_mul(0x9e37_79b9) >> 3) & 0xf_ffff)
+        .collect();
     for dims in [2usize, 32] {
         g.throughput(Throughput::Elements(POINTS * dims as u64));
         let variants = [
@@ -123,29 +159,44 @@ fn halton_random_access(c: &mut Criterion) {
         }
         let plain = Halton::new(dims).unwrap();
         let mut buf = vec![0.0; POINTS as usize * dims];
-        g.bench_with_input(BenchmarkId::new("sampling_plain_fill_sequential", dims), &dims, |b, _| {
-            b.iter(|| {
-                plain.fill(black_box(1000), &mut buf);
-                black_box(&buf);
-            })
-        });
+        g.bench_with_input(
+            BenchmarkId::new("sampling_plain_fill_sequential", dims),
+            &dims,
+            |b, _| {
+                b.iter(|| {
+                    plain.fill(black_box(1000), &mut buf);
+                    black_box(&buf);
+                })
+            },
+        );
         let permuted = Halton::scrambled(dims, Randomizer::Permutation { seed: 3 }).unwrap();
-        g.bench_with_input(BenchmarkId::new("sampling_permuted_fill_sequential", dims), &dims, |b, _| {
-            b.iter(|| {
-                permuted.fill(black_box(1000), &mut buf);
-                black_box(&buf);
-            })
-        });
-        let bases: Vec<u8> = sampling::primes::PRIMES[..dims].iter().map(|&p| p as u8).collect();
-        g.bench_with_input(BenchmarkId::new("halton_crate_number", dims), &dims, |b, _| {
-            b.iter(|| {
-                for &i in &idx {
-                    for &base in &bases {
-                        black_box(halton::number(base, i as usize));
+        g.bench_with_input(
+            BenchmarkId::new("sampling_permuted_fill_sequential", dims),
+            &dims,
+            |b, _| {
+                b.iter(|| {
+                    permuted.fill(black_box(1000), &mut buf);
+                    black_box(&buf);
+                })
+            },
+        );
+        let bases: Vec<u8> = sampling::primes::PRIMES[..dims]
+            .iter()
+            .map(|&p| p as u8)
+            .collect();
+        g.bench_with_input(
+            BenchmarkId::new("halton_crate_number", dims),
+            &dims,
+            |b, _| {
+                b.iter(|| {
+                    for &i in &idx {
+                        for &base in &bases {
+                            black_box(halton::number(base, i as usize));
+                        }
                     }
-                }
-            })
-        });
+                })
+            },
+        );
     }
     g.finish();
 }

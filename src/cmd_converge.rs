@@ -48,7 +48,9 @@ impl Study {
 /// `ir converge`: measure convergence rates and error against run time.
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// Run the reduced studies (seconds instead of minutes).
+    /// Run the reduced studies (about a minute for all four on 2 cores; the full ones take tens
+    /// of minutes, most of it the path-traced references, which are cached in the output
+    /// directory and reused).
     #[arg(long)]
     pub quick: bool,
     /// Studies to run, comma-separated or repeated [default: all].
@@ -161,7 +163,7 @@ pub fn run(args: Args) -> Result<()> {
                     "sequences": s.sequences.iter().map(|k| k.name()).collect::<Vec<_>>(),
                     "reps": s.reps, "passes": s.passes, "reference_spp": s.reference_spp,
                     "clamp_floor": s.clamp_floor, "seed": s.seed,
-                    "n": "number of VPLs",
+                    "n": "nominal number of VPLs, sum over j of floor(N rho^j): the same for every sequence",
                     "error": "relative RMSE against the path-traced reference, its noise subtracted; all pixels, or without the luminaire and its 1-pixel border (masked); masked-bias: error of the mean of the repetitions",
                 });
                 (
@@ -182,7 +184,7 @@ pub fn run(args: Args) -> Result<()> {
                 let settings = json!({
                     "scene": "cornell", "width": s.width, "height": s.height, "paths": s.paths, "spp": s.spp,
                     "sequence": s.sequence.name(), "reference_spp": s.reference_spp, "seed": s.seed,
-                    "n": "VPLs (ir-cpu) or samples per pixel (path-tracer)",
+                    "n": "nominal VPLs (ir-cpu) or samples per pixel (path-tracer)",
                     "wall_s": "whole render on all threads",
                 });
                 (
@@ -210,6 +212,7 @@ pub fn run(args: Args) -> Result<()> {
             print_ratios(&series);
         }
     }
+    println!();
     eprintln!("ir converge: wrote {}", args.out.display());
     Ok(())
 }
@@ -339,13 +342,26 @@ fn print_ratios(series: &[Series]) {
         for (&(t, e), n) in pt.iter().zip(&pt_n) {
             match equal_error_speedup(&pt, &ir, e) {
                 Some(x) => println!(
-                    "  path tracer {n:>5} spp: error {:>6.2} % in {t:>8.3} s; IR {x:>7.1}× faster",
+                    "  path tracer {n:>5} spp: error {:>6.2} % in {t:>8.3} s; IR speed-up {x:>6.2}×",
                     100.0 * e
                 ),
-                None => println!(
-                    "  path tracer {n:>5} spp: error {:>6.2} % in {t:>8.3} s; IR does not reach it in the measured range",
-                    100.0 * e
-                ),
+                None => {
+                    // No crossing to interpolate: either IR's cheapest run is already better
+                    // (a lower bound on the speed-up) or IR never gets there.
+                    let cheapest = ir.iter().copied().min_by(|a, b| a.0.total_cmp(&b.0));
+                    match cheapest {
+                        Some((t_ir, e_ir)) if e_ir <= e => println!(
+                            "  path tracer {n:>5} spp: error {:>6.2} % in {t:>8.3} s; IR's cheapest run ({t_ir:.3} s, {:.2} %) is already better: speed-up ≥ {:.2}×",
+                            100.0 * e,
+                            100.0 * e_ir,
+                            t / t_ir
+                        ),
+                        _ => println!(
+                            "  path tracer {n:>5} spp: error {:>6.2} % in {t:>8.3} s; IR does not reach it in the measured range",
+                            100.0 * e
+                        ),
+                    }
+                }
             }
         }
         for &(t, e) in &ir {

@@ -49,16 +49,23 @@ pub fn run(args: Args) -> Result<()> {
     if args.count == 0 {
         bail!("--count must be at least 1");
     }
-    let options = SequenceOptions { seed: args.seed, skip: args.skip, count: Some(args.count) };
+    let options = SequenceOptions {
+        seed: args.seed,
+        skip: args.skip,
+        count: Some(args.count),
+    };
     let seq = build_sequence(kind, args.dims, &options)?;
     let format = args.format.unwrap_or_else(|| match &args.output {
         Some(p) if p.extension().is_some_and(|e| e == "npy") => Format::Npy,
         _ => Format::Csv,
     });
-    if let Some(len) = sampling::Sequence::len(&seq) {
-        if args.count > len {
-            bail!("the {kind} set has {len} points; --count {} asks for more", args.count);
-        }
+    if let Some(len) = sampling::Sequence::len(&seq)
+        && args.count > len
+    {
+        bail!(
+            "the {kind} set has {len} points; --count {} asks for more",
+            args.count
+        );
     }
     let (n, d) = (args.count, args.dims);
     let write = |w: &mut dyn Write| -> Result<()> {
@@ -105,7 +112,10 @@ pub fn run(args: Args) -> Result<()> {
             let mut lock = std::io::BufWriter::new(stdout.lock());
             match write(&mut lock).and_then(|()| lock.flush().map_err(Into::into)) {
                 // A closed pipe (`| head`) is not an error worth a message.
-                Err(e) if e.downcast_ref::<std::io::Error>().is_some_and(|io| io.kind() == std::io::ErrorKind::BrokenPipe) => {
+                Err(e)
+                    if e.downcast_ref::<std::io::Error>()
+                        .is_some_and(|io| io.kind() == std::io::ErrorKind::BrokenPipe) =>
+                {
                     Ok(())
                 }
                 r => r,

@@ -70,13 +70,13 @@ pub struct RenderArgs {
     /// Keller's ρ̄, the fraction of paths continued per bounce [default: the scene's mean reflectance].
     #[arg(long)]
     pub absorption: Option<f32>,
-    /// Geometry-term bound in units of 1/D² (D: scene diagonal), or `none` [default: 30].
+    /// Geometry-term bound in units of 1/D² (D: scene diagonal), or `none` [default: 10].
     #[arg(long)]
     pub clamp: Option<String>,
     /// Sub-pixel pattern: hammersley (whole-image shift per pass), stratified (per pixel), none [default: hammersley].
     #[arg(long)]
     pub aa: Option<String>,
-    /// Passes M: sub-pixel samples per pixel, each with 1/M of the VPLs [default: 16].
+    /// Passes M: sub-pixel samples per pixel, each with 1/M of the VPLs [default: 64].
     #[arg(long)]
     pub passes: Option<u32>,
     /// Do not add back the light the clamp removes (Kollig–Keller bias compensation is on by default).
@@ -241,7 +241,7 @@ fn parse_clamp(s: &str) -> Result<Option<f32>> {
     let x: f32 = s
         .parse()
         .with_context(|| format!("--clamp '{s}' is neither a number nor 'none'"))?;
-    if !(x > 0.0) || !x.is_finite() {
+    if x.is_nan() || x <= 0.0 || !x.is_finite() {
         bail!("--clamp {s} must be a positive number (or 'none')");
     }
     Ok(Some(x))
@@ -431,8 +431,8 @@ pub fn run_reference(a: ReferenceArgs) -> Result<()> {
     let mask = radiosity::metrics::luminaire_mask(&scene, width, height, 1)?;
     let noise = {
         let (mut v, mut n) = (0.0f64, 0.0f64);
-        for i in 0..mask.len() {
-            if mask[i] {
+        for (i, &inside) in mask.iter().enumerate() {
+            if inside {
                 let s = r.variance.pixels[i].as_dvec3();
                 v += s.x + s.y + s.z;
                 n += r.mean.pixels[i].as_dvec3().length_squared();

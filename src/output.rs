@@ -13,7 +13,10 @@ pub fn check_writable(path: &Path) -> Result<()> {
     }
     let dir = parent_dir(path);
     if !dir.is_dir() {
-        bail!("the directory of output path '{}' does not exist", path.display());
+        bail!(
+            "the directory of output path '{}' does not exist",
+            path.display()
+        );
     }
     Ok(())
 }
@@ -32,14 +35,18 @@ where
 {
     check_writable(path)?;
     let dir = parent_dir(path);
-    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
     let tmp = dir.join(format!(".{name}.tmp{}", std::process::id()));
     let result = (|| -> Result<()> {
         let file = std::fs::File::create(&tmp)
             .with_context(|| format!("cannot create '{}'", tmp.display()))?;
         let mut w = std::io::BufWriter::new(file);
         write(&mut w)?;
-        w.flush().with_context(|| format!("cannot write '{}'", path.display()))?;
+        w.flush()
+            .with_context(|| format!("cannot write '{}'", path.display()))?;
         Ok(())
     })();
     match result {

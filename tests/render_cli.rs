@@ -4,7 +4,10 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 fn ir(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_ir")).args(args).output().expect("run ir")
+    Command::new(env!("CARGO_BIN_EXE_ir"))
+        .args(args)
+        .output()
+        .expect("run ir")
 }
 
 fn scratch(name: &str) -> PathBuf {
@@ -21,7 +24,18 @@ fn s(p: &Path) -> &str {
 fn render_writes_exr_png_and_a_json_record() {
     let dir = scratch("ok");
     let out = dir.join("box.exr");
-    let r = ir(&["render", "--width", "24", "--height", "24", "--vpls", "64", "--quiet", "-o", s(&out)]);
+    let r = ir(&[
+        "render",
+        "--width",
+        "24",
+        "--height",
+        "24",
+        "--vpls",
+        "64",
+        "--quiet",
+        "-o",
+        s(&out),
+    ]);
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
     assert!(out.exists() && dir.join("box.png").exists() && dir.join("box.json").exists());
     let json: serde_json::Value =
@@ -48,18 +62,36 @@ fn partial_renders_merge_into_the_full_render() {
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
     let record: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("full.json")).unwrap()).unwrap();
-    let n = record["vpl_count"].as_u64().expect("vpl_count in the record");
-    let (a, b, m) = (dir.join("a.irpart"), dir.join("b.irpart"), dir.join("m.exr"));
+    let n = record["vpl_count"]
+        .as_u64()
+        .expect("vpl_count in the record");
+    let (a, b, m) = (
+        dir.join("a.irpart"),
+        dir.join("b.irpart"),
+        dir.join("m.exr"),
+    );
     let (r1, r2) = (format!("0..{}", n / 3), format!("{}..{n}", n / 3));
     for (range, out) in [(&r1, &a), (&r2, &b)] {
-        let r = ir(&[&["render"][..], &common, &["--vpl-range", range, "-o", s(out)]].concat());
-        assert!(r.status.success(), "{range}: {}", String::from_utf8_lossy(&r.stderr));
+        let r = ir(&[
+            &["render"][..],
+            &common,
+            &["--vpl-range", range, "-o", s(out)],
+        ]
+        .concat());
+        assert!(
+            r.status.success(),
+            "{range}: {}",
+            String::from_utf8_lossy(&r.stderr)
+        );
     }
     let r = ir(&["merge", s(&b), s(&a), "-o", s(&m)]);
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
     // The merge of the parts is the full render (sums are exact per VPL range and merged in
     // f64; the EXR stores f32, so compare to f32 precision).
-    let (x, y) = (radiosity::io::read_image(&full).unwrap(), radiosity::io::read_image(&m).unwrap());
+    let (x, y) = (
+        radiosity::io::read_image(&full).unwrap(),
+        radiosity::io::read_image(&m).unwrap(),
+    );
     let err = radiosity::metrics::relative_rmse(&y, &x, None).unwrap();
     assert!(err < 1e-6, "merged differs from full: {err}");
     // Overlapping parts are refused.
@@ -76,7 +108,15 @@ fn bad_render_input_is_one_clear_line() {
     let part = dir.join("p.irpart");
     let cases: Vec<Vec<&str>> = vec![
         vec!["render", "--width", "0", "-o", s(&o)],
-        vec!["render", "--width", "1000000", "--height", "1000000", "-o", s(&o)],
+        vec![
+            "render",
+            "--width",
+            "1000000",
+            "--height",
+            "1000000",
+            "-o",
+            s(&o),
+        ],
         vec!["render", "--sequence", "sobolev", "-o", s(&o)],
         vec!["render", "--scene", s(&missing), "-o", s(&o)],
         vec!["render", "--vpls", "0", "-o", s(&o)],
@@ -91,7 +131,14 @@ fn bad_render_input_is_one_clear_line() {
         let err = String::from_utf8_lossy(&r.stderr);
         assert!(!r.status.success(), "{args:?} should fail");
         assert!(!err.contains("panicked"), "{args:?}: {err}");
-        assert_eq!(err.trim_end().lines().filter(|l| l.starts_with("ir: error")).count(), 1, "{args:?}: {err}");
+        assert_eq!(
+            err.trim_end()
+                .lines()
+                .filter(|l| l.starts_with("ir: error"))
+                .count(),
+            1,
+            "{args:?}: {err}"
+        );
     }
     assert!(!o.exists(), "a failed command left an output file");
     std::fs::remove_dir_all(&dir).ok();

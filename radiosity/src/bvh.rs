@@ -8,7 +8,7 @@
 //! of a closed box (the ceiling around the luminaire, the block bases).
 
 use crate::geometry::{Aabb, Ray};
-use glam::{BVec4A, Vec3, Vec3A, Vec4};
+use glam::{Vec3, Vec3A};
 
 /// Number of SAH bins per axis; 16 is the usual quality/speed point for binned builds.
 const BINS: usize = 16;
@@ -240,215 +240,6 @@ impl RayPre {
     }
 }
 
-/// Scenes with at most this many triangles answer shadow rays from a flat list of
-/// [`Packet`]s (each with its box) instead of the tree: for a few dozen triangles the tree's
-/// node visits cost more than they save.
-const FLAT_MAX: usize = 256;
-
-/// Relative error margin of the packet filter, in units of the f32 machine epsilon. The filter
-/// decides a lane only when its Möller–Trumbore quantities are further than this from every
-/// decision boundary (well beyond their rounding error, a few ε); anything closer goes to the
-/// exact watertight test, so the packet path answers exactly what the watertight test would.
-const FILTER_ULPS: f32 = 256.0;
-
-/// Four triangles in structure-of-arrays form for the any-hit (shadow-ray) query: lane `i`
-/// is `tris[base + i]`. Möller–Trumbore data (vertex 0 and the two edges) is precomputed, so a
-/// shadow ray tests four triangles with a few dozen SIMD operations and no set-up per ray
-/// beyond broadcasting its origin and direction.
-#[derive(Clone, Copy, Debug)]
-struct Packet {
-    bounds_min: Vec3A,
-    bounds_max: Vec3A,
-    v0: [Vec4; 3],
-    e1: [Vec4; 3],
-    e2: [Vec4; 3],
-    /// Per lane: the largest edge-component magnitude (the scale of the rounding errors).
-    scale: Vec4,
-    /// Per lane: the unit normal and plane offset `n·p = d`, for the cheap cull of the
-    /// triangles whose plane the segment does not cross.
-    n: [Vec4; 3],
-    d: Vec4,
-    /// Per lane: the largest vertex-coordinate magnitude (the rounding scale of `n·p − d`).
-    vscale: Vec4,
-    /// Lanes holding a triangle (the last packet may be partly empty).
-    valid: BVec4A,
-    /// Index in `tris` of lane 0.
-    base: u32,
-}
-
-impl Packet {
-    fn new(tris: &[[Vec3; 3]], base: usize) -> Self {
-        let n = (tris.len() - base).min(4);
-        let mut v0 = [[0.0f32; 4]; 3];
-        let mut e1 = [[0.0f32; 4]; 3];
-        let mut e2 = [[0.0f32; 4]; 3];
-        let mut scale = [0.0f32; 4];
-        let mut nn = [[0.0f32; 4]; 3];
-        let mut dd = [0.0f32; 4];
-        let mut vscale = [0.0f32; 4];
-        let mut valid = [false; 4];
-        let mut b = Aabb::EMPTY;
-        for lane in 0..n {
-            let t = &tris[base + lane];
-            let a = t[1] - t[0];
-            let c = t[2] - t[0];
-            for k in 0..3 {
-                v0[k][lane] = t[0][k];
-                e1[k][lane] = a[k];
-                e2[k][lane] = c[k];
-                b.grow(t[k]);
-            }
-            scale[lane] = a.abs().max(c.abs()).max_element();
-            let tri = Tri::new(t);
-            for k in 0..3 {
-                nn[k][lane] = tri.n[k];
-            }
-            dd[lane] = tri.d;
-            vscale[lane] = tri.scale;
-            valid[lane] = true;
-        }
-        Self {
-            bounds_min: b.min.into(),
-            bounds_max: b.max.into(),
-            v0: v0.map(Vec4::from_array),
-            e1: e1.map(Vec4::from_array),
-            e2: e2.map(Vec4::from_array),
-            scale: Vec4::from_array(scale),
-            n: nn.map(Vec4::from_array),
-            d: Vec4::from_array(dd),
-            vscale: Vec4::from_array(vscale),
-            valid: BVec4A::new(valid[0], valid[1], valid[2], valid[3]),
-            base: base as u32,
-        }
-    }
-}
-
-/// A shadow ray as the packet test wants it: origin and direction broadcast to four lanes.
-struct PacketRay {
-    o: [Vec4; 3],
-    d: [Vec4; 3],
-    /// Largest direction-component magnitude.
-    dmax: f32,
-    /// Largest origin-coordinate magnitude.
-    omax: f32,
-    origin: Vec3A,
-    inv_dir: Vec3A,
-}
-
-impl PacketRay {
-    #[inline(always)]
-    fn new(ray: &Ray) -> Self {
-        let d = ray.dir;
-        let tiny = |c: f32| if c == 0.0 { 1e-30 } else { c };
-        Self {
-            o: [
-                Vec4::splat(ray.origin.x),
-                Vec4::splat(ray.origin.y),
-                Vec4::splat(ray.origin.z),
-            ],
-            d: [Vec4::splat(d.x), Vec4::splat(d.y), Vec4::splat(d.z)],
-            dmax: d.abs().max_element(),
-            omax: ray.origin.abs().max_element(),
-            origin: ray.origin.into(),
-            inv_dir: Vec3A::new(tiny(d.x), tiny(d.y), tiny(d.z)).recip(),
-        }
-    }
-
-    /// Same slab test as [`RayPre::slab`], as a yes/no.
-    #[inline(always)]
-    fn slab(&self, min: Vec3A, max: Vec3A, tmax: f32) -> bool {
-        let t0 = (min - self.origin) * self.inv_dir;
-        let t1 = (max - self.origin) * self.inv_dir;
-        let tn = t0.min(t1).max_element();
-        let tn = if tn > 0.0 { tn } else { 0.0 };
-        let tf = t0.max(t1).min_element();
-        let tf = if tf < tmax { tf } else { tmax };
-        tn <= tf * (1.0 + 2.0 * GAMMA3)
-    }
-
-    /// Whether the segment `(o, o + tmax·d)` certainly stays on one side of the planes of all
-    /// the packet's triangles (the same conservative test as [`RayPre::triangle`]'s).
-    #[inline(always)]
-    fn plane_culled(&self, p: &Packet, tmax: f32) -> bool {
-        let s0 = p.n[0] * self.o[0] + p.n[1] * self.o[1] + p.n[2] * self.o[2] - p.d;
-        let sd = p.n[0] * self.d[0] + p.n[1] * self.d[1] + p.n[2] * self.d[2];
-        let margin = Vec4::splat(16.0 * f32::EPSILON) * (p.vscale + Vec4::splat(self.omax));
-        let culled = if tmax.is_finite() {
-            let sdt = sd * Vec4::splat(tmax);
-            let far = margin * Vec4::splat(2.0) + Vec4::splat(4.0 * f32::EPSILON) * sdt.abs();
-            let s1 = s0 + sdt;
-            (s0.cmpgt(margin) & s1.cmpgt(far)) | (s0.cmplt(-margin) & s1.cmplt(-far))
-        } else {
-            (s0.cmpgt(margin) & sd.cmpge(Vec4::ZERO)) | (s0.cmplt(-margin) & sd.cmple(Vec4::ZERO))
-        };
-        (culled | !p.valid).all()
-    }
-
-    /// Möller–Trumbore on the four lanes of `p`: `(certain hits, undecided lanes)`. A lane is
-    /// a certain hit (miss) when all its barycentric and distance tests pass (one fails) by
-    /// more than `FILTER_ULPS` relative error; the others must be decided exactly.
-    #[inline(always)]
-    fn test(&self, p: &Packet, tmax: f32) -> (BVec4A, BVec4A) {
-        let [dx, dy, dz] = self.d;
-        let [e1x, e1y, e1z] = p.e1;
-        let [e2x, e2y, e2z] = p.e2;
-        // pvec = d × e2, det = e1 · pvec
-        let px = dy * e2z - dz * e2y;
-        let py = dz * e2x - dx * e2z;
-        let pz = dx * e2y - dy * e2x;
-        let det = e1x * px + e1y * py + e1z * pz;
-        // tvec = o − v0, u = tvec · pvec
-        let tx = self.o[0] - p.v0[0];
-        let ty = self.o[1] - p.v0[1];
-        let tz = self.o[2] - p.v0[2];
-        let u = tx * px + ty * py + tz * pz;
-        // qvec = tvec × e1, v = d · qvec, t = e2 · qvec
-        let qx = ty * e1z - tz * e1y;
-        let qy = tz * e1x - tx * e1z;
-        let qz = tx * e1y - ty * e1x;
-        let v = dx * qx + dy * qy + dz * qz;
-        let t = e2x * qx + e2y * qy + e2z * qz;
-        // Fold the sign of det in: a = |det|, and the tests become u, v, a − u − v ≥ 0 and
-        // 0 < t < tmax·a.
-        let sign = det.signum();
-        let a = det.abs();
-        let (u, v, t) = (u * sign, v * sign, t * sign);
-        let w = a - u - v;
-        // Error scales: |tvec|·|d|·|e| for u and v, |d|·|e|² for det, |tvec|·|e|² for t.
-        let eps = Vec4::splat(FILTER_ULPS * f32::EPSILON);
-        let tmag = tx.abs().max(ty.abs()).max(tz.abs());
-        let e = p.scale;
-        let dm = Vec4::splat(self.dmax);
-        let m_uv = eps * tmag * dm * e;
-        let m_det = eps * dm * e * e;
-        let m_w = m_det + m_uv + m_uv;
-        let m_t = eps * tmag * e * e;
-        // The far bound tmax·a inherits the error of a.
-        let (tmax_a, m_tf) = if tmax.is_finite() {
-            (Vec4::splat(tmax) * a, m_t + Vec4::splat(tmax) * m_det)
-        } else {
-            (Vec4::INFINITY, m_t)
-        };
-        let hit = u.cmpgt(m_uv)
-            & v.cmpgt(m_uv)
-            & w.cmpgt(m_w)
-            & t.cmpgt(m_t)
-            & (t + m_tf).cmplt(tmax_a)
-            & a.cmpgt(m_det);
-        // Only a determinant clearly away from zero has a trustworthy sign; a ray (nearly)
-        // parallel to the plane is left to the exact test.
-        let miss = a.cmpgt(m_det)
-            & (u.cmplt(-m_uv)
-                | v.cmplt(-m_uv)
-                | w.cmplt(-m_w)
-                | t.cmplt(-m_t)
-                | (t - m_tf).cmpgt(tmax_a));
-        // NaN anywhere (a degenerate lane) leaves both masks false: undecided, exact test.
-        (hit & p.valid, !(hit | miss) & p.valid)
-    }
-}
-
-static DBG: [std::sync::atomic::AtomicU64; 2] = [std::sync::atomic::AtomicU64::new(0), std::sync::atomic::AtomicU64::new(0)];
 /// γ₃ = 3ε/(1−3ε) with the f32 unit round-off ε = 2⁻²⁴ (Pharr, Jakob & Humphreys, PBRT §3.9).
 const GAMMA3: f32 = 3.0 * (f32::EPSILON * 0.5) / (1.0 - 3.0 * (f32::EPSILON * 0.5));
 
@@ -473,9 +264,6 @@ pub struct Bvh {
     tris: Vec<Tri>,
     /// `ids[i]`: index in the caller's slice of `tris[i]`.
     ids: Vec<u32>,
-    /// `tris` in leaf order, four at a time, for the flat any-hit query of small scenes
-    /// (empty above `FLAT_MAX` triangles).
-    packets: Vec<Packet>,
 }
 
 struct BuildPrim {
@@ -520,21 +308,7 @@ impl Bvh {
             .iter()
             .map(|&i| Tri::new(&triangles[i as usize]))
             .collect();
-        let ordered: Vec<[Vec3; 3]> = ids.iter().map(|&i| triangles[i as usize]).collect();
-        let packets = if ordered.len() <= FLAT_MAX {
-            (0..ordered.len())
-                .step_by(4)
-                .map(|b| Packet::new(&ordered, b))
-                .collect()
-        } else {
-            Vec::new()
-        };
-        Self {
-            nodes,
-            tris,
-            ids,
-            packets,
-        }
+        Self { nodes, tris, ids }
     }
 
     /// Number of triangles.
@@ -614,56 +388,10 @@ impl Bvh {
     }
 
     /// Whether any triangle is hit with `0 < t < tmax` (stops at the first one found).
-    ///
-    /// Small scenes test packets of four triangles (Möller–Trumbore in SIMD, with the exact
-    /// watertight test deciding only the lanes within rounding distance of an edge or of the
-    /// segment's ends), larger ones traverse the tree; both answer as the watertight test does.
-    #[inline]
     pub fn occluded(&self, ray: &Ray, tmax: f32) -> bool {
         if self.tris.is_empty() {
             return false;
         }
-        if !self.packets.is_empty() {
-            return self.occluded_flat(ray, tmax);
-        }
-        self.occluded_tree(ray, tmax)
-    }
-
-    #[doc(hidden)]
-    pub fn dbg() -> (u64, u64) { (DBG[0].load(std::sync::atomic::Ordering::Relaxed), DBG[1].load(std::sync::atomic::Ordering::Relaxed)) }
-    fn occluded_flat(&self, ray: &Ray, tmax: f32) -> bool {
-        let pr = PacketRay::new(ray);
-        let mut pre: Option<RayPre> = None;
-        for p in &self.packets {
-            if pr.plane_culled(p, tmax) || !pr.slab(p.bounds_min, p.bounds_max, tmax) {
-                continue;
-            }
-            DBG[0].fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-            let (hit, undecided) = pr.test(p, tmax);
-            if undecided.any() { DBG[1].fetch_add(1, std::sync::atomic::Ordering::Relaxed); }
-            if hit.any() {
-                return true;
-            }
-            if undecided.any() {
-                let pre = pre.get_or_insert_with(|| RayPre::new(ray));
-                let bits = undecided.bitmask();
-                for lane in 0..4 {
-                    if bits & (1 << lane) != 0
-                        && pre
-                            .triangle(&self.tris[p.base as usize + lane], tmax)
-                            .is_some()
-                    {
-                        return true;
-                    }
-                }
-            }
-        }
-        false
-    }
-
-    /// [`Bvh::occluded`] by tree traversal only (for benchmarks and tests of the packet path).
-    #[doc(hidden)]
-    pub fn occluded_tree(&self, ray: &Ray, tmax: f32) -> bool {
         let pre = RayPre::new(ray);
         let mut stack = [0u32; STACK];
         let mut sp = 0usize;

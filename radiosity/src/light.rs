@@ -65,7 +65,7 @@ impl LightSampler {
             weights.push(f64::from(mean3(m.emission)) * f64::from(t.area));
         }
         let total: f64 = weights.iter().sum();
-        if s.tris.is_empty() || !(total > 0.0) {
+        if s.tris.is_empty() || total.is_nan() || total <= 0.0 {
             return None;
         }
         let mut acc = 0.0;

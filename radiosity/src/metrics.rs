@@ -55,13 +55,11 @@ fn sums(
             });
         }
     }
-    if let Some(m) = mask {
-        if m.len() != x.pixels.len() {
-            return Err(Error::SizeMismatch {
-                a: dims(x),
-                b: (m.len(), 1),
-            });
-        }
+    if let Some(m) = mask.filter(|m| m.len() != x.pixels.len()) {
+        return Err(Error::SizeMismatch {
+            a: dims(x),
+            b: (m.len(), 1),
+        });
     }
     let (mut e, mut n, mut v) = (0.0f64, 0.0f64, 0.0f64);
     for i in 0..x.pixels.len() {
@@ -76,7 +74,7 @@ fn sums(
             v += s.x + s.y + s.z;
         }
     }
-    if !(n > 0.0) {
+    if n.is_nan() || n <= 0.0 {
         return Err(Error::InvalidSetting {
             name: "reference",
             reason: "the reference is black over the mask".into(),
@@ -106,11 +104,12 @@ pub fn luminaire_mask(
                         x as f32 + (i as f32 + 0.5) / 8.0,
                         y as f32 + (j as f32 + 0.5) / 8.0,
                     );
-                    if let Some(h) = scene.intersect(&ray, f32::INFINITY) {
-                        if h.front_face && scene.material(h.material).is_emissive() {
-                            lum[y * width + x] = true;
-                            break 'probe;
-                        }
+                    let seen = scene.intersect(&ray, f32::INFINITY);
+                    if seen
+                        .is_some_and(|h| h.front_face && scene.material(h.material).is_emissive())
+                    {
+                        lum[y * width + x] = true;
+                        break 'probe;
                     }
                 }
             }

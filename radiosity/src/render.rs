@@ -37,14 +37,25 @@ use std::f32::consts::PI;
 use std::ops::Range;
 use std::str::FromStr;
 
-/// Default geometry-term clamp, in units of `1/D²` (`D`: scene diagonal): `G ≤ 30/D²`, i.e.
-/// the clamp acts only where two facing points are closer than `D/√30 ≈ 0.18·D` (176 mm in the
+/// Default geometry-term clamp, in units of `1/D²` (`D`: scene diagonal): `G ≤ 10/D²`, i.e.
+/// the clamp acts only where two facing points are closer than `D/√10 ≈ 0.32·D` (300 mm in the
 /// Cornell box). With the bias compensation on (the default) the light it removes is added back
 /// by short cosine-sampled paths, so a strong clamp removes the VPL splotches without darkening
-/// corners; chosen by measurement against the path-traced reference (30 beat 100 and 300).
-pub const DEFAULT_CLAMP: f32 = 30.0;
-/// Default number of passes (sub-pixel samples).
-pub const DEFAULT_PASSES: u32 = 16;
+/// corners. Chosen by measurement against the path-traced reference (128×128 Cornell box,
+/// 2048 paths, 512-spp reference, noise-corrected relative RMSE, 64 passes): 10 gave 4.0 %,
+/// 30 gave 4.9 %; stronger clamps are worse (3: 14 %, 1: 46 %), the compensation's depth
+/// limit (four levels) then presumably cutting off light it should restore (not investigated).
+pub const DEFAULT_CLAMP: f32 = 10.0;
+/// Default number of passes (sub-pixel samples, and compensation rays per pixel). More passes
+/// cost little (one camera ray and one compensation ray per pixel and pass; the VPLs are
+/// split between the passes) and reduce the compensation's grain: at 2048 paths, clamp 30,
+/// 16 → 64 passes took the error from 5.7 % to 4.9 % at the same gather time.
+///
+/// With both defaults the default 512×512 render (2048 paths) is 4.1 % from a 512-spp
+/// path-traced reference (noise-corrected; 16 passes and clamp 30 gave 5.6 %): the 3 %
+/// needs more light paths (at 128×128, 16 passes, clamp 30: 5.7 % at 2048 paths, 4.0 % at
+/// 4096), which the gather's cost does not yet allow in a minute.
+pub const DEFAULT_PASSES: u32 = 64;
 
 /// How the sub-pixel positions of the passes are chosen.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -276,13 +287,11 @@ fn validate(s: &GatherSettings, vpls: &VplSet) -> Result<Range<usize>> {
             reason: format!("{} is outside 1..=65536", s.passes),
         });
     }
-    if let Some(c) = s.clamp {
-        if !(c > 0.0) || c.is_nan() {
-            return Err(Error::InvalidSetting {
-                name: "clamp",
-                reason: format!("the bound {c} must be positive (or none)"),
-            });
-        }
+    if let Some(c) = s.clamp.filter(|c| c.is_nan() || *c <= 0.0) {
+        return Err(Error::InvalidSetting {
+            name: "clamp",
+            reason: format!("the bound {c} must be positive (or none)"),
+        });
     }
     let n = vpls.vpls.len();
     let r = s.vpl_range.clone().unwrap_or(0..n);
@@ -508,7 +517,7 @@ fn compensate(
         let d = y.position - x;
         let r2 = d.length_squared();
         let g = (n.dot(d) / r2) * (-y.normal.dot(d) / r2);
-        if !(g > bound) || !g.is_finite() {
+        if !g.is_finite() || g <= bound {
             break;
         }
         weight *= 1.0 - bound / g;
@@ -533,7 +542,7 @@ fn compensate(
 /// The most square `a × b = m` grid (`a ≤ b`).
 fn strata_grid(m: usize) -> (usize, usize) {
     let mut a = (m as f64).sqrt() as usize;
-    while a > 1 && m % a != 0 {
+    while a > 1 && !m.is_multiple_of(a) {
         a -= 1;
     }
     let a = a.max(1);

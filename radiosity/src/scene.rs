@@ -194,7 +194,7 @@ impl SceneBuilder {
                 let area = 0.5 * c.length();
                 // Degenerate relative to the scene's size: an area below (1e-6·diagonal)² is
                 // rounding noise, and its normal would be meaningless.
-                if !(area > (1e-6 * diag) * (1e-6 * diag)) || !c.is_finite() {
+                if area.is_nan() || area <= (1e-6 * diag) * (1e-6 * diag) || !c.is_finite() {
                     return Err(Error::DegenerateTriangle {
                         mesh: mesh.name.clone(),
                         triangle: ti,

@@ -31,7 +31,11 @@ impl Random {
             return Err(Error::ZeroDimensions);
         }
         if dims > Self::MAX_DIMS {
-            return Err(Error::TooManyDimensions { what: "Random", requested: dims, max: Self::MAX_DIMS });
+            return Err(Error::TooManyDimensions {
+                what: "Random",
+                requested: dims,
+                max: Self::MAX_DIMS,
+            });
         }
         Ok(Random { dims, seed })
     }

@@ -24,7 +24,7 @@ fn err(e: impl std::fmt::Display) -> anyhow::Error {
 
 /// One colour per sequence name, the same in every panel and figure.
 fn color(sequence: &str) -> RGBColor {
-    const ORDER: [&str; 9] = [
+    const ORDER: [&str; 11] = [
         "random",
         "halton",
         "scrambled-halton",
@@ -33,9 +33,11 @@ fn color(sequence: &str) -> RGBColor {
         "hammersley",
         "jittered-hammersley",
         "stratified",
+        "scrambled-halton-clamped",
+        "ir-cpu",
         "path-tracer",
     ];
-    const COLORS: [RGBColor; 9] = [
+    const COLORS: [RGBColor; 11] = [
         RGBColor(120, 120, 120),
         RGBColor(31, 119, 180),
         RGBColor(23, 190, 207),
@@ -44,6 +46,8 @@ fn color(sequence: &str) -> RGBColor {
         RGBColor(44, 160, 44),
         RGBColor(148, 103, 189),
         RGBColor(140, 86, 75),
+        RGBColor(227, 119, 194),
+        RGBColor(214, 39, 40),
         RGBColor(0, 0, 0),
     ];
     let i = ORDER
@@ -152,11 +156,10 @@ fn draw<DB: DrawingBackend>(
             .map_err(err)?;
         chart
             .configure_mesh()
-            .x_desc(if time {
-                "wall time per estimate [s]"
-            } else {
-                "N"
-            })
+            .x_desc(if time { "wall time [s]" } else { "N" })
+            // Few labels: a log axis spanning under a decade otherwise labels every minor tick.
+            .x_labels(6)
+            .y_labels(6)
             .y_desc("RMSE")
             .x_label_formatter(&|x| format!("{x:.0e}"))
             .y_label_formatter(&|y| format!("{y:.0e}"))

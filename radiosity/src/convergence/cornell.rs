@@ -77,6 +77,21 @@ pub fn reference(
     Ok(r)
 }
 
+/// The number of VPLs fractional absorption prescribes for `paths` light paths (`Σ_j ⌊N ρ̄^j⌋`):
+/// the same for every sequence and seed, so rows group by it. The walk itself can store fewer,
+/// and how many fewer depends on the sequence and seed: a path that leaves the scene (the Cornell
+/// box is open towards the camera) ends early.
+fn nominal_vpls(scene: &Scene, paths: u32) -> Result<u64> {
+    let walk = WalkSettings {
+        paths,
+        ..WalkSettings::default()
+    };
+    let rho = crate::vpl::resolve_absorption(scene, &walk)?;
+    Ok(crate::vpl::depth_counts(paths, rho, walk.max_bounces)
+        .iter()
+        .sum())
+}
+
 /// Relative RMSE of `x` against the reference, over all pixels and over `mask`.
 fn errors(x: &Image, r: &ReferenceImage, mask: &[bool]) -> Result<[f64; 2]> {
     let all = relative_rmse_debiased(x, &r.mean, &r.variance, None)?.0;
@@ -97,7 +112,8 @@ pub struct CornellStudy {
     pub width: usize,
     /// Image height.
     pub height: usize,
-    /// Numbers of light paths `N`; the VPL count (≈ `N/(1 − ρ̄)`) is what the rows report.
+    /// Numbers of light paths `N`; the rows report the nominal VPL count (≈ `N/(1 − ρ̄)`, see
+    /// `nominal_vpls`), which does not depend on the sequence.
     pub paths: Vec<u32>,
     /// Walk sequences. Plain Halton is deterministic: its repetitions differ only in the
     /// sub-pixel jitter, so its spread is the anti-aliasing noise alone.
@@ -116,8 +132,8 @@ pub struct CornellStudy {
 }
 
 impl CornellStudy {
-    /// The reduced study of `ir converge --quick`: 32×32, `N = 4 … 1024` paths (≈ 10 … 2 400
-    /// VPLs), 4 repetitions, a 4096-spp reference.
+    /// The reduced study of `ir converge --quick`: 32×32, `N = 4 … 1024` paths (≈ 10 … 2 000
+    /// VPLs), 4 repetitions, a 2048-spp reference.
     pub fn quick() -> Self {
         Self {
             width: 32,
@@ -131,7 +147,7 @@ impl CornellStudy {
             ],
             reps: 4,
             passes: 16,
-            reference_spp: 4096,
+            reference_spp: 2048,
             clamp_floor: true,
             seed: 1,
         }
@@ -192,7 +208,7 @@ impl CornellStudy {
         for (vi, (name, kind, compensate)) in variants.iter().enumerate() {
             for &paths in &self.paths {
                 let mut sum = vec![DVec3::ZERO; self.width * self.height];
-                let mut n_vpls = 0;
+                let n_vpls = nominal_vpls(scene, paths)?;
                 let mut walls = 0.0;
                 for rep in 0..self.reps {
                     let seed = rep_seed(self.seed, 0xc0 + vi as u64, rep);
@@ -211,11 +227,10 @@ impl CornellStudy {
                     cfg.gather.seed = seed;
                     cfg.gather.compensate = *compensate;
                     let t = Instant::now();
-                    let (vpls, acc) = crate::render::render(scene, &cfg)?;
+                    let (_, acc) = crate::render::render(scene, &cfg)?;
                     let image = acc.image();
                     let wall_s = t.elapsed().as_secs_f64();
                     walls += wall_s;
-                    n_vpls = vpls.vpls.len() as u64;
                     for (s, p) in sum.iter_mut().zip(&image.pixels) {
                         *s += p.as_dvec3();
                     }
@@ -283,12 +298,12 @@ pub struct TimeStudy {
 }
 
 impl TimeStudy {
-    /// The reduced study: 64×64, IR with 16 … 4096 paths, the path tracer at 1 … 256 spp,
-    /// a 4096-spp reference.
+    /// The reduced study: 48×48, IR with 16 … 4096 paths, the path tracer at 1 … 256 spp,
+    /// a 2048-spp reference (its noise is subtracted from the errors, see the module docs).
     pub fn quick() -> Self {
         Self {
-            width: 64,
-            height: 64,
+            width: 48,
+            height: 48,
             paths: vec![16, 64, 256, 1024, 4096],
             spp: vec![1, 4, 16, 64, 256],
             sequence: crate::DEFAULT_SEQUENCE,
@@ -363,11 +378,11 @@ impl TimeStudy {
             cfg.gather.height = self.height;
             cfg.gather.seed = self.seed;
             let t = Instant::now();
-            let (vpls, acc) = crate::render::render(scene, &cfg)?;
+            let (_, acc) = crate::render::render(scene, &cfg)?;
             let image = acc.image();
             push(
                 "ir-cpu",
-                vpls.vpls.len() as u64,
+                nominal_vpls(scene, paths)?,
                 &image,
                 t.elapsed().as_secs_f64(),
             )?;
