@@ -134,18 +134,11 @@ impl DigitReverser {
     /// The digit reversal of `index` as the exact fraction `(rev, den)`, `rev < den`,
     /// `den` a power of the chunk size (not reduced).
     #[inline]
-    pub fn reverse(&self, mut index: u64) -> (u128, u128) {
-        let (mut rev, mut den) = (0u64, 1u64);
-        while index != 0 {
-            if den > self.den_limit {
-                return self.reverse_wide(index, rev as u128, den as u128);
-            }
-            let (q, c) = self.div.div_rem(index);
-            rev = rev * self.chunk + self.table[c as usize] as u64;
-            den *= self.chunk;
-            index = q;
+    pub fn reverse(&self, index: u64) -> (u128, u128) {
+        match self.reverse_narrow(index) {
+            Some((rev, den)) => (rev as u128, den as u128),
+            None => self.reverse_wide(index, 0, 1),
         }
-        (rev as u128, den as u128)
     }
 
     #[cold]

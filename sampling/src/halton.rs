@@ -16,7 +16,7 @@
 
 use crate::digits::FastDiv;
 use crate::float::{fixed_to_f32, fixed_to_f64};
-use crate::primes::{PRIMES, is_prime};
+use crate::primes::{PRIMES, check_base};
 use crate::radical_inverse::Radix;
 use crate::scramble::{
     derive_seed, faure_permutation, hashed_permutation, owen_scramble, permutation_rng,
@@ -340,15 +340,7 @@ impl Halton {
         }
         let mut out = Vec::with_capacity(bases.len());
         for &b in bases {
-            if !is_prime(b) {
-                return Err(Error::NotPrime(b));
-            }
-            if b >= 1 << 23 {
-                return Err(Error::InvalidParameter(format!(
-                    "base {b} is too large (at most 2^23)"
-                )));
-            }
-            out.push(b as u32);
+            out.push(check_base(b)?);
         }
         Self::build(out, randomizer, 1)
     }

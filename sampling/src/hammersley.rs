@@ -3,7 +3,7 @@
 use crate::digits::ratio_to_f32;
 use crate::digits::ratio_to_f64;
 use crate::float::{ONE_MINUS_EPSILON, ONE_MINUS_EPSILON_F32, fixed_to_f64};
-use crate::primes::PRIMES;
+use crate::primes::{PRIMES, check_base};
 use crate::radical_inverse::Radix;
 use crate::scramble::derive_seed;
 use crate::{Error, Result, Sequence};
@@ -54,15 +54,7 @@ impl Hammersley {
         }
         let mut radices = Vec::with_capacity(bases.len());
         for &b in bases {
-            if !crate::primes::is_prime(b) {
-                return Err(Error::NotPrime(b));
-            }
-            if b >= 1 << 23 {
-                return Err(Error::InvalidParameter(format!(
-                    "base {b} is too large (at most 2^23)"
-                )));
-            }
-            radices.push(Radix::new(b as u32, None));
+            radices.push(Radix::new(check_base(b)?, None));
         }
         Ok(Hammersley { n, radices })
     }

@@ -37,3 +37,27 @@ pub fn is_prime(n: u64) -> bool {
     }
     true
 }
+
+/// Largest radical-inverse base (exclusive): the exact kernels need `b^n < 2^87` for every
+/// `u64` index.
+pub const MAX_BASE: u64 = 1 << 23;
+
+/// Validates a radical-inverse base: a prime below [`MAX_BASE`].
+///
+/// ```
+/// use sampling::{Error, primes::check_base};
+/// assert_eq!(check_base(7), Ok(7));
+/// assert_eq!(check_base(9), Err(Error::NotPrime(9)));
+/// assert!(check_base(16_777_259).is_err()); // prime, but too large
+/// ```
+pub fn check_base(base: u64) -> crate::Result<u32> {
+    if !is_prime(base) {
+        return Err(crate::Error::NotPrime(base));
+    }
+    if base >= MAX_BASE {
+        return Err(crate::Error::InvalidParameter(format!(
+            "base {base} is too large (at most 2^23)"
+        )));
+    }
+    Ok(base as u32)
+}

@@ -7,8 +7,8 @@
 
 use crate::digits::{DigitReverser, ratio_to_f32, ratio_to_f64};
 use crate::float::{fixed_to_f32, fixed_to_f64};
-use crate::primes::is_prime;
-use crate::{Error, Result, Sequence};
+use crate::primes::check_base;
+use crate::{Result, Sequence};
 
 /// The exact radical inverse of `index` in `base` as `(numerator, denominator)`,
 /// by plain digit-by-digit arithmetic — the reference the fast kernels are tested against.
@@ -38,16 +38,8 @@ pub fn exact(index: u64, base: u64) -> (u128, u128) {
 /// assert!(radical_inverse(4, 1).is_err());
 /// ```
 pub fn radical_inverse(base: u64, index: u64) -> Result<f64> {
-    if !is_prime(base) {
-        return Err(Error::NotPrime(base));
-    }
-    if base == 2 {
+    if check_base(base)? == 2 {
         return Ok(fixed_to_f64(index.reverse_bits()));
-    }
-    if base >= 1 << 23 {
-        return Err(Error::InvalidParameter(format!(
-            "base {base} is too large (at most 2^23)"
-        )));
     }
     Ok(ratio_to_f64(exact(index, base)))
 }
@@ -58,16 +50,8 @@ pub fn radical_inverse(base: u64, index: u64) -> Result<f64> {
 /// assert_eq!(sampling::radical_inverse_f32(3, 2).unwrap(), 2.0f32 / 3.0);
 /// ```
 pub fn radical_inverse_f32(base: u64, index: u64) -> Result<f32> {
-    if !is_prime(base) {
-        return Err(Error::NotPrime(base));
-    }
-    if base == 2 {
+    if check_base(base)? == 2 {
         return Ok(fixed_to_f32(index.reverse_bits()));
-    }
-    if base >= 1 << 23 {
-        return Err(Error::InvalidParameter(format!(
-            "base {base} is too large (at most 2^23)"
-        )));
     }
     Ok(ratio_to_f32(exact(index, base)))
 }
@@ -120,16 +104,8 @@ pub struct VanDerCorput {
 impl VanDerCorput {
     /// The sequence in `base`, which must be a prime below 2^23.
     pub fn new(base: u64) -> Result<Self> {
-        if !is_prime(base) {
-            return Err(Error::NotPrime(base));
-        }
-        if base >= 1 << 23 {
-            return Err(Error::InvalidParameter(format!(
-                "base {base} is too large (at most 2^23)"
-            )));
-        }
         Ok(VanDerCorput {
-            radix: Radix::new(base as u32, None),
+            radix: Radix::new(check_base(base)?, None),
         })
     }
 }

@@ -316,7 +316,6 @@ impl Sobol {
                 c[j] = self.cum[k * D + j];
             }
         }
-        let owen = !self.owen_seeds.is_empty();
         let mut index = start;
         for (n, row) in out.chunks_exact_mut(D).enumerate() {
             if n > 0 {
@@ -328,11 +327,7 @@ impl Sobol {
                 }
             }
             for j in 0..D {
-                row[j] = if owen {
-                    emit(owen_scramble_reversed(state[j], self.owen_seeds[j]).reverse_bits())
-                } else {
-                    emit(state[j] ^ self.shift[j])
-                };
+                row[j] = emit(self.finish(state[j], j));
             }
         }
     }
