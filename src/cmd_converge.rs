@@ -11,7 +11,7 @@
 mod plot;
 
 use crate::output::write_atomic;
-use anyhow::{Context, Result, bail};
+use anyhow::{Context, Result};
 use radiosity::convergence::cornell::{
     CornellStudy, TimeStudy, equal_error_speedup, error_at_time,
 };
@@ -78,10 +78,8 @@ pub struct Args {
 
 /// Runs `ir converge`.
 pub fn run(args: Args) -> Result<()> {
+    crate::limits::check_threads(args.threads)?;
     if let Some(t) = args.threads {
-        if t == 0 {
-            bail!("--threads must be at least 1");
-        }
         // A second initialisation (impossible here: one command per process) would only keep the first.
         let _ = rayon::ThreadPoolBuilder::new()
             .num_threads(t)

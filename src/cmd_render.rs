@@ -9,7 +9,9 @@ use crate::output::{check_writable, write_atomic};
 use anyhow::{Context, Result, bail};
 use radiosity::loader::{RenderDefaults, load_scene};
 use radiosity::reference::{ReferenceSettings, path_trace};
-use radiosity::render::{AntiAliasing, DEFAULT_CLAMP, DEFAULT_PASSES, GatherSettings, gather};
+use radiosity::render::{
+    AntiAliasing, DEFAULT_CLAMP, DEFAULT_INTERLEAVE, DEFAULT_PASSES, GatherSettings, gather,
+};
 use radiosity::{Accumulation, Image, RenderConfig, Scene, WalkSettings};
 use sampling::SequenceKind;
 use serde_json::{Value, json};
@@ -17,17 +19,31 @@ use std::ops::Range;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-/// Compute backend (only the CPU one exists; the flag keeps the command line stable).
+/// Compute backend of the gathering phase.
 #[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Backend {
     /// Multi-threaded CPU renderer (rayon).
     Cpu,
+    /// wgpu: a shadow-mapped render pass per group of VPLs, accumulated in f32 and folded
+    /// into f64 (a real GPU, else lavapipe, else GL). Lambertian scenes; no bias compensation.
+    Gpu,
+}
+
+impl Backend {
+    fn name(self) -> &'static str {
+        match self {
+            Backend::Cpu => "cpu",
+            Backend::Gpu => "gpu",
+        }
+    }
 }
 
 /// Options shared by `render` and `reference`.
 #[derive(clap::Args, Debug, Clone)]
 pub struct CommonArgs {
-    /// `cornell` (the built-in measured Cornell box), a scene file (.toml/.json) or an .obj.
+    /// `cornell` (the built-in measured Cornell box), `cornell-glossy` / `cornell-glossy-sharp`
+    /// (glossy tall block, roughness 0.25 / 0.1), `cornell-mirror` (mirror tall block), a scene
+    /// file (.toml/.json) or an .obj.
     #[arg(long, default_value = "cornell")]
     pub scene: String,
     /// Image width in pixels [default: 512].
@@ -43,7 +59,7 @@ pub struct CommonArgs {
     #[arg(long)]
     pub threads: Option<usize>,
     /// Multiplier applied before tone mapping the PNG (the EXR is always unscaled radiance).
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, default_value_t = 1.0, value_parser = crate::limits::positive_f32)]
     pub exposure: f32,
     /// No progress bar.
     #[arg(long, short)]
@@ -58,7 +74,7 @@ pub struct RenderArgs {
     /// Compute backend.
     #[arg(long, value_enum, default_value = "cpu")]
     pub backend: Backend,
-    /// Number of light paths N (Keller's N; about N/(1−ρ̄) VPLs result) [default: 2048].
+    /// Number of light paths N (Keller's N; about N/(1−ρ̄) VPLs result) [default: 4096].
     #[arg(long)]
     pub vpls: Option<u32>,
     /// Largest number of bounces (0: direct light only) [default: until fractional absorption ends].
@@ -79,9 +95,23 @@ pub struct RenderArgs {
     /// Passes M: sub-pixel samples per pixel, each with 1/M of the VPLs [default: 64].
     #[arg(long)]
     pub passes: Option<u32>,
+    /// Interleaved sampling: tile side n (each pixel gathers 1/n² of every pass's VPLs, then a
+    /// geometry-aware filter averages the irradiance over its n×n neighbours on the same surface);
+    /// 1 turns it off. CPU backend, Lambertian scenes [default: 3].
+    #[arg(long)]
+    pub interleave: Option<u32>,
     /// Do not add back the light the clamp removes (Kollig–Keller bias compensation is on by default).
     #[arg(long)]
     pub no_compensation: bool,
+    /// Cull VPLs that face away from every surface a coarse grid of camera rays sees (zero-power
+    /// VPLs are always skipped). A heuristic: a receiver smaller than the 32×32 probe grid
+    /// can be missed.
+    #[arg(long)]
+    pub cull: bool,
+    /// Also cull VPLs whose estimated contribution is below this fraction of the average
+    /// VPL's; the estimated share of the light dropped is reported.
+    #[arg(long, value_name = "FRACTION", allow_negative_numbers = true)]
+    pub cull_threshold: Option<f64>,
     /// Render only VPLs a..b (indices into the walk's VPL list) into a partial file for `ir merge`.
     #[arg(long, value_name = "A..B")]
     pub vpl_range: Option<String>,
@@ -121,7 +151,7 @@ pub struct MergeArgs {
     #[arg(short, long, default_value = "merged.exr")]
     pub output: PathBuf,
     /// Multiplier applied before tone mapping the PNG.
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, default_value_t = 1.0, value_parser = crate::limits::positive_f32)]
     pub exposure: f32,
     /// Accept a set of parts that does not cover every VPL (the image is then a partial sum).
     #[arg(long)]
@@ -157,11 +187,11 @@ fn outputs(path: &Path) -> Result<Outputs> {
 }
 
 fn load(spec: &str) -> Result<(Scene, RenderDefaults, String)> {
-    if spec == "cornell" {
+    if radiosity::cornell::CORNELL_VARIANTS.contains(&spec) {
         return Ok((
-            radiosity::cornell_box()?,
+            radiosity::cornell::cornell_variant(spec)?,
             RenderDefaults::default(),
-            "cornell".into(),
+            spec.into(),
         ));
     }
     let (s, d) =
@@ -170,11 +200,9 @@ fn load(spec: &str) -> Result<(Scene, RenderDefaults, String)> {
 }
 
 fn pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {
+    crate::limits::check_threads(threads)?;
     let mut b = rayon::ThreadPoolBuilder::new();
     if let Some(t) = threads {
-        if t == 0 {
-            bail!("--threads must be at least 1");
-        }
         b = b.num_threads(t);
     }
     Ok(b.build()?)
@@ -250,7 +278,6 @@ fn parse_clamp(s: &str) -> Result<Option<f32>> {
 /// Runs `ir render`.
 pub fn run_render(a: RenderArgs) -> Result<()> {
     let t0 = Instant::now();
-    let Backend::Cpu = a.backend;
     let range = a.vpl_range.as_deref().map(parse_range).transpose()?;
     let partial_out = a.output.with_extension("irpart");
     let out = if range.is_some() {
@@ -296,10 +323,25 @@ pub fn run_render(a: RenderArgs) -> Result<()> {
             clamp,
             seed,
             vpl_range: range.clone(),
-            compensate: !a.no_compensation,
+            // Kollig–Keller compensation is CPU-only (the GPU gather refuses it).
+            compensate: !a.no_compensation && a.backend == Backend::Cpu,
+            interleave: if a.backend == Backend::Cpu {
+                a.interleave.unwrap_or(DEFAULT_INTERLEAVE)
+            } else {
+                1
+            },
         },
     };
     radiosity::camera::check_resolution(width, height)?;
+    let rho = radiosity::vpl::resolve_absorption(&scene, &config.walk)?;
+    let total_vpls: u64 =
+        radiosity::vpl::depth_counts(config.walk.paths, rho, config.walk.max_bounces)
+            .iter()
+            .sum();
+    crate::limits::check_memory(
+        radiosity::memory::gather_bytes(width, height, total_vpls),
+        &format!("a {width}×{height} render of {total_vpls} VPLs"),
+    )?;
     let reference = match &a.compare {
         Some(p) => Some(load_reference(p, width, height)?),
         None => None,
@@ -308,15 +350,53 @@ pub fn run_render(a: RenderArgs) -> Result<()> {
     let threads = pool.current_num_threads();
     let t1 = Instant::now();
     let vpls = pool.install(|| radiosity::walk(&scene, &config))?;
+    let (vpls, cull_report) = if a.cull || a.cull_threshold.is_some() {
+        let cs = radiosity::cull::CullSettings {
+            facing: a.cull,
+            threshold: a.cull_threshold,
+            secondary: config.gather.compensate || scene.has_mirror(),
+            clamp,
+            ..Default::default()
+        };
+        let (v, r) = radiosity::cull::cull(&scene, &vpls, &cs)?;
+        (v, Some(r))
+    } else {
+        (vpls, None)
+    };
     let t_walk = t1.elapsed().as_secs_f64();
     let pb = progress_bar(height as u64, a.common.quiet, "gathering");
     let t2 = Instant::now();
-    let acc = pool.install(|| gather(&scene, &vpls, &config.gather, &|n| pb.inc(n)))?;
+    let mut adapter = None;
+    let acc = match a.backend {
+        Backend::Cpu => pool.install(|| gather(&scene, &vpls, &config.gather, &|n| pb.inc(n)))?,
+        Backend::Gpu => {
+            if scene.has_glossy() || scene.has_mirror() {
+                bail!(
+                    "the GPU backend renders Lambertian scenes only; use --backend cpu for glossy or mirror materials"
+                );
+            }
+            if !a.no_compensation && !a.common.quiet {
+                eprintln!("ir: the GPU backend has no bias compensation; rendering without it");
+            }
+            let mut gpu = radiosity::gpu::GpuRenderer::new()?;
+            eprintln!("ir: GPU adapter: {}", gpu.adapter());
+            adapter = Some(gpu.adapter().to_string());
+            let acc = gpu.gather(
+                &scene,
+                &vpls,
+                &config.gather,
+                &radiosity::gpu::GpuSettings::default(),
+            )?;
+            pb.inc(height as u64);
+            acc
+        }
+    };
     let t_gather = t2.elapsed().as_secs_f64();
     pb.finish_and_clear();
     let settings = json!({
         "scene": scene_name,
-        "backend": "cpu",
+        "backend": a.backend.name(),
+        "adapter": adapter,
         "width": width,
         "height": height,
         "paths": config.walk.paths,
@@ -326,6 +406,7 @@ pub fn run_render(a: RenderArgs) -> Result<()> {
         "clamp": clamp,
         "aa": aa.name(),
         "passes": config.gather.passes,
+        "interleave": config.gather.interleave,
         "compensation": config.gather.compensate,
         "seed": seed,
     });
@@ -342,6 +423,17 @@ pub fn run_render(a: RenderArgs) -> Result<()> {
         "shadow_rays": acc.shadow_rays,
         "ns_per_vpl_pixel": t_gather * 1e9 * threads as f64 / (vpls.vpls.len().max(1) as f64 * (width * height) as f64),
     });
+    if let Some(r) = &cull_report {
+        record["cull"] = json!({
+            "input_vpls": r.input,
+            "zero_power": r.zero_power,
+            "facing_away": r.facing_away,
+            "below_threshold": r.below_threshold,
+            "receivers": r.receivers,
+            "facing_skipped": r.facing_skipped,
+            "threshold_energy_fraction_estimate": r.threshold_energy_fraction,
+        });
+    }
     if let Some(out) = out {
         let image = acc.image();
         if let Some((r, var)) = &reference {
@@ -422,6 +514,10 @@ pub fn run_reference(a: ReferenceArgs) -> Result<()> {
         max_bounces: a.bounces,
     };
     radiosity::camera::check_resolution(width, height)?;
+    crate::limits::check_memory(
+        radiosity::memory::reference_bytes(width, height),
+        &format!("a {width}×{height} reference"),
+    )?;
     let pool = pool(a.common.threads)?;
     let pb = progress_bar(height as u64, a.common.quiet, "path tracing");
     let t1 = Instant::now();
@@ -438,7 +534,8 @@ pub fn run_reference(a: ReferenceArgs) -> Result<()> {
                 n += r.mean.pixels[i].as_dvec3().length_squared();
             }
         }
-        (v / n).sqrt()
+        // No lit pixel outside the luminaire (a tiny image): the relative noise is undefined.
+        if n > 0.0 { Some((v / n).sqrt()) } else { None }
     };
     let record = json!({
         "command": "reference",
@@ -452,9 +549,9 @@ pub fn run_reference(a: ReferenceArgs) -> Result<()> {
     write_images(&out, &r.mean, a.common.exposure, &record)?;
     if !a.common.quiet {
         eprintln!(
-            "ir: {} spp in {t_trace:.1} s, relative noise {:.3}%; wrote {}",
+            "ir: {} spp in {t_trace:.1} s, relative noise {}; wrote {}",
             s.spp,
-            100.0 * noise,
+            noise.map_or("n/a".to_string(), |x| format!("{:.3}%", 100.0 * x)),
             out.exr.display()
         );
     }

@@ -143,3 +143,63 @@ fn bad_render_input_is_one_clear_line() {
     assert!(!o.exists(), "a failed command left an output file");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn glossy_and_mirror_variants_render_and_cull_reports() {
+    let dir = scratch("variants");
+    for scene in ["cornell-glossy", "cornell-mirror"] {
+        let out = dir.join(format!("{scene}.exr"));
+        let r = ir(&[
+            "render",
+            "--scene",
+            scene,
+            "--width",
+            "12",
+            "--height",
+            "12",
+            "--vpls",
+            "32",
+            "--passes",
+            "4",
+            "--cull",
+            "--cull-threshold",
+            "0.1",
+            "--quiet",
+            "-o",
+            s(&out),
+        ]);
+        assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+        let json: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.with_extension("json")).unwrap())
+                .unwrap();
+        assert_eq!(json["settings"]["scene"], scene);
+        assert!(json["cull"]["input_vpls"].as_u64().unwrap() > 0, "{json}");
+    }
+    // An unknown variant and a bad threshold are one clear error each.
+    let r = ir(&[
+        "render",
+        "--scene",
+        "cornell-chrome",
+        "--quiet",
+        "-o",
+        s(&dir.join("x.exr")),
+    ]);
+    assert!(!r.status.success());
+    let r = ir(&[
+        "render",
+        "--width",
+        "8",
+        "--height",
+        "8",
+        "--vpls",
+        "8",
+        "--cull-threshold",
+        "-1",
+        "--quiet",
+        "-o",
+        s(&dir.join("y.exr")),
+    ]);
+    assert!(!r.status.success());
+    assert!(String::from_utf8_lossy(&r.stderr).contains("cull-threshold"));
+    std::fs::remove_dir_all(&dir).ok();
+}

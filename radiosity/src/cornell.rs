@@ -71,6 +71,56 @@ struct Derived {
 /// assert!((p.x - std::f32::consts::PI * 18.387 * 13650.0).abs() < 1.0);
 /// ```
 pub fn cornell_box() -> Result<Scene> {
+    cornell_box_with(None)
+}
+
+/// Names of the built-in Cornell box variants accepted by [`cornell_variant`].
+pub const CORNELL_VARIANTS: [&str; 4] = [
+    "cornell",
+    "cornell-glossy",
+    "cornell-glossy-sharp",
+    "cornell-mirror",
+];
+
+/// A built-in variant of the Cornell box, by name:
+///
+/// * `cornell`: the measured box ([`cornell_box`]);
+/// * `cornell-glossy`: the tall block glossy, `ρd = 0.25·white`, a grey Phong lobe
+///   `ρs = 0.6` of roughness `β = 0.25` (exponent 30);
+/// * `cornell-glossy-sharp`: the same with `β = 0.1` (exponent 198);
+/// * `cornell-mirror`: the tall block an ideal mirror of reflectance 0.9.
+///
+/// ```
+/// let s = radiosity::cornell::cornell_variant("cornell-mirror").unwrap();
+/// assert!(s.has_mirror() && !s.has_glossy());
+/// assert!(radiosity::cornell::cornell_variant("cornell-chrome").is_err());
+/// ```
+pub fn cornell_variant(name: &str) -> Result<Scene> {
+    let white = Vec3::new(0.885809, 0.698859, 0.666422);
+    let tall = match name {
+        "cornell" => return cornell_box(),
+        "cornell-glossy" => {
+            Material::glossy("tall_block_glossy", 0.25 * white, Vec3::splat(0.6), 0.25)?
+        }
+        "cornell-glossy-sharp" => {
+            Material::glossy("tall_block_glossy", 0.25 * white, Vec3::splat(0.6), 0.1)?
+        }
+        "cornell-mirror" => Material::mirror("tall_block_mirror", Vec3::splat(0.9)),
+        _ => {
+            return Err(Error::InvalidSetting {
+                name: "scene",
+                reason: format!(
+                    "unknown built-in scene '{name}' (expected one of: {})",
+                    CORNELL_VARIANTS.join(", ")
+                ),
+            });
+        }
+    };
+    cornell_box_with(Some(tall))
+}
+
+/// The box, with the tall block's five faces given `tall_block` if set.
+fn cornell_box_with(tall_block: Option<Material>) -> Result<Scene> {
     let bad = |e: String| Error::SceneFile {
         path: "cornell_box.json (built in)".into(),
         reason: e,
@@ -115,6 +165,10 @@ pub fn cornell_box() -> Result<Scene> {
         b.quad(s.name.clone(), s.vertices_mm.map(v3), m);
     }
     b.quad("light", data.light.vertices_mm.map(v3), light);
+    if let Some(m) = tall_block {
+        let id = b.material(m);
+        b.set_material_of_meshes("tall_block", id);
+    }
     let c = &data.camera;
     b.camera(Camera::new(
         v3(c.position_mm),

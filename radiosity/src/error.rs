@@ -109,4 +109,10 @@ pub enum Error {
     /// The sequence library refused a request.
     #[error("sampling: {0}")]
     Sampling(#[from] sampling::Error),
+    /// No GPU adapter exists at all (no Vulkan driver, no GL): the GPU backend cannot run here.
+    #[error("no GPU: {0}")]
+    GpuUnavailable(String),
+    /// The GPU adapter lacks something the GPU gather needs, or the device reported an error.
+    #[error("GPU: {0}")]
+    Gpu(String),
 }

@@ -149,10 +149,16 @@ pub fn read_partial(input: &mut dyn Read) -> Result<(Accumulation, serde_json::V
         serde_json::from_slice(&h).map_err(|e| Error::Partial(format!("bad header: {e}")))?;
     crate::camera::check_resolution(h.width, h.height)?;
     let n = h.width * h.height;
-    let mut data = vec![0u8; 2 * 24 * n];
-    input
-        .read_exact(&mut data)
-        .map_err(|_| bad("truncated pixel data"))?;
+    // Read what is there rather than allocating what the header claims: a short file with a
+    // huge (but valid) size in its header must not allocate gigabytes first.
+    let need = 2 * 24 * n as u64;
+    let mut data = Vec::new();
+    Read::take(&mut *input, need)
+        .read_to_end(&mut data)
+        .map_err(|e| Error::Partial(e.to_string()))?;
+    if (data.len() as u64) < need {
+        return Err(bad("truncated pixel data"));
+    }
     let mut it = data.chunks_exact(8).map(|b| {
         let mut a = [0u8; 8];
         a.copy_from_slice(b);

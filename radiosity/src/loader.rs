@@ -1,5 +1,12 @@
-//! User scenes: a Wavefront OBJ + MTL mesh (`Kd` is the reflectance, `Ke` the emission) and a
-//! small scene file, TOML or JSON, naming the mesh, the camera and optional render settings:
+//! User scenes: a Wavefront OBJ + MTL mesh and a small scene file, TOML or JSON, naming the
+//! mesh, the camera, optional material overrides and optional render settings.
+//!
+//! MTL: `Kd` is the diffuse reflectance, `Ke` the emission; `illum 2` with a non-zero `Ks`
+//! adds a glossy (normalised Phong) lobe of reflectance `Ks` and exponent `Ns` (default 0);
+//! `illum 3` or `5` ("ray-traced reflection") makes an ideal mirror of reflectance `Ks` (its
+//! `Kd` is dropped: a mirror has no diffuse part). Other `illum` values (0, 1, …) are
+//! Lambertian and ignore `Ks`, as the MTL specification says. `Kd + Ks` must stay below 1.
+//!
 //!
 //! ```toml
 //! mesh = "room.obj"            # relative to the scene file
@@ -8,6 +15,11 @@
 //! look_at = [0.0, 1.0, 0.0]    # or: direction = [0.0, 0.0, 1.0]
 //! up = [0.0, 1.0, 0.0]
 //! fov_deg = 40.0               # full vertical angle
+//! [materials.block]             # optional; overrides the MTL material 'block'
+//! specular = [0.5, 0.5, 0.5]   # glossy lobe reflectance …
+//! roughness = 0.25             # … and roughness β (or: exponent = 30.0)
+//! # mirror = [0.9, 0.9, 0.9]   # or an ideal mirror of this reflectance
+//! # reflectance = [0.2, 0.2, 0.2]  # diffuse part
 //! [render]                     # optional; command-line flags override these
 //! width = 256
 //! height = 256
@@ -29,9 +41,112 @@ pub struct SceneFile {
     pub mesh: PathBuf,
     /// The camera.
     pub camera: CameraSpec,
+    /// Material overrides by MTL material name (all optional).
+    #[serde(default)]
+    pub materials: std::collections::BTreeMap<String, MaterialSpec>,
     /// Render settings (all optional).
     #[serde(default)]
     pub render: RenderDefaults,
+}
+
+/// A scene file's override of an MTL material: any field given replaces the MTL value.
+#[derive(Clone, Debug, Default, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct MaterialSpec {
+    /// Diffuse reflectance (replaces `Kd`).
+    pub reflectance: Option<[f32; 3]>,
+    /// Emitted radiance (replaces `Ke`).
+    pub emission: Option<[f32; 3]>,
+    /// Glossy lobe reflectance (with `roughness` or `exponent`).
+    pub specular: Option<[f32; 3]>,
+    /// Roughness `β ∈ (0, 1]` of the glossy lobe (exponent `2/β² − 2`).
+    pub roughness: Option<f32>,
+    /// Phong exponent of the glossy lobe (instead of `roughness`).
+    pub exponent: Option<f32>,
+    /// Make the material an ideal mirror of this reflectance (no diffuse part).
+    pub mirror: Option<[f32; 3]>,
+}
+
+impl MaterialSpec {
+    /// Applies the override to `m`.
+    pub fn apply(&self, m: &mut Material) -> Result<()> {
+        use crate::brdf::Specular;
+        let name = m.name.clone();
+        let bad = |reason: String| Error::InvalidMaterial {
+            name: name.clone(),
+            reason,
+        };
+        if let Some(r) = self.reflectance {
+            m.reflectance = Vec3::from_array(r);
+        }
+        if let Some(e) = self.emission {
+            m.emission = Vec3::from_array(e);
+        }
+        let lobe = self.specular.is_some() || self.roughness.is_some() || self.exponent.is_some();
+        if self.mirror.is_some() && lobe {
+            return Err(bad(
+                "give either 'mirror' or a glossy lobe ('specular' with 'roughness'/'exponent'), not both".into(),
+            ));
+        }
+        if let Some(r) = self.mirror {
+            m.reflectance = Vec3::ZERO;
+            m.specular = Specular::Mirror {
+                reflectance: Vec3::from_array(r),
+            };
+        }
+        if lobe {
+            let reflectance = match (self.specular, m.specular) {
+                (Some(s), _) => Vec3::from_array(s),
+                (None, Specular::Glossy { reflectance, .. }) => reflectance,
+                _ => {
+                    return Err(bad(
+                        "a glossy lobe needs 'specular' (its reflectance)".into()
+                    ));
+                }
+            };
+            let exponent = match (self.roughness, self.exponent, m.specular) {
+                (Some(_), Some(_), _) => {
+                    return Err(bad("give 'roughness' or 'exponent', not both".into()));
+                }
+                (Some(r), None, _) => crate::brdf::exponent_from_roughness(r)?,
+                (None, Some(e), _) => e,
+                (None, None, Specular::Glossy { exponent, .. }) => exponent,
+                (None, None, _) => {
+                    return Err(bad("a glossy lobe needs 'roughness' or 'exponent'".into()));
+                }
+            };
+            m.specular = Specular::Glossy {
+                reflectance,
+                exponent,
+            };
+        }
+        Ok(())
+    }
+}
+
+/// The material an MTL entry describes (see the module documentation for `illum`).
+pub fn mtl_material(m: &tobj::Material) -> Material {
+    use crate::brdf::Specular;
+    let kd = m.diffuse.map(Vec3::from_array).unwrap_or(Vec3::ZERO);
+    let ke = m.emissive.map(Vec3::from_array).unwrap_or(Vec3::ZERO);
+    let ks = m.specular.map(Vec3::from_array).unwrap_or(Vec3::ZERO);
+    let mut out = Material::emissive(m.name.clone(), kd, ke);
+    if ks != Vec3::ZERO {
+        match m.illumination_model {
+            Some(2) => {
+                out.specular = Specular::Glossy {
+                    reflectance: ks,
+                    exponent: m.shininess.unwrap_or(0.0),
+                }
+            }
+            Some(3) | Some(5) => {
+                out.reflectance = Vec3::ZERO;
+                out.specular = Specular::Mirror { reflectance: ks };
+            }
+            _ => {}
+        }
+    }
+    out
 }
 
 /// Camera as written in a scene file: `look_at` or `direction` (exactly one).
@@ -139,6 +254,13 @@ pub fn load_scene(path: &Path) -> Result<(Scene, RenderDefaults)> {
     let dir = path.parent().unwrap_or(Path::new("."));
     let mut b = SceneBuilder::new();
     add_obj(&mut b, &dir.join(&file.mesh))?;
+    for (name, spec) in &file.materials {
+        let m = b.material_by_name(name).ok_or_else(|| Error::SceneFile {
+            path: path.to_path_buf(),
+            reason: format!("[materials.{name}]: the mesh has no material '{name}'"),
+        })?;
+        spec.apply(m)?;
+    }
     b.camera(file.camera.camera()?);
     Ok((b.build()?, file.render))
 }
@@ -162,15 +284,15 @@ pub fn add_obj(b: &mut SceneBuilder, path: &Path) -> Result<(Vec3, Vec3)> {
         path: path.to_path_buf(),
         reason,
     };
-    let (models, materials) = tobj::load_obj(path, &opts).map_err(|e| obj_err(e.to_string()))?;
+    // tobj 4.0.5 panics on an MTL colour with fewer than three numbers (`Kd 0.5`; found by
+    // fuzz/obj_mtl): a typed error instead.
+    let loaded = std::panic::catch_unwind(|| tobj::load_obj(path, &opts))
+        .map_err(|_| obj_err("malformed MTL file (a colour needs three numbers)".into()))?;
+    let (models, materials) = loaded.map_err(|e| obj_err(e.to_string()))?;
     let materials = materials.map_err(|e| obj_err(format!("cannot load its MTL file: {e}")))?;
     let ids: Vec<_> = materials
         .iter()
-        .map(|m| {
-            let kd = m.diffuse.map(Vec3::from_array).unwrap_or(Vec3::ZERO);
-            let ke = m.emissive.map(Vec3::from_array).unwrap_or(Vec3::ZERO);
-            b.material(Material::emissive(m.name.clone(), kd, ke))
-        })
+        .map(|m| b.material(mtl_material(m)))
         .collect();
     let mut lo = Vec3::INFINITY;
     let mut hi = Vec3::NEG_INFINITY;

@@ -6,7 +6,10 @@
 //! and connected with a shadow ray; the continuation direction is cosine-weighted, so the path
 //! weight only picks up the reflectance. Emission found by the continuation rays is *not* added
 //! (next-event estimation already counted it), except on the camera ray, where it is the
-//! directly seen luminaire. After [`RR_START`] bounces a path survives with probability equal to
+//! directly seen luminaire, and after an ideal-mirror reflection (which next-event estimation
+//! cannot see through). Glossy vertices evaluate their BRDF for next-event estimation and
+//! importance-sample it ([`crate::brdf::Brdf::sample`]) for the continuation; mirror
+//! reflections are followed without counting as bounces. After [`RR_START`] bounces a path survives with probability equal to
 //! its largest weight channel (at most 0.95) and is reweighted, which keeps it unbiased.
 
 use crate::camera::check_resolution;
@@ -138,14 +141,49 @@ pub fn radiance(scene: &Scene, mut ray: Ray, max_bounces: Option<u32>, rng: &mut
     let lights = scene.lights();
     let mut l = Vec3::ZERO;
     let mut beta = Vec3::ONE;
-    for depth in 0..last {
+    // Emission found by a ray counts on the camera ray and after a mirror (where next-event
+    // estimation cannot reach); mirror reflections do not count as bounces (as in the walk).
+    let mut count_emission = true;
+    let mut mirror_run = 0u32;
+    let mut depth = 0u32;
+    while depth < last {
         let Some(hit) = scene.intersect(&ray, f32::INFINITY) else {
             break;
         };
         let mat = scene.material(hit.material);
-        if depth == 0 && hit.front_face {
+        if count_emission && hit.front_face {
             l += beta * mat.emission;
         }
+        let brdf = mat.brdf();
+        if !brdf.is_lambertian() {
+            // Glossy or mirror vertex: BRDF-weighted NEE (none on a mirror), BRDF sampling.
+            let Some(next) = general_vertex(scene, &hit, &ray, &brdf, beta, rng, &mut l) else {
+                break;
+            };
+            let (dir, weight, specular) = next;
+            beta *= weight;
+            if specular {
+                mirror_run += 1;
+                if mirror_run > crate::shade::MAX_MIRROR_CHAIN {
+                    break;
+                }
+            } else {
+                mirror_run = 0;
+                depth += 1;
+            }
+            count_emission = specular;
+            if !specular && depth >= RR_START {
+                let q = beta.max_element().min(0.95);
+                if rng.random::<f32>() >= q {
+                    break;
+                }
+                beta /= q;
+            }
+            ray = Ray::new(offset_origin(hit.position, hit.normal, dir, eps), dir);
+            continue;
+        }
+        count_emission = false;
+        mirror_run = 0;
         let rho = mat.reflectance;
         if rho == Vec3::ZERO {
             break;
@@ -174,6 +212,36 @@ pub fn radiance(scene: &Scene, mut ray: Ray, max_bounces: Option<u32>, rng: &mut
         let u = Vec2::new(rng.random(), rng.random());
         let dir = Frame::from_normal(n).to_world(sampling::warp::cosine_hemisphere_f32(u));
         ray = Ray::new(offset_origin(x, n, dir, eps), dir);
+        depth += 1;
     }
     l
+}
+
+/// Next-event estimation with the BRDF at a glossy vertex (none at a mirror), then a
+/// BRDF-sampled continuation: `(direction, f·cos/pdf, whether it is the mirror's)`.
+fn general_vertex(
+    scene: &Scene,
+    hit: &crate::scene::SurfaceHit,
+    ray: &Ray,
+    brdf: &crate::brdf::Brdf,
+    beta: Vec3,
+    rng: &mut SmallRng,
+    l: &mut Vec3,
+) -> Option<(Vec3, Vec3, bool)> {
+    let (x, n) = (hit.position, hit.normal);
+    let wo = -ray.dir.normalize();
+    if !brdf.is_mirror() {
+        let ls = scene.lights().sample(Vec2::new(rng.random(), rng.random()));
+        let d = ls.position - x;
+        let r2 = d.length_squared();
+        let cx = n.dot(d);
+        let cl = -ls.normal.dot(d);
+        if cx > 0.0 && cl > 0.0 && r2 > 0.0 && scene.visible(x, n, ls.position, ls.normal) {
+            let g = (cx / r2) * (cl / r2);
+            let f = brdf.eval(n, d / r2.sqrt(), wo);
+            *l += beta * f * ls.emission * (g / ls.pdf_area);
+        }
+    }
+    let s = brdf.sample(n, wo, Vec2::new(rng.random(), rng.random()))?;
+    Some((s.dir, s.weight, s.specular))
 }

@@ -1,5 +1,7 @@
 //! Phase 2 of Instant Radiosity: every camera ray's first hit gathers the light of the VPLs
 //! (shadow ray, Lambertian BRDF, clamped geometry term), and the luminaire is seen directly.
+//! This is the Lambertian fast path; a scene with a glossy or mirror material is handed to
+//! [`crate::shade::gather_general`] (same settings, passes and accounting).
 //!
 //! # Passes: anti-aliasing and VPLs integrated together
 //! The image is rendered in `M` passes. Pass `k` shoots one camera ray per pixel, through the
@@ -56,6 +58,11 @@ pub const DEFAULT_CLAMP: f32 = 10.0;
 /// needs more light paths (at 128×128, 16 passes, clamp 30: 5.7 % at 2048 paths, 4.0 % at
 /// 4096), which the gather's cost does not yet allow in a minute.
 pub const DEFAULT_PASSES: u32 = 64;
+
+/// Default interleaving tile side (see [`GatherSettings::interleave`]).
+pub const DEFAULT_INTERLEAVE: u32 = 3;
+/// Largest interleaving tile side.
+pub const MAX_INTERLEAVE: u32 = 8;
 
 /// How the sub-pixel positions of the passes are chosen.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -122,6 +129,15 @@ pub struct GatherSettings {
     /// Add back the light the clamp removed with Kollig & Keller's bias compensation
     /// (one cosine-sampled ray per camera hit and pass, recursing only where the clamp acts).
     pub compensate: bool,
+    /// Interleaved sampling (Keller & Heidrich 2001) with a geometry-aware filter (Wald et
+    /// al. 2002): with tile side `n > 1`, pixel `(x, y)` gathers only the VPL subset
+    /// `(y mod n)·n + (x mod n)` of each pass (its power scaled by `n²`), and the irradiance
+    /// is then averaged over the `(2⌊n/2⌋+1)²` neighbours on the same surface, whose subsets
+    /// together cover every VPL. Each pixel costs `1/n²` of the shadow rays, and the light
+    /// of all VPLs and `n²` times the compensation rays are averaged into it. The filter
+    /// weights depend only on camera geometry, so partial renders still merge exactly.
+    /// `1` turns it off. Lambertian scenes only (the general shading path ignores it).
+    pub interleave: u32,
 }
 
 impl Default for GatherSettings {
@@ -135,6 +151,7 @@ impl Default for GatherSettings {
             seed: 0,
             vpl_range: None,
             compensate: true,
+            interleave: DEFAULT_INTERLEAVE,
         }
     }
 }
@@ -279,12 +296,18 @@ pub fn pass_of(path: u32, depth_count: u64, passes: u32) -> u32 {
 }
 
 /// Checks gather settings; returns the VPL range to render.
-fn validate(s: &GatherSettings, vpls: &VplSet) -> Result<Range<usize>> {
+pub(crate) fn validate(s: &GatherSettings, vpls: &VplSet) -> Result<Range<usize>> {
     check_resolution(s.width, s.height)?;
     if s.passes == 0 || s.passes > 1 << 16 {
         return Err(Error::InvalidSetting {
             name: "passes",
             reason: format!("{} is outside 1..=65536", s.passes),
+        });
+    }
+    if s.interleave == 0 || s.interleave > MAX_INTERLEAVE {
+        return Err(Error::InvalidSetting {
+            name: "interleave",
+            reason: format!("{} is outside 1..={MAX_INTERLEAVE}", s.interleave),
         });
     }
     if let Some(c) = s.clamp.filter(|c| c.is_nan() || *c <= 0.0) {
@@ -317,20 +340,45 @@ pub fn gather(
     s: &GatherSettings,
     progress: &(dyn Fn(u64) + Sync),
 ) -> Result<Accumulation> {
+    if scene.has_glossy() || scene.has_mirror() {
+        // Glossy BRDFs and mirror chains: the general shading loop (a Lambertian scene never
+        // pays for it).
+        let opts = crate::shade::ShadeOptions::for_scene(scene);
+        return crate::shade::gather_general(scene, vpls, s, &opts, progress);
+    }
     let range = validate(s, vpls)?;
     let frame = scene.camera().frame(s.width, s.height)?;
     let m = s.passes as usize;
-    // Sort the VPLs of the range into their passes (stable: path order within a pass).
-    let mut slices: Vec<Vec<GatherVpl>> = vec![Vec::new(); m];
-    for v in &vpls.vpls[range.clone()] {
-        if v.power == Vec3::ZERO {
+    // Sort the VPLs of the range into their passes (stable: path order within a pass), and
+    // for interleaving each pass's slice into n² subsets: every n²-th VPL of the slice in path
+    // order, so each subset is itself a stratified sample, its power scaled by n². The
+    // position within the slice is counted over the whole walk, not the range, so that a
+    // `--vpl-range` partial puts every VPL into the same subset as the full render does.
+    let il = s.interleave as usize;
+    let subsets = il * il;
+    let mut slices: Vec<Vec<Vec<GatherVpl>>> = vec![vec![Vec::new(); subsets]; m];
+    let mut seen = vec![0usize; m];
+    for (i, v) in vpls.vpls.iter().enumerate() {
+        let Some(&count) = vpls.depth_counts.get(v.depth as usize) else {
+            return Err(Error::InvalidSetting {
+                name: "vpls",
+                reason: format!(
+                    "VPL {i} has depth {} but the walk records only {} depths",
+                    v.depth,
+                    vpls.depth_counts.len()
+                ),
+            });
+        };
+        let k = (pass_of(v.path, count, s.passes) as usize).min(m - 1);
+        let j = seen[k];
+        seen[k] += 1;
+        if !range.contains(&i) || v.power == Vec3::ZERO {
             continue;
         }
-        let k = pass_of(v.path, vpls.depth_counts[v.depth as usize], s.passes) as usize;
-        slices[k.min(m - 1)].push(GatherVpl {
+        slices[k][j % subsets].push(GatherVpl {
             position: v.position,
             normal: v.normal,
-            power: v.power,
+            power: v.power * subsets as f32,
         });
     }
     let offsets: Vec<Vec2> = match s.aa {
@@ -350,11 +398,18 @@ pub fn gather(
     let w = s.width;
     let mut vpl_sum = vec![DVec3::ZERO; w * s.height];
     let mut emitted_sum = vec![DVec3::ZERO; w * s.height];
-    let stats: Vec<(f64, f64, f64, u64)> = vpl_sum
+    // For the interleaving filter: Σ_k ρ_k per pixel, and the surface (point, normal) of the
+    // pixel's first-pass hit.
+    let plane_tol = 1e-3 * diag;
+    type RowGeometry = (Vec<Vec3>, Vec<Option<(Vec3, Vec3)>>);
+    let rows: Vec<((f64, f64, f64, u64), RowGeometry)> = vpl_sum
         .par_chunks_mut(w)
         .zip(emitted_sum.par_chunks_mut(w))
         .enumerate()
         .map(|(row, (vrow, erow))| {
+            let cap = if il > 1 { w } else { 0 };
+            let (mut arow, mut srow) = (Vec::with_capacity(cap), Vec::with_capacity(cap));
+            let mut hits = Vec::with_capacity(m);
             let mut kept = 0.0f64;
             let mut clamped = 0.0f64;
             let mut compensated = 0.0f64;
@@ -364,7 +419,15 @@ pub fn gather(
                 let mut vacc = DVec3::ZERO;
                 let mut eacc = DVec3::ZERO;
                 let shift = (hash3(s.seed, pixel, u64::MAX) % m as u64) as usize;
-                for (k, slice) in slices.iter().enumerate() {
+                let subset = (row % il) * il + col % il;
+                // Primary hits of every pass first: interleaving only applies to a pixel whose
+                // samples all land on one plane. A pixel crossed by an edge gathers every
+                // subset instead (at full cost; few pixels are), since the filter must not
+                // mix the light of two surfaces.
+                hits.clear();
+                // An index loop: `offsets` is empty for stratified sampling.
+                #[allow(clippy::needless_range_loop)]
+                for k in 0..m {
                     let off = match s.aa {
                         AntiAliasing::Stratified => {
                             stratified_offset(grid, (k + shift) % m, s.seed, pixel, k as u64)
@@ -372,52 +435,85 @@ pub fn gather(
                         _ => offsets[k],
                     };
                     let ray = frame.ray(col as f32 + off.x, row as f32 + off.y);
-                    let Some(hit) = scene.intersect(&ray, f32::INFINITY) else {
-                        continue;
-                    };
+                    hits.push(scene.intersect(&ray, f32::INFINITY));
+                }
+                let first = hits.first().copied().flatten();
+                let uniform = il > 1
+                    && first.is_some_and(|f| {
+                        hits.iter().all(|h| {
+                            h.is_some_and(|h| {
+                                f.normal.dot(h.normal) > 0.99
+                                    && f.normal.dot(h.position - f.position).abs() <= plane_tol
+                            })
+                        })
+                    });
+                let (own, scale) = if il == 1 || uniform {
+                    (subset..subset + 1, 1.0)
+                } else {
+                    (0..subsets, 1.0 / subsets as f64)
+                };
+                let mut asum = Vec3::ZERO;
+                for (k, (pass, hit)) in slices.iter().zip(&hits).enumerate() {
+                    let Some(hit) = hit else { continue };
                     let mat = scene.material(hit.material);
                     if hit.front_face {
                         eacc += mat.emission.as_dvec3();
                     }
-                    if mat.reflectance == Vec3::ZERO || slice.is_empty() {
+                    asum += mat.reflectance;
+                    if mat.reflectance == Vec3::ZERO {
                         continue;
                     }
                     let f = mat.reflectance / (PI * PI);
-                    let (acc, removed, nrays) =
-                        gather_point(scene, hit.position, hit.normal, slice, bound, eps);
-                    rays += nrays;
-                    // Lambertian BRDF ρ/π at x, VPL radiant intensity power·cos/π.
-                    let mut c = (acc * f).as_dvec3();
-                    kept += (c.x + c.y + c.z) / 3.0;
-                    clamped += f64::from(mean3(removed * f));
-                    if s.compensate && bound.is_finite() {
-                        let (comp, nrays) = compensate(
-                            scene,
-                            &hit,
-                            slice,
-                            bound,
-                            eps,
-                            m,
-                            [s.seed, pixel, k as u64],
-                        );
+                    for slice in &pass[own.clone()] {
+                        if slice.is_empty() {
+                            continue;
+                        }
+                        let (acc, removed, nrays) =
+                            gather_point(scene, hit.position, hit.normal, slice, bound, eps);
                         rays += nrays;
-                        let comp = comp.as_dvec3();
-                        compensated += (comp.x + comp.y + comp.z) / 3.0;
-                        c += comp;
+                        // Lambertian BRDF ρ/π at x, VPL radiant intensity power·cos/π.
+                        let mut c = (acc * f).as_dvec3() * scale;
+                        kept += (c.x + c.y + c.z) / 3.0;
+                        clamped += f64::from(mean3(removed * f)) * scale;
+                        if s.compensate && bound.is_finite() {
+                            let (comp, nrays) = compensate(
+                                scene,
+                                hit,
+                                slice,
+                                bound,
+                                eps,
+                                m,
+                                [s.seed, pixel, k as u64],
+                            );
+                            rays += nrays;
+                            let comp = comp.as_dvec3() * scale;
+                            compensated += (comp.x + comp.y + comp.z) / 3.0;
+                            c += comp;
+                        }
+                        vacc += c;
                     }
-                    vacc += c;
                 }
                 vrow[col] = vacc;
                 erow[col] = eacc;
+                if il > 1 {
+                    arow.push(asum);
+                    srow.push(first.filter(|_| uniform).map(|f| (f.position, f.normal)));
+                }
             }
             progress(1);
-            (kept, clamped, compensated, rays)
+            ((kept, clamped, compensated, rays), (arow, srow))
         })
         .collect();
+    let (stats, geometry): (Vec<_>, Vec<RowGeometry>) = rows.into_iter().unzip();
     let (kept_energy, clamped_energy, compensated_energy, shadow_rays) =
         stats.iter().fold((0.0, 0.0, 0.0, 0), |a, b| {
             (a.0 + b.0, a.1 + b.1, a.2 + b.2, a.3 + b.3)
         });
+    if il > 1 {
+        let (albedo, surface): (Vec<Vec<Vec3>>, Vec<Vec<_>>) = geometry.into_iter().unzip();
+        let (albedo, surface) = (albedo.concat(), surface.concat());
+        vpl_sum = interleave_filter(&vpl_sum, &albedo, &surface, w, il / 2, plane_tol);
+    }
     Ok(Accumulation {
         width: s.width,
         height: s.height,
@@ -433,6 +529,57 @@ pub fn gather(
     })
 }
 
+/// The geometry-aware filter of interleaved sampling: each pixel's light becomes its albedo
+/// times the mean irradiance (`light / albedo`, per channel) of the pixels within `radius`
+/// whose first hit lies on the same plane (normals within ~8°, plane distance below `tol`).
+/// Pixels without a hit or with zero albedo keep their value.
+fn interleave_filter(
+    light: &[DVec3],
+    albedo: &[Vec3],
+    surface: &[Option<(Vec3, Vec3)>],
+    w: usize,
+    radius: usize,
+    tol: f32,
+) -> Vec<DVec3> {
+    let h = light.len() / w.max(1);
+    let irradiance: Vec<DVec3> = light
+        .iter()
+        .zip(albedo)
+        .map(|(l, a)| {
+            let a = a.as_dvec3();
+            let div = |l: f64, a: f64| if a > 0.0 { l / a } else { 0.0 };
+            DVec3::new(div(l.x, a.x), div(l.y, a.y), div(l.z, a.z))
+        })
+        .collect();
+    (0..light.len())
+        .into_par_iter()
+        .map(|p| {
+            let (Some((x, n)), a) = (surface[p], albedo[p]) else {
+                return light[p];
+            };
+            if a == Vec3::ZERO {
+                return light[p];
+            }
+            let (row, col) = (p / w, p % w);
+            let mut sum = DVec3::ZERO;
+            let mut count = 0u32;
+            for r in row.saturating_sub(radius)..(row + radius + 1).min(h) {
+                for c in col.saturating_sub(radius)..(col + radius + 1).min(w) {
+                    let q = r * w + c;
+                    let Some((y, m)) = surface[q] else { continue };
+                    if n.dot(m) < 0.99 || n.dot(y - x).abs() > tol || albedo[q] == Vec3::ZERO {
+                        continue;
+                    }
+                    sum += irradiance[q];
+                    count += 1;
+                }
+            }
+            // count ≥ 1: the pixel itself always qualifies.
+            a.as_dvec3() * sum / f64::from(count.max(1))
+        })
+        .collect()
+}
+
 /// `Σ_v power_v · min(G, bound) · V` over the VPLs of `slice` at the surface point `x` with
 /// unit normal `n` (facing the viewer), the energy the clamp removed from the visible ones,
 /// and the number of shadow rays traced.
@@ -446,8 +593,10 @@ fn gather_point(
     eps: f32,
 ) -> (Vec3, Vec3, u64) {
     let origin = offset_origin(x, n, n, eps);
-    let mut acc = Vec3::ZERO;
-    let mut removed = Vec3::ZERO;
+    // f64 sums: a pass may hold 10^6 VPLs, and an f32 running sum of that many same-sign
+    // terms drifts by ~1e-3 (tests/stress.rs).
+    let mut acc = DVec3::ZERO;
+    let mut removed = DVec3::ZERO;
     let mut rays = 0u64;
     for v in slice {
         let d = v.position - x;
@@ -466,13 +615,13 @@ fn gather_point(
         let gc = g.min(bound);
         rays += 1;
         let end = v.position + v.normal * eps;
-        if scene.occluded(&crate::geometry::Ray::new(origin, end - origin), 1.0) {
+        if scene.segment_occluded(origin, end) {
             continue;
         }
-        acc += v.power * gc;
-        removed += v.power * (g - gc);
+        acc += (v.power * gc).as_dvec3();
+        removed += (v.power * (g - gc)).as_dvec3();
     }
-    (acc, removed, rays)
+    (acc.as_vec3(), removed.as_vec3(), rays)
 }
 
 /// Largest number of compensation bounces; each needs the clamp to have acted again, so
@@ -540,7 +689,7 @@ fn compensate(
 }
 
 /// The most square `a × b = m` grid (`a ≤ b`).
-fn strata_grid(m: usize) -> (usize, usize) {
+pub(crate) fn strata_grid(m: usize) -> (usize, usize) {
     let mut a = (m as f64).sqrt() as usize;
     while a > 1 && !m.is_multiple_of(a) {
         a -= 1;
@@ -550,7 +699,13 @@ fn strata_grid(m: usize) -> (usize, usize) {
 }
 
 /// A jittered point in stratum `s` of the `a × b` grid.
-fn stratified_offset((a, b): (usize, usize), s: usize, seed: u64, pixel: u64, k: u64) -> Vec2 {
+pub(crate) fn stratified_offset(
+    (a, b): (usize, usize),
+    s: usize,
+    seed: u64,
+    pixel: u64,
+    k: u64,
+) -> Vec2 {
     let h = hash3(seed, pixel, k);
     let j1 = (h >> 40) as f32 * (1.0 / (1u64 << 24) as f32);
     let j2 = ((h >> 16) & 0xff_ffff) as f32 * (1.0 / (1u64 << 24) as f32);

@@ -6,9 +6,11 @@ use crate::camera::Camera;
 use crate::error::{Error, Result};
 use crate::geometry::{Aabb, Ray};
 use crate::light::LightSampler;
+use crate::occluders::Occluders;
 use glam::Vec3;
 
-/// A Lambertian material: diffuse reflectance and (for luminaires) emitted radiance.
+/// A material: diffuse reflectance, an optional glossy lobe or ideal mirror
+/// ([`crate::brdf::Specular`]) and (for luminaires) emitted radiance.
 ///
 /// Reflectors are two-sided; emission is one-sided, leaving the front face (the side of
 /// `(v1 − v0) × (v2 − v0)`), as in the Cornell box data.
@@ -20,6 +22,8 @@ pub struct Material {
     pub reflectance: Vec3,
     /// Emitted radiance per channel (zero for reflectors).
     pub emission: Vec3,
+    /// Specular part (none: Lambertian). `reflectance + specular` must stay below 1.
+    pub specular: crate::brdf::Specular,
 }
 
 impl Material {
@@ -29,6 +33,39 @@ impl Material {
             name: name.into(),
             reflectance,
             emission: Vec3::ZERO,
+            specular: crate::brdf::Specular::None,
+        }
+    }
+
+    /// A glossy reflector: diffuse `reflectance` plus a normalised Phong lobe of reflectance
+    /// `specular` and roughness `β ∈ (0, 1]` (exponent `2/β² − 2`). Fails for a bad roughness;
+    /// the energy bound `ρd + ρs < 1` is checked when the scene is built.
+    pub fn glossy(
+        name: impl Into<String>,
+        reflectance: Vec3,
+        specular: Vec3,
+        roughness: f32,
+    ) -> Result<Self> {
+        Ok(Self {
+            specular: crate::brdf::Specular::glossy_roughness(specular, roughness)?,
+            ..Self::diffuse(name, reflectance)
+        })
+    }
+
+    /// An ideal mirror reflecting the fraction `reflectance` (no diffuse part).
+    pub fn mirror(name: impl Into<String>, reflectance: Vec3) -> Self {
+        Self {
+            specular: crate::brdf::Specular::Mirror { reflectance },
+            ..Self::diffuse(name, Vec3::ZERO)
+        }
+    }
+
+    /// The material's BRDF.
+    #[inline]
+    pub fn brdf(&self) -> crate::brdf::Brdf {
+        crate::brdf::Brdf {
+            diffuse: self.reflectance,
+            specular: self.specular,
         }
     }
 
@@ -38,6 +75,7 @@ impl Material {
             name: name.into(),
             reflectance,
             emission,
+            specular: crate::brdf::Specular::None,
         }
     }
 
@@ -63,6 +101,12 @@ impl Material {
         let e = self.emission;
         if !e.is_finite() || e.min_element() < 0.0 {
             return bad(format!("emission {e:?} must be finite and non-negative"));
+        }
+        if let Err(reason) = self.brdf().check() {
+            return bad(reason);
+        }
+        if self.brdf().is_mirror() && self.is_emissive() {
+            return bad("an ideal mirror cannot emit (give the luminaire its own material)".into());
         }
         Ok(())
     }
@@ -111,6 +155,23 @@ impl SceneBuilder {
     pub fn material(&mut self, m: Material) -> MaterialId {
         self.materials.push(m);
         MaterialId(self.materials.len() as u32 - 1)
+    }
+
+    /// The (first) material called `name`, to change it before the scene is built.
+    pub fn material_by_name(&mut self, name: &str) -> Option<&mut Material> {
+        self.materials.iter_mut().find(|m| m.name == name)
+    }
+
+    /// Gives every mesh whose name starts with `prefix` the material `material` (the built-in
+    /// scene variants swap a block's material this way).
+    pub fn set_material_of_meshes(&mut self, prefix: &str, material: MaterialId) {
+        for m in self
+            .meshes
+            .iter_mut()
+            .filter(|m| m.name.starts_with(prefix))
+        {
+            m.material = material;
+        }
     }
 
     /// Adds an indexed triangle mesh with one material.
@@ -216,7 +277,9 @@ impl SceneBuilder {
             .iter()
             .map(|t| {
                 f64::from(t.area)
-                    * f64::from(mean3(self.materials[t.material as usize].reflectance))
+                    * f64::from(mean3(
+                        self.materials[t.material as usize].brdf().normal_albedo(),
+                    ))
             })
             .sum();
         let average_reflectivity = (rho_sum / total_area) as f32;
@@ -224,12 +287,14 @@ impl SceneBuilder {
         // absolute rounding error of f32 positions (a fixed epsilon fails for scenes in km or µm).
         let ray_epsilon = 64.0 * f32::EPSILON * bounds.max_abs().max(diag);
         let bvh = Bvh::build(&tris);
+        let occluders = Occluders::build(&tris, bounds.max_abs().max(diag));
         Ok(Scene {
             materials: self.materials,
             mesh_names: self.meshes.into_iter().map(|m| m.name).collect(),
             tris,
             info,
             bvh,
+            occluders,
             lights,
             camera,
             bounds,
@@ -261,6 +326,9 @@ pub struct Scene {
     tris: Vec<[Vec3; 3]>,
     info: Vec<TriInfo>,
     bvh: Bvh,
+    /// The triangles that can block a segment between two surface points; shadow rays only
+    /// test these (see the `occluders` module).
+    occluders: Occluders,
     lights: LightSampler,
     camera: Camera,
     bounds: Aabb,
@@ -300,6 +368,17 @@ impl Scene {
     /// The materials, indexed by [`SurfaceHit::material`].
     pub fn materials(&self) -> &[Material] {
         &self.materials
+    }
+
+    /// Whether any material has a glossy lobe (else the integrators take their Lambertian
+    /// fast paths).
+    pub fn has_glossy(&self) -> bool {
+        self.materials.iter().any(|m| m.brdf().is_glossy())
+    }
+
+    /// Whether any material is an ideal mirror (else no specular chain is ever traced).
+    pub fn has_mirror(&self) -> bool {
+        self.materials.iter().any(|m| m.brdf().is_mirror())
     }
 
     /// The material of a hit.
@@ -380,6 +459,37 @@ impl Scene {
         self.bvh.occluded(ray, tmax)
     }
 
+    /// Whether anything blocks the segment from `origin` to `end`, both points on (or within
+    /// the ray epsilon of) the scene's surfaces — the shadow ray of a gather or of next-event
+    /// estimation. Faster than [`Scene::occluded`]: it only visits the triangles that can
+    /// block such a segment (enclosing walls cannot), so it must not be used for rays that
+    /// start or end away from the geometry.
+    ///
+    /// ```
+    /// # fn main() -> Result<(), radiosity::Error> {
+    /// let scene = radiosity::cornell::cornell_box()?;
+    /// let floor = glam::Vec3::new(278.0, 1.0, 279.0);
+    /// let ceiling = glam::Vec3::new(278.0, 547.0, 279.0);
+    /// // Straight up from the middle of the floor: nothing in between.
+    /// assert!(!scene.segment_occluded(floor, ceiling));
+    /// // Up through the tall block (its footprint is centred near x = 368, z = 351).
+    /// let under_tall = glam::Vec3::new(368.0, 1.0, 351.0);
+    /// assert!(scene.segment_occluded(under_tall, glam::Vec3::new(368.0, 547.0, 351.0)));
+    /// // Only the blocks' faces can block such segments; the walls never do.
+    /// assert!(scene.occluder_count() < scene.triangle_count());
+    /// # Ok(())
+    /// # }
+    /// ```
+    #[inline]
+    pub fn segment_occluded(&self, origin: Vec3, end: Vec3) -> bool {
+        self.occluders.segment_occluded(origin, end)
+    }
+
+    /// How many triangles shadow rays test (see [`Scene::segment_occluded`]).
+    pub fn occluder_count(&self) -> usize {
+        self.occluders.len()
+    }
+
     fn surface(&self, ray: &Ray, h: &Hit) -> SurfaceHit {
         let i = h.triangle as usize;
         let v = &self.tris[i];
@@ -409,6 +519,6 @@ impl Scene {
         let d = y - x;
         let o = crate::geometry::offset_origin(x, nx, d, eps);
         let e = crate::geometry::offset_origin(y, ny, -d, eps);
-        !self.bvh.occluded(&Ray::new(o, e - o), 1.0)
+        !self.segment_occluded(o, e)
     }
 }

@@ -6,6 +6,11 @@
 //! the cosine-weighted direction given by coordinates `2j+2` and `2j+3`. With a Halton sequence
 //! these are the bases `p_{2j+2}, p_{2j+3}` of the paper. Every vertex stores a VPL.
 //!
+//! Glossy surfaces sample their BRDF ([`crate::brdf::Brdf::sample`], from the same two
+//! coordinates) and their VPLs keep the incoming flux and direction; ideal mirrors leave no VPL:
+//! the path is reflected on (its flux times the mirror's reflectance) without using a coordinate
+//! or a depth, up to [`crate::shade::MAX_MIRROR_CHAIN`] mirrors in a row (Keller's treatment).
+//!
 //! *Fractional absorption* (Keller 1997, §3): instead of Russian roulette, of `N` paths exactly
 //! `N_j = ⌊N·ρ̄^j⌋` reach bounce `j` — the paths with the lowest indices, so every depth uses a
 //! prefix of the sequence — and the power of a depth-`j` VPL is divided by `N_j` rather than `N`.
@@ -32,7 +37,15 @@ pub struct Vpl {
     pub incoming: Vec3,
     /// Flux it re-emits (per channel), so that it lights a point at distance `r` with radiant
     /// intensity `power·cosθ/π`. The powers of all depth-0 VPLs sum to the luminaires' flux.
+    /// On a glossy surface this is the diffuse part only (see [`Vpl::incident`]).
     pub power: Vec3,
+    /// On a glossy surface, the flux that arrived (from [`Vpl::incoming`], divided by `N_j`
+    /// like `power`): the gather adds the lobe's intensity `incident·f_s(incoming, ω)·cosθ`
+    /// towards each shaded point ("delaying the last BRDF evaluation"). Zero on Lambertian
+    /// surfaces and luminaires.
+    pub incident: Vec3,
+    /// Material index of the surface (for a depth-0 VPL: the luminaire's).
+    pub material: u32,
     /// Index of the light path.
     pub path: u32,
     /// Number of reflections before this vertex (0: on a luminaire).
@@ -172,8 +185,20 @@ pub fn generate_vpls(scene: &Scene, seq: &dyn Sequence, settings: &WalkSettings)
     }
     let eps = scene.ray_epsilon();
     let lights = scene.lights();
+    let mirrors = scene.has_mirror();
     let total: u64 = counts.iter().sum();
-    let mut vpls = Vec::with_capacity(total as usize);
+    let mut vpls = Vec::new();
+    // A typed error rather than an aborting allocation failure for absurd path counts.
+    usize::try_from(total)
+        .ok()
+        .and_then(|n| vpls.try_reserve_exact(n).ok())
+        .ok_or_else(|| Error::InvalidSetting {
+            name: "vpls",
+            reason: format!(
+                "the walk's {total} VPLs ({} paths) do not fit in memory",
+                settings.paths
+            ),
+        })?;
     for i in 0..u64::from(settings.paths) {
         // Depth of path i: the deepest j with i < N_j (the counts decrease, so a prefix).
         let depth = counts.iter().take_while(|&&n| i < n).count() - 1;
@@ -182,36 +207,67 @@ pub fn generate_vpls(scene: &Scene, seq: &dyn Sequence, settings: &WalkSettings)
         let mut beta = PI * ls.emission / ls.pdf_area;
         let mut pos = ls.position;
         let mut normal = ls.normal;
+        // On a glossy vertex: the flux that arrived, its direction and the BRDF to sample.
+        let mut glossy: Option<(Vec3, Vec3, crate::brdf::Brdf)> = None;
         vpls.push(Vpl {
             position: pos,
             normal,
             incoming: Vec3::ZERO,
             power: beta / counts[0] as f32,
+            incident: Vec3::ZERO,
+            material: scene.triangle_material(ls.triangle as usize),
             path: i as u32,
             depth: 0,
         });
         for j in 0..depth {
             let u = Vec2::new(seq.sample_f32(i, 2 * j + 2), seq.sample_f32(i, 2 * j + 3));
-            let dir = Frame::from_normal(normal).to_world(sampling::warp::cosine_hemisphere_f32(u));
+            let dir = match glossy {
+                Some((incident, incoming, brdf)) => {
+                    let Some(s) = brdf.sample(normal, incoming, u) else {
+                        break; // sampled below the horizon: the path carries nothing on
+                    };
+                    beta = incident * s.weight;
+                    s.dir
+                }
+                // Cosine sampling cancels the cosine and π of the Lambertian BRDF, so the
+                // flux only picks up the reflectance at the next vertex.
+                None => {
+                    Frame::from_normal(normal).to_world(sampling::warp::cosine_hemisphere_f32(u))
+                }
+            };
             let ray = Ray::new(offset_origin(pos, normal, dir, eps), dir);
-            // Cosine sampling cancels the cosine and π of the Lambertian BRDF, so the flux
-            // only picks up the reflectance at the next vertex.
-            let Some(hit) = scene.intersect(&ray, f32::INFINITY) else {
+            let hit = if mirrors {
+                crate::shade::follow_mirrors(scene, ray, &mut beta).map(|(h, r)| (h, r.dir))
+            } else {
+                scene.intersect(&ray, f32::INFINITY).map(|h| (h, dir))
+            };
+            let Some((hit, last_dir)) = hit else {
                 break; // escaped through the open side: contributes nothing further
             };
-            beta *= scene.material(hit.material).reflectance;
+            let incident = beta;
+            let mat = scene.material(hit.material);
+            beta *= mat.reflectance;
             pos = hit.position;
             normal = hit.normal;
-            let power = beta / counts[j + 1] as f32;
+            let n_j = counts[j + 1] as f32;
+            let power = beta / n_j;
+            let brdf = mat.brdf();
+            glossy = brdf.is_glossy().then(|| (incident, -last_dir, brdf));
             vpls.push(Vpl {
                 position: pos,
                 normal,
-                incoming: -dir,
+                incoming: -last_dir,
                 power,
+                incident: if glossy.is_some() {
+                    incident / n_j
+                } else {
+                    Vec3::ZERO
+                },
+                material: hit.material,
                 path: i as u32,
                 depth: j as u32 + 1,
             });
-            if beta == Vec3::ZERO {
+            if beta == Vec3::ZERO && glossy.is_none_or(|(f, _, _)| f == Vec3::ZERO) {
                 break; // a black surface ends the path (its VPLs would carry nothing)
             }
         }

@@ -53,6 +53,7 @@ fn unclamped_ir_converges_to_the_path_traced_reference() {
                 seed: 5,
                 vpl_range: None,
                 compensate: clamp.is_some(),
+                interleave: 1,
             },
         };
         let vpls = radiosity::walk(&scene, &cfg).unwrap();

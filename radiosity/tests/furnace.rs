@@ -54,6 +54,17 @@ fn path_tracer_furnace() {
 
 #[test]
 fn instant_radiosity_furnace() {
+    instant_radiosity_furnace_with(1);
+}
+
+/// Interleaved sampling with its geometry-aware filter must keep the furnace's radiance: the
+/// subsets are unbiased for the full VPL sum and the filter averages irradiance, not radiance.
+#[test]
+fn interleaved_instant_radiosity_furnace() {
+    instant_radiosity_furnace_with(3);
+}
+
+fn instant_radiosity_furnace_with(interleave: u32) {
     let (rho, le) = (0.5f32, 1.0f32);
     let scene = common::furnace(rho, le);
     let paths = 4096u32;
@@ -75,6 +86,7 @@ fn instant_radiosity_furnace() {
             seed: 0,
             vpl_range: None,
             compensate: false,
+            interleave,
         },
     };
     let vpls = radiosity::walk(&scene, &cfg).unwrap();
@@ -91,7 +103,7 @@ fn instant_radiosity_furnace() {
     assert!(se < 0.05, "tolerance too loose: {se}");
     assert!(
         (mean - expect).abs() < 5.0 * se,
-        "IR furnace mean {mean} vs {expect} (se {se}, J = {j})"
+        "IR furnace mean {mean} vs {expect} (se {se}, J = {j}, interleave {interleave})"
     );
     for p in &im.pixels {
         assert!(p.is_finite());

@@ -30,6 +30,8 @@ fn vpls_on_edges_and_corners_give_finite_pixels() {
             normal: n,
             incoming: Vec3::ZERO,
             power: Vec3::splat(1e4),
+            incident: Vec3::ZERO,
+            material: 0,
             path: i as u32,
             depth: 0,
         })
@@ -53,6 +55,7 @@ fn vpls_on_edges_and_corners_give_finite_pixels() {
             seed: 1,
             vpl_range: None,
             compensate: false,
+            interleave: 1,
         };
         let im = gather(&scene, &set, &s, &|_| {}).unwrap().image();
         assert!(im.is_finite(), "{aa:?}");

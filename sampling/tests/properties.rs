@@ -102,3 +102,195 @@ proptest! {
         }
     }
 }
+
+/// Indices anywhere, and crowded around the places where index arithmetic changes width:
+/// 2^32 (u32 digit loops), 2^53 (exact f64 integers) and u64::MAX.
+fn index() -> impl Strategy<Value = u64> {
+    prop_oneof![
+        any::<u64>(),
+        0u64..1 << 20,
+        (0u64..64).prop_map(|d| (1u64 << 32) - 32 + d),
+        (0u64..64).prop_map(|d| (1u64 << 53) - 32 + d),
+        (0u64..64).prop_map(|d| u64::MAX - d),
+    ]
+}
+
+/// A sequence of kind `k` with up to `dims` dimensions (the kinds' own limits applied), and an
+/// index bound: Hammersley sets are as large as allowed, leaped Halton multiplies the index.
+fn build(k: SequenceKind, dims: usize, seed: u64) -> (Box<dyn Sequence>, u64) {
+    let dims = match k {
+        SequenceKind::Vdc => 1,
+        SequenceKind::JitteredHammersley => 2,
+        _ => dims,
+    };
+    // The largest sets: a jittered Hammersley set has at most 2^53 points.
+    let count = if k == SequenceKind::JitteredHammersley {
+        1 << 53
+    } else {
+        u64::MAX
+    };
+    let s = build_sequence(
+        k,
+        dims,
+        &SequenceOptions {
+            seed,
+            skip: 0,
+            count: Some(count),
+        },
+    )
+    .unwrap();
+    let bound = match k {
+        SequenceKind::HaltonLeaped => u64::MAX / Halton::default_leap(dims),
+        SequenceKind::Hammersley | SequenceKind::JitteredHammersley => count - 1,
+        _ => u64::MAX,
+    };
+    (s, bound)
+}
+
+/// `x`'s cell among `cells` equal intervals of [0, 1).
+fn cell(x: f64, cells: u64) -> u64 {
+    (x * cells as f64) as u64
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 256, ..ProptestConfig::default() })]
+
+    #[test]
+    fn every_kind_stays_in_the_unit_interval_at_boundary_indices(k in kind(), index in index(), dims in 1usize..40, seed in any::<u64>()) {
+        let (s, bound) = build(k, dims, seed);
+        let index = index.min(bound);
+        for d in 0..s.dims() {
+            let (x, y) = (s.sample(index, d), s.sample_f32(index, d));
+            prop_assert!((0.0..1.0).contains(&x), "{} index {} dim {}: {}", k, index, d, x);
+            prop_assert!((0.0..1.0).contains(&y), "{} index {} dim {}: {}", k, index, d, y);
+            // f32 rounds the exact value: within one f32 ulp of the f64 (half an ulp each,
+            // plus 2^-24 absolute where the f32 path truncates to 24 bits).
+            prop_assert!((x - f64::from(y)).abs() <= 2f64.powi(-24) + x * f64::from(f32::EPSILON), "{} index {} dim {}: {} vs {}", k, index, d, x, y);
+        }
+    }
+
+    #[test]
+    fn every_kind_fills_what_random_access_gives(k in kind(), start in index(), dims in 1usize..40, seed in any::<u64>()) {
+        let (s, bound) = build(k, dims, seed);
+        let start = start.min(bound - 40);
+        let d = s.dims();
+        let mut buf = vec![0.0; d * 37];
+        s.fill(start, &mut buf);
+        let mut f32s = vec![0.0f32; d];
+        for (i, row) in buf.chunks_exact(d).enumerate() {
+            let index = start + i as u64;
+            s.point_f32(index, &mut f32s);
+            for (dim, &x) in row.iter().enumerate() {
+                prop_assert_eq!(x, s.sample(index, dim), "{} point {} dim {}", k, index, dim);
+                prop_assert_eq!(f32s[dim], s.sample_f32(index, dim));
+            }
+        }
+        // The iterator walks the same points.
+        for (i, p) in s.sample_iter(start).take(5).enumerate() {
+            prop_assert_eq!(&p[..], &buf[i * d..(i + 1) * d]);
+        }
+    }
+
+    #[test]
+    fn skipping_equals_stepping_for_every_kind(k in kind(), start in index(), skip in index(), dims in 1usize..12, seed in any::<u64>()) {
+        let (s, bound) = build(k, dims, seed);
+        let skip = skip.min(bound - 64);
+        let start = start.min(bound - 32 - skip);
+        let count = s.len().or(Some(u64::MAX));
+        let skipped = build_sequence(k, s.dims(), &SequenceOptions { seed, skip, count }).unwrap();
+        if let (Some(a), Some(b)) = (s.len(), skipped.len()) {
+            prop_assert_eq!(b, a - skip);
+        }
+        let d = s.dims();
+        let (mut a, mut b) = (vec![0.0; d * 16], vec![0.0; d * 16]);
+        skipped.fill(start, &mut a);
+        s.fill(start + skip, &mut b);
+        prop_assert_eq!(&a, &b);
+        prop_assert_eq!(skipped.sample(start, d - 1), s.sample(start + skip, d - 1));
+    }
+
+    #[test]
+    fn sobol_fast_forward_and_f32_fill_agree_with_random_access(start in index(), n in 0u64..5000, scr in 0u8..4, seed in any::<u64>()) {
+        let scramble = [SobolScramble::None, SobolScramble::Shift { seed }, SobolScramble::Lms { seed }, SobolScramble::Owen { seed }][scr as usize];
+        let s = Sobol::scrambled(5, scramble).unwrap();
+        let start = start.min(u64::MAX - n - 8);
+        let mut it = s.gray_iter(start);
+        it.fast_forward(n);
+        prop_assert_eq!(it.position(), Some(start + n));
+        let mut p = [0.0; 5];
+        prop_assert!(it.next_into(&mut p));
+        // Gray-code position q is the point of index q ^ (q >> 1).
+        let q = start + n;
+        for (d, &x) in p.iter().enumerate() {
+            prop_assert_eq!(x, s.sample(q ^ (q >> 1), d));
+        }
+        let (mut a, mut b) = (vec![0.0f64; 5 * 8], vec![0.0f32; 5 * 8]);
+        s.fill(start, &mut a);
+        s.fill_f32(start, &mut b);
+        for (i, (&x, &y)) in a.iter().zip(&b).enumerate() {
+            prop_assert_eq!(y, s.sample_f32(start + (i / 5) as u64, i % 5));
+            prop_assert!((x - f64::from(y)).abs() <= 2f64.powi(-24), "{} vs {}", x, y);
+        }
+    }
+
+    #[test]
+    fn halton_scramblings_are_nested_bijections_per_digit_level(dim in 0usize..24, k in 1u32..4, m in index(), t in 1u64..1000, seed in any::<u64>(), r in 0u8..4) {
+        let randomizer = [Randomizer::None, Randomizer::Faure, Randomizer::Permutation { seed }, Randomizer::Owen { seed }][r as usize];
+        let h = Halton::scrambled(24, randomizer).unwrap();
+        let b = u64::from(h.bases()[dim]);
+        let mut bk = b;
+        for _ in 1..k {
+            if bk * b > 1 << 14 { break; }
+            bk *= b;
+        }
+        // Nested: indices equal mod b^k share their first k radical-inverse digits, and the
+        // scrambled values stay in one b-adic interval of length b^-k.
+        let i = m.min(u64::MAX - t * bk);
+        let j = i + t * bk;
+        prop_assert_eq!(cell(h.sample(i, dim), bk), cell(h.sample(j, dim), bk), "base {} level {}: {} vs {}", b, bk, i, j);
+        // Bijective: an aligned block of b^k indices lands one per interval.
+        let start = (m / bk).saturating_sub(1) * bk;
+        let mut seen = vec![false; bk as usize];
+        for i in start..start + bk {
+            let c = cell(h.sample(i, dim), bk) as usize;
+            prop_assert!(!seen[c], "base {} level {}: two of the block at {} in cell {}", b, bk, start, c);
+            seen[c] = true;
+        }
+    }
+
+    #[test]
+    fn digit_permutations_act_on_each_digit_alone(dim in 0usize..24, level in 0u32..3, i in 0u64..1 << 40, j in 0u64..1 << 40, seed in any::<u64>(), r in 0u8..3) {
+        // Unlike Owen's nested scrambling, a digit permutation maps digit k of the radical
+        // inverse to digit k of the output whatever the other digits are.
+        let randomizer = [Randomizer::None, Randomizer::Faure, Randomizer::Permutation { seed }][r as usize];
+        let h = Halton::scrambled(24, randomizer).unwrap();
+        let b = u64::from(h.bases()[dim]);
+        let p = b.pow(level);
+        let digit = |x: u64| (x / p) % b;
+        // j with i's index digit `level` in place of its own.
+        let j = j - digit(j) * p + digit(i) * p;
+        let out_digit = |x: f64| cell(x, p * b) % b;
+        prop_assert_eq!(out_digit(h.sample(i, dim)), out_digit(h.sample(j, dim)), "base {} digit {}: {} vs {}", b, level, i, j);
+    }
+
+    #[test]
+    fn sobol_blocks_of_two_to_the_k_stratify_every_dimension(k in 1u32..12, m in index(), dims in prop::collection::vec(0usize..80, 3), scr in 0u8..4, seed in any::<u64>()) {
+        // Each coordinate of a digital (0,1)-sequence: any aligned block of 2^k points has one
+        // point in each interval of length 2^-k; every Sobol randomisation keeps that.
+        let scramble = [SobolScramble::None, SobolScramble::Shift { seed }, SobolScramble::Lms { seed }, SobolScramble::Owen { seed }][scr as usize];
+        // 80 dimensions: past the byte-table ones (64) too.
+        let s = Sobol::scrambled(80, scramble).unwrap();
+        let n = 1u64 << k;
+        let start = (m >> k).saturating_sub(1) << k;
+        let mut buf = vec![0.0; n as usize * 80];
+        s.fill(start, &mut buf);
+        for &d in &dims {
+            let mut seen = vec![false; n as usize];
+            for row in buf.chunks_exact(80) {
+                let c = cell(row[d], n) as usize;
+                prop_assert!(!seen[c], "dim {} block {} size {}: cell {} twice", d, start, n, c);
+                seen[c] = true;
+            }
+        }
+    }
+}

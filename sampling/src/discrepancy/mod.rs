@@ -219,6 +219,15 @@ pub fn projections(
             "projection order {order} must be between 1 and the dimension {d}"
         )));
     }
+    // C(d, order), saturating: refuse before enumerating an astronomical number of subsets.
+    let count = (0..order).fold(1u128, |c, i| {
+        c.saturating_mul((d - i) as u128) / (i as u128 + 1)
+    });
+    if count > MAX_PROJECTIONS as u128 {
+        return Err(DiscrepancyError::InvalidParameter(format!(
+            "{order}-dimensional projections of {d} dimensions number {count}, more than {MAX_PROJECTIONS}"
+        )));
+    }
     let subsets = combinations(d, order);
     use rayon::prelude::*;
     subsets
@@ -232,6 +241,9 @@ pub fn projections(
         })
         .collect()
 }
+
+/// Most projections [`projections`] computes in one call.
+pub const MAX_PROJECTIONS: usize = 1 << 20;
 
 /// All `k`-subsets of `0..n`, in lexicographic order.
 fn combinations(n: usize, k: usize) -> Vec<Vec<usize>> {

@@ -1,0 +1,144 @@
+//! The bodies of the fuzz targets, one function per target taking the raw input. Each must
+//! return normally for every input (errors are fine, panics and aborts are the bugs).
+//!
+//! The same file is compiled into the stable test `tests/fuzz_corpus.rs` of the main
+//! package, which feeds it every file of `fuzz/corpus/<target>/`, so CI replays the corpus
+//! (the seeds and every crash input found) without nightly or libFuzzer.
+
+use std::path::{Path, PathBuf};
+
+/// Names of the targets, as in `fuzz/Cargo.toml` and `fuzz/corpus/`.
+pub const TARGETS: [&str; 5] = [
+    "scene_file",
+    "obj_mtl",
+    "point_file",
+    "partial_file",
+    "cli_args",
+];
+
+/// Runs the target `name` on `data`; `false` if there is no such target.
+pub fn run_target(name: &str, data: &[u8]) -> bool {
+    match name {
+        "scene_file" => scene_file(data),
+        "obj_mtl" => obj_mtl(data),
+        "point_file" => point_file(data),
+        "partial_file" => partial_file(data),
+        "cli_args" => cli_args(data),
+        _ => return false,
+    }
+    true
+}
+
+/// The TOML/JSON scene file: the first byte picks the format (even: TOML, odd: JSON), the rest
+/// is the text; a parsed file has its camera built and its material overrides applied.
+pub fn scene_file(data: &[u8]) {
+    let Some((&format, rest)) = data.split_first() else {
+        return;
+    };
+    let Ok(text) = std::str::from_utf8(rest) else {
+        return;
+    };
+    let path = if format % 2 == 0 {
+        "fuzz.toml"
+    } else {
+        "fuzz.json"
+    };
+    if let Ok(file) = radiosity::loader::parse_scene_file(Path::new(path), text) {
+        let _ = file.camera.camera();
+        for spec in file.materials.values() {
+            let mut m = radiosity::Material::emissive(
+                "m",
+                radiosity::glam::Vec3::splat(0.5),
+                radiosity::glam::Vec3::ZERO,
+            );
+            let _ = spec.apply(&mut m);
+        }
+    }
+}
+
+/// A scratch directory for this process and thread (the OBJ loader reads files).
+fn scratch() -> PathBuf {
+    let dir = std::env::temp_dir().join(format!(
+        "ir-fuzz-obj-{}-{:?}",
+        std::process::id(),
+        std::thread::current().id()
+    ));
+    let _ = std::fs::create_dir_all(&dir);
+    dir
+}
+
+/// OBJ + MTL: the input up to the first NUL byte is `fuzz.obj`, the rest `fuzz.mtl` (which
+/// the OBJ names with `mtllib fuzz.mtl`). A scene that loads is rendered at 2×2 with a few
+/// VPLs, which must give finite pixels.
+pub fn obj_mtl(data: &[u8]) {
+    let (obj, mtl) = match data.iter().position(|&b| b == 0) {
+        Some(i) => (&data[..i], &data[i + 1..]),
+        None => (data, &[][..]),
+    };
+    let dir = scratch();
+    let obj_path = dir.join("fuzz.obj");
+    if std::fs::write(&obj_path, obj).is_err() || std::fs::write(dir.join("fuzz.mtl"), mtl).is_err()
+    {
+        return;
+    }
+    let Ok((scene, _)) = radiosity::loader::load_scene(&obj_path) else {
+        return;
+    };
+    let mut cfg = radiosity::RenderConfig::default();
+    cfg.walk.paths = 4;
+    cfg.walk.max_bounces = Some(3);
+    cfg.gather.width = 2;
+    cfg.gather.height = 2;
+    cfg.gather.passes = 1;
+    if let Ok((_, acc)) = radiosity::render::render(&scene, &cfg) {
+        let image = acc.image();
+        assert!(
+            image.is_finite(),
+            "a loaded scene rendered non-finite pixels"
+        );
+    }
+}
+
+/// The CSV / `.npy` reader of `ir discrepancy`; a set that parses is measured (star with a
+/// small budget, and L2-star).
+pub fn point_file(data: &[u8]) {
+    use sampling::discrepancy::{L2Method, Method, StarOptions, measure};
+    let Ok(points) = instant_radiosity::pointfile::parse(data) else {
+        return;
+    };
+    let options = StarOptions {
+        exact_work_limit: 1e5,
+        max_cells: 64,
+        tolerance: 0.0,
+    };
+    for method in [Method::Star, Method::L2(L2Method::L2Star)] {
+        let _ = measure(&points, method, false, &options);
+    }
+}
+
+/// The partial-render files of `ir merge`; one that reads is merged with itself and imaged.
+pub fn partial_file(data: &[u8]) {
+    let mut input = data;
+    let Ok((acc, _)) = radiosity::io::read_partial(&mut input) else {
+        return;
+    };
+    let _ = acc.image();
+    let _ = radiosity::Accumulation::merge(&[acc.clone(), acc]);
+}
+
+/// Command-line parsing: the input split at NUL bytes and newlines into arguments after
+/// `ir`. Errors must render as one line.
+pub fn cli_args(data: &[u8]) {
+    use clap::Parser;
+    let text = String::from_utf8_lossy(data);
+    let args = std::iter::once("ir").chain(text.split(['\0', '\n']));
+    match instant_radiosity::Cli::try_parse_from(args) {
+        Ok(cli) => {
+            let _ = format!("{cli:?}");
+        }
+        Err(e) => {
+            let line = instant_radiosity::clap_error_line(&e);
+            assert!(!line.contains('\n'), "a multi-line error: {line:?}");
+        }
+    }
+}

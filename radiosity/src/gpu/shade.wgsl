@@ -1,0 +1,206 @@
+// Camera passes of the GPU gather. Per group of VPLs, one render pass over the scene with the
+// pass's jittered projection: a depth prepass, then (first group of a pass only) the emission
+// the camera sees, then shading draws that each sum a chunk of the group's VPLs, every draw
+// blended additively into the Rgba32Float targets. With depth compare `equal` after the
+// prepass, every pixel is shaded once per draw, exactly at its front-most surface.
+//
+// Targets: 0 = (Σ VPL radiance, Σ radiance the clamp removed (channel mean));
+//          1 = (Σ emitted radiance seen directly, Σ shadow tests).
+
+struct Params {
+    camera_pos: vec4<f32>,
+    atlas_inv: vec2<f32>,
+    face_size: f32,
+    atlas_cols: u32,
+    bound: f32,
+    shadow_near: f32,
+    normal_offset: f32,
+    depth_bias: f32,
+}
+
+struct Vpl {
+    position: vec4<f32>,
+    normal: vec4<f32>,
+    tangent: vec4<f32>,
+    bitangent: vec4<f32>,
+    power: vec4<f32>,
+}
+
+// One draw: camera pass, first VPL, VPL count, first VPL of the group (atlas slot 0).
+struct Draw {
+    camera: u32,
+    first: u32,
+    count: u32,
+    group_first: u32,
+}
+
+@group(0) @binding(0) var<uniform> params: Params;
+@group(0) @binding(1) var<storage, read> vpls: array<Vpl>;
+@group(0) @binding(2) var<storage, read> draws: array<Draw>;
+@group(0) @binding(3) var<storage, read> cameras: array<mat4x4<f32>>;
+@group(0) @binding(4) var atlas: texture_depth_2d;
+@group(0) @binding(5) var atlas_sampler: sampler_comparison;
+
+const INV_PI2: f32 = 0.10132118364233778;
+
+struct VertexIn {
+    @location(0) position: vec3<f32>,
+    @location(1) normal: vec3<f32>,
+    @location(2) reflectance: vec3<f32>,
+    @location(3) emission: vec3<f32>,
+}
+
+struct VsOut {
+    @builtin(position) @invariant clip: vec4<f32>,
+    @location(0) world: vec3<f32>,
+    @location(1) @interpolate(flat) normal: vec3<f32>,
+    @location(2) @interpolate(flat) reflectance: vec3<f32>,
+    @location(3) @interpolate(flat) emission: vec3<f32>,
+    @location(4) @interpolate(flat) draw: u32,
+}
+
+struct FsOut {
+    @location(0) light: vec4<f32>,
+    @location(1) extra: vec4<f32>,
+}
+
+@vertex
+fn vs_camera(in: VertexIn, @builtin(instance_index) inst: u32) -> VsOut {
+    var out: VsOut;
+    out.clip = cameras[draws[inst].camera] * vec4<f32>(in.position, 1.0);
+    out.world = in.position;
+    out.normal = in.normal;
+    out.reflectance = in.reflectance;
+    out.emission = in.emission;
+    out.draw = inst;
+    return out;
+}
+
+@fragment
+fn fs_prepass(in: VsOut) -> FsOut {
+    return FsOut(vec4<f32>(0.0), vec4<f32>(0.0));
+}
+
+// Whether the camera sees the front face (the side emission leaves from), as on the CPU.
+fn front_face(in: VsOut) -> bool {
+    return dot(in.normal, in.world - params.camera_pos.xyz) < 0.0;
+}
+
+@fragment
+fn fs_emit(in: VsOut) -> FsOut {
+    var e = vec3<f32>(0.0);
+    if front_face(in) {
+        e = in.emission;
+    }
+    return FsOut(vec4<f32>(0.0), vec4<f32>(e, 0.0));
+}
+
+// Atlas rectangle (x, y, width, height in texels) of hemicube face `face` of atlas slot `slot`:
+// a 3S × S block per VPL, the front face first, then two columns of two half faces.
+fn face_rect(slot: u32, face: u32) -> vec4<f32> {
+    let s = params.face_size;
+    let bx = f32(slot % params.atlas_cols) * 3.0 * s;
+    let by = f32(slot / params.atlas_cols) * s;
+    switch face {
+        case 0u: {
+            return vec4<f32>(bx, by, s, s);
+        }
+        case 1u: {
+            return vec4<f32>(bx + s, by, s, 0.5 * s);
+        }
+        case 2u: {
+            return vec4<f32>(bx + s, by + 0.5 * s, s, 0.5 * s);
+        }
+        case 3u: {
+            return vec4<f32>(bx + 2.0 * s, by, s, 0.5 * s);
+        }
+        default: {
+            return vec4<f32>(bx + 2.0 * s, by + 0.5 * s, s, 0.5 * s);
+        }
+    }
+}
+
+// Fraction of the PCF footprint (2×2, bilinear) around the receiver `x` (unit normal `n`
+// towards the VPL, distance `r`) that the VPL in atlas slot `slot` sees. The receiver is moved
+// along its normal by `normal_offset` shadow texels (scaled by distance); the hemicube faces
+// were rendered with slope-scaled bias, and `depth_bias` absorbs the remaining f32 rounding.
+fn visibility(v: Vpl, slot: u32, x: vec3<f32>, n: vec3<f32>, r: f32) -> f32 {
+    let texel = 2.0 / params.face_size;
+    let xs = x + n * (params.normal_offset * texel * r);
+    let d = xs - v.position.xyz;
+    let l = vec3<f32>(dot(d, v.tangent.xyz), dot(d, v.bitangent.xyz), dot(d, v.normal.xyz));
+    let at = abs(l.x);
+    let ab = abs(l.y);
+    var face = 0u;
+    var fwd = l.z;
+    var ndc = vec2<f32>(0.0);
+    if l.z >= max(at, ab) {
+        ndc = vec2<f32>(l.x / fwd, l.y / fwd);
+    } else if at >= ab {
+        if l.x >= 0.0 {
+            face = 1u;
+            fwd = l.x;
+        } else {
+            face = 2u;
+            fwd = -l.x;
+        }
+        ndc = vec2<f32>(l.y / fwd, 2.0 * l.z / fwd - 1.0);
+    } else {
+        if l.y >= 0.0 {
+            face = 3u;
+            fwd = l.y;
+        } else {
+            face = 4u;
+            fwd = -l.y;
+        }
+        ndc = vec2<f32>(l.x / fwd, 2.0 * l.z / fwd - 1.0);
+    }
+    if fwd <= params.shadow_near {
+        return 1.0;
+    }
+    let rect = face_rect(slot, face);
+    var p = rect.xy + vec2<f32>((ndc.x + 1.0) * 0.5 * rect.z, (1.0 - ndc.y) * 0.5 * rect.w);
+    p = clamp(p, rect.xy + vec2<f32>(0.5), rect.xy + rect.zw - vec2<f32>(0.5));
+    let depth = params.shadow_near / fwd * (1.0 + params.depth_bias);
+    return textureSampleCompareLevel(atlas, atlas_sampler, p * params.atlas_inv, depth);
+}
+
+@fragment
+fn fs_shade(in: VsOut) -> FsOut {
+    let dr = draws[in.draw];
+    if dr.count == 0u || all(in.reflectance == vec3<f32>(0.0)) {
+        return FsOut(vec4<f32>(0.0), vec4<f32>(0.0));
+    }
+    let x = in.world;
+    var n = in.normal;
+    if !front_face(in) {
+        n = -n;
+    }
+    var acc = vec3<f32>(0.0);
+    var removed = vec3<f32>(0.0);
+    var tests = 0.0;
+    for (var i = 0u; i < dr.count; i++) {
+        let vi = dr.first + i;
+        let v = vpls[vi];
+        let dv = v.position.xyz - x;
+        let cx = dot(n, dv);
+        let cy = -dot(v.normal.xyz, dv);
+        if cx <= 0.0 || cy <= 0.0 {
+            continue;
+        }
+        let r2 = dot(dv, dv);
+        // (cx/r²)(cy/r²), as on the CPU; skip coincident points (infinite or NaN G).
+        let g = (cx / r2) * (cy / r2);
+        if !(g <= 3.0e38) {
+            continue;
+        }
+        let gc = min(g, params.bound);
+        tests += 1.0;
+        let vis = visibility(v, vi - dr.group_first, x, n, sqrt(r2));
+        acc += v.power.xyz * (gc * vis);
+        removed += v.power.xyz * ((g - gc) * vis);
+    }
+    let f = in.reflectance * INV_PI2;
+    let rm = removed * f;
+    return FsOut(vec4<f32>(acc * f, (rm.x + rm.y + rm.z) / 3.0), vec4<f32>(0.0, 0.0, 0.0, tests));
+}

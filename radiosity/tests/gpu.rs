@@ -1,0 +1,339 @@
+//! The wgpu gather: shader validation, agreement with the CPU gather on the Cornell box (no
+//! light leaks at the block bases), f32 drift over 10⁵ accumulated draws, and setting errors.
+//!
+//! The GPU tests need an adapter: in CI that is lavapipe (Mesa's software Vulkan, installed by
+//! `.ci/run`), and they assert a Vulkan adapter. Only where no adapter exists at all do they
+//! skip, saying so on stderr.
+
+use radiosity::gpu::{GpuRenderer, GpuSettings, SHADE_SHADER, SHADOW_SHADER, wgpu};
+use radiosity::render::gather;
+use radiosity::{Accumulation, Error, GatherSettings, RenderConfig, Scene, VplSet, cornell_box};
+
+/// The renderer, or `None` (with a visible message) where no adapter exists at all.
+fn renderer() -> Option<GpuRenderer> {
+    match GpuRenderer::new() {
+        Ok(r) => {
+            eprintln!("gpu tests on: {}", r.adapter());
+            assert_eq!(
+                r.adapter().backend,
+                wgpu::Backend::Vulkan,
+                "expected a Vulkan adapter (lavapipe in CI), got {}",
+                r.adapter()
+            );
+            Some(r)
+        }
+        Err(Error::GpuUnavailable(m)) => {
+            eprintln!("SKIPPED: no GPU adapter at all ({m})");
+            None
+        }
+        Err(e) => panic!("GPU backend unusable: {e}"),
+    }
+}
+
+#[test]
+fn shaders_pass_naga_validation() {
+    for (name, src) in [("shadow.wgsl", SHADOW_SHADER), ("shade.wgsl", SHADE_SHADER)] {
+        let module = naga::front::wgsl::parse_str(src)
+            .unwrap_or_else(|e| panic!("{name}: {}", e.emit_to_string(src)));
+        naga::valid::Validator::new(
+            naga::valid::ValidationFlags::all(),
+            naga::valid::Capabilities::default(),
+        )
+        .validate(&module)
+        .unwrap_or_else(|e| panic!("{name}: {}", e.emit_to_string(src)));
+    }
+}
+
+fn settings(size: usize, passes: u32) -> GatherSettings {
+    GatherSettings {
+        width: size,
+        height: size,
+        passes,
+        compensate: false,
+        // The GPU gathers every VPL at every pixel; so must the CPU image it is compared to.
+        interleave: 1,
+        ..GatherSettings::default()
+    }
+}
+
+fn walk(scene: &Scene, paths: u32) -> VplSet {
+    let mut cfg = RenderConfig::default();
+    cfg.walk.paths = paths;
+    radiosity::walk(scene, &cfg).unwrap()
+}
+
+/// Floor pixels whose camera hit lies within `dist` (mm) of a block's bottom edge.
+fn block_base_mask(scene: &Scene, size: usize, dist: f32) -> Vec<bool> {
+    let mut edges = Vec::new();
+    for i in 0..scene.triangle_count() {
+        if !scene.triangle_mesh_name(i).contains("block") {
+            continue;
+        }
+        let t = scene.triangle(i);
+        for k in 0..3 {
+            let (a, b) = (t[k], t[(k + 1) % 3]);
+            if a.y.abs() < 1.0 && b.y.abs() < 1.0 {
+                edges.push((a.truncate().with_y(a.z), b.truncate().with_y(b.z)));
+            }
+        }
+    }
+    assert!(!edges.is_empty(), "the blocks have bottom edges");
+    let frame = scene.camera().frame(size, size).unwrap();
+    let mut mask = vec![false; size * size];
+    for y in 0..size {
+        for x in 0..size {
+            let ray = frame.ray(x as f32 + 0.5, y as f32 + 0.5);
+            let Some(h) = scene.intersect(&ray, f32::INFINITY) else {
+                continue;
+            };
+            if scene.triangle_mesh_name(h.triangle as usize) != "floor" {
+                continue;
+            }
+            let p = glam::Vec2::new(h.position.x, h.position.z);
+            let near = edges.iter().any(|(a, b)| {
+                let ab = *b - *a;
+                let t = ((p - *a).dot(ab) / ab.length_squared()).clamp(0.0, 1.0);
+                (p - (*a + ab * t)).length() < dist
+            });
+            mask[y * size + x] = near;
+        }
+    }
+    mask
+}
+
+fn masked_mean(acc: &Accumulation, mask: &[bool]) -> f64 {
+    let im = acc.image();
+    let (mut s, mut n) = (0.0, 0);
+    for (p, m) in im.pixels.iter().zip(mask) {
+        if *m {
+            s += f64::from(p.x + p.y + p.z);
+            n += 1;
+        }
+    }
+    s / f64::from(n.max(1))
+}
+
+#[test]
+fn gpu_cornell_box_agrees_with_cpu() {
+    let Some(mut gpu) = renderer() else { return };
+    let scene = cornell_box().unwrap();
+    let vpls = walk(&scene, 256);
+    let s = settings(64, 16);
+    let t = std::time::Instant::now();
+    let g = gpu
+        .gather(&scene, &vpls, &s, &GpuSettings::default())
+        .unwrap();
+    let t_gpu = t.elapsed().as_secs_f64();
+    let c = gather(&scene, &vpls, &s, &|_| {}).unwrap();
+    let (gi, ci) = (g.image(), c.image());
+    assert!(gi.is_finite(), "NaN or infinite pixels in the GPU image");
+    assert_eq!(g.vpl_ranges, c.vpl_ranges);
+    // The emission the camera sees is computed the same way (rasterised vs traced).
+    let emit_err = g
+        .emitted_sum
+        .iter()
+        .zip(&c.emitted_sum)
+        .map(|(a, b)| (*a - *b).length())
+        .sum::<f64>()
+        / c.emitted_sum.iter().map(|v| v.length()).sum::<f64>();
+    let debug = std::env::var_os("IR_GPU_DEBUG").is_some();
+    if debug {
+        for (i, (a, b)) in g.emitted_sum.iter().zip(&c.emitted_sum).enumerate() {
+            if (*a - *b).length() > 1e-3 * b.length().max(1.0) {
+                eprintln!("emission px ({}, {}): gpu {a:?} cpu {b:?}", i % 64, i / 64);
+            }
+        }
+    }
+    // The VPL light alone (the emission's edges are compared separately).
+    let vpl_image = |a: &Accumulation| radiosity::Image {
+        width: a.width,
+        height: a.height,
+        pixels: a.vpl_sum.iter().map(|v| v.as_vec3()).collect(),
+    };
+    let rmse_vpl = radiosity::metrics::relative_rmse(&vpl_image(&g), &vpl_image(&c), None).unwrap();
+    let rmse = radiosity::metrics::relative_rmse(&gi, &ci, None).unwrap();
+    let mask = radiosity::metrics::luminaire_mask(&scene, 64, 64, 1).unwrap();
+    let rmse_masked = radiosity::metrics::relative_rmse(&gi, &ci, Some(&mask)).unwrap();
+    let base = block_base_mask(&scene, 64, 25.0);
+    let (mg, mc) = (masked_mean(&g, &base), masked_mean(&c, &base));
+    let kept = g.kept_energy / c.kept_energy - 1.0;
+    let clamped = g.clamped_energy / c.clamped_energy - 1.0;
+    let tests = g.shadow_rays as f64 / c.shadow_rays as f64 - 1.0;
+    eprintln!(
+        "{} VPLs, 64², 16 passes: GPU {t_gpu:.2} s; relative RMSE {:.3}% (outside the luminaire \
+         {:.3}%, VPL light only {:.3}%), emission {:.3}%, block bases ({} px) GPU/CPU {:.4}, kept energy {:+.3}%, \
+         clamped {:+.3}%, shadow tests {:+.3}%",
+        vpls.vpls.len(),
+        100.0 * rmse,
+        100.0 * rmse_masked,
+        100.0 * rmse_vpl,
+        100.0 * emit_err,
+        base.iter().filter(|m| **m).count(),
+        mg / mc,
+        100.0 * kept,
+        100.0 * clamped,
+        100.0 * tests
+    );
+    // The luminaire is ~18× brighter than the walls, and its front and back edges lie 0.1 mm
+    // below the ceiling's opening: there the rasteriser's fixed-point vertex snapping and the
+    // ray caster can disagree for one pass's whole pixel row, which alone is ~3 % of the full
+    // image's RMSE. So the criterion is the image outside the luminaire and its one-pixel
+    // border (as `ir render --compare` uses), plus the VPL light over the whole image.
+    assert!(
+        rmse_masked < 0.02,
+        "relative RMSE outside the luminaire {rmse_masked} ≥ 2 %"
+    );
+    assert!(
+        rmse_vpl < 0.02,
+        "relative RMSE of the VPL light {rmse_vpl} ≥ 2 %"
+    );
+    assert!(emit_err < 0.05, "emission differs by {emit_err}");
+    assert!(
+        (mg / mc - 1.0).abs() < 0.03,
+        "block bases: GPU/CPU = {} (a light leak makes it > 1)",
+        mg / mc
+    );
+    assert!(tests.abs() < 1e-3, "shadow tests differ: {tests}");
+    if debug {
+        for no in [0.25f32, 0.5, 1.0, 2.0] {
+            for sb in [0.5f32, 1.0, 2.0, 4.0] {
+                let gs = GpuSettings {
+                    normal_offset: no,
+                    slope_bias: sb,
+                    ..GpuSettings::default()
+                };
+                let g = gpu.gather(&scene, &vpls, &s, &gs).unwrap();
+                let r = radiosity::metrics::relative_rmse(&g.image(), &ci, Some(&mask)).unwrap();
+                eprintln!(
+                    "normal offset {no}, slope bias {sb}: RMSE {:.3}%, bases {:.4}, kept {:+.3}%",
+                    100.0 * r,
+                    masked_mean(&g, &base) / mc,
+                    100.0 * (g.kept_energy / c.kept_energy - 1.0)
+                );
+            }
+        }
+    }
+}
+
+/// A floor, a small light above it and a camera: nothing casts a shadow on the floor, so a
+/// VPL under the light sees every floor point with visibility exactly 1.
+fn open_floor() -> Scene {
+    use glam::Vec3;
+    let mut b = radiosity::SceneBuilder::new();
+    let floor = b.material(radiosity::Material::diffuse("floor", Vec3::splat(0.5)));
+    let light = b.material(radiosity::Material::emissive(
+        "light",
+        Vec3::ZERO,
+        Vec3::splat(10.0),
+    ));
+    let q = |y: f32, r: f32| {
+        [
+            Vec3::new(-r, y, -r),
+            Vec3::new(r, y, -r),
+            Vec3::new(r, y, r),
+            Vec3::new(-r, y, r),
+        ]
+    };
+    b.quad("floor", q(0.0, 1.0), floor);
+    b.quad("light", q(2.0, 0.1), light);
+    b.camera(
+        radiosity::Camera::look_at(Vec3::new(0.0, 1.0, -3.0), Vec3::ZERO, Vec3::Y, 50.0).unwrap(),
+    );
+    b.build().unwrap()
+}
+
+/// 10⁵ identical VPLs, one per shading draw, so every pixel receives 10⁵ blended f32
+/// additions of the same value `c` (visibility is exactly 1, so every draw adds the bits of
+/// the single-VPL render): with the folds into f64 the sum stays within 1e-4 of `10⁵·c`;
+/// in one f32 target (no fold until the end) rounding drifts far more.
+#[test]
+fn folding_keeps_drift_below_1e4_over_1e5_passes() {
+    let Some(mut gpu) = renderer() else { return };
+    let scene = open_floor();
+    let cornell = cornell_box().unwrap();
+    let base = walk(&cornell, 4);
+    let mut v = base.vpls[0];
+    v.position = glam::Vec3::new(0.0, 1.9, 0.0);
+    v.normal = -glam::Vec3::Y;
+    v.power = glam::Vec3::splat(1.0);
+    v.path = 0;
+    v.depth = 0;
+    let set = |n: usize| VplSet {
+        vpls: vec![v; n],
+        depth_counts: vec![n as u64],
+        absorption: base.absorption,
+    };
+    let s = GatherSettings {
+        aa: radiosity::AntiAliasing::None,
+        clamp: None,
+        ..settings(8, 1)
+    };
+    let mut gs = GpuSettings {
+        shadow_size: 8,
+        vpls_per_group: 1024,
+        vpls_per_draw: 1,
+        // Biases that keep every floor tap lit (visibility exactly 1 in every atlas slot).
+        normal_offset: 1.0,
+        slope_bias: 2.0,
+        ..GpuSettings::default()
+    };
+    let one = gpu.gather(&scene, &set(1), &s, &gs).unwrap();
+    let lit = one.vpl_sum.iter().filter(|p| p.max_element() > 0.0).count();
+    assert!(lit >= 8, "only {lit} of 64 pixels see the lit floor");
+    let n = 100_000;
+    let many = set(n);
+    let drift = |acc: &Accumulation| {
+        let mut worst = 0.0f64;
+        for (a, b) in acc.vpl_sum.iter().zip(&one.vpl_sum) {
+            let expect = *b * n as f64;
+            if expect.max_element() > 0.0 {
+                worst = worst.max((*a - expect).abs().max_element() / expect.max_element());
+            }
+        }
+        worst
+    };
+    let t = std::time::Instant::now();
+    let folded = drift(&gpu.gather(&scene, &many, &s, &gs).unwrap());
+    let dt = t.elapsed().as_secs_f64();
+    gs.fold_every = u32::MAX;
+    let unfolded = drift(&gpu.gather(&scene, &many, &s, &gs).unwrap());
+    eprintln!(
+        "10^5 blended passes: relative drift {folded:.2e} with a fold every {} passes \
+         ({dt:.1} s), {unfolded:.2e} in one f32 target",
+        GpuSettings::default().fold_every
+    );
+    assert!(folded < 1e-4, "drift {folded} ≥ 1e-4");
+}
+
+#[test]
+fn cpu_only_settings_are_errors() {
+    let Some(mut gpu) = renderer() else { return };
+    let scene = cornell_box().unwrap();
+    let vpls = walk(&scene, 8);
+    let mut s = settings(8, 2);
+    s.compensate = true;
+    let e = gpu.gather(&scene, &vpls, &s, &GpuSettings::default());
+    assert!(matches!(
+        e,
+        Err(Error::InvalidSetting {
+            name: "compensate",
+            ..
+        })
+    ));
+    s.compensate = false;
+    s.aa = radiosity::AntiAliasing::Stratified;
+    let e = gpu.gather(&scene, &vpls, &s, &GpuSettings::default());
+    assert!(matches!(e, Err(Error::InvalidSetting { name: "aa", .. })));
+    s.aa = radiosity::AntiAliasing::Hammersley;
+    let bad = GpuSettings {
+        shadow_size: 3,
+        ..GpuSettings::default()
+    };
+    assert!(gpu.gather(&scene, &vpls, &s, &bad).is_err());
+    // Still usable after the refusals, and a partial range works.
+    s.vpl_range = Some(0..vpls.vpls.len() / 2);
+    let acc = gpu
+        .gather(&scene, &vpls, &s, &GpuSettings::default())
+        .unwrap();
+    assert!(acc.image().is_finite() && !acc.is_complete());
+}

@@ -1,0 +1,110 @@
+//! The `ir` command line as a library: the argument definitions ([`Cli`]), the commands
+//! ([`run`]) and the readers the commands use ([`pointfile`]), so that tests and the fuzz
+//! targets (`fuzz/`) can call them in-process. The binary, `src/main.rs`, only prints.
+
+use clap::{Parser, Subcommand};
+
+pub mod cmd_converge;
+pub mod cmd_discrepancy;
+pub mod cmd_points;
+pub mod cmd_render;
+mod limits;
+mod output;
+pub mod pointfile;
+
+/// Quasi-Monte Carlo sampling and Keller's Instant Radiosity.
+#[derive(Parser, Debug)]
+#[command(name = "ir", version, about, propagate_version = true)]
+pub struct Cli {
+    /// The command.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The commands of `ir`.
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Print or save the points of a (quasi-)random sequence.
+    Points(cmd_points::Args),
+    /// Measure the discrepancy of a point set (CSV or .npy, as `ir points` writes).
+    Discrepancy(cmd_discrepancy::Args),
+    /// Render a scene with Instant Radiosity (default: the built-in Cornell box).
+    Render(cmd_render::RenderArgs),
+    /// Render an unbiased path-traced reference of a scene.
+    Reference(cmd_render::ReferenceArgs),
+    /// Merge partial renders made with `--vpl-range` into one image.
+    Merge(cmd_render::MergeArgs),
+    /// Measure convergence rates (error against N and against run time) and plot them.
+    Converge(cmd_converge::Args),
+}
+
+/// Runs one command.
+pub fn run(command: Command) -> anyhow::Result<()> {
+    match command {
+        Command::Points(a) => cmd_points::run(a),
+        Command::Discrepancy(a) => cmd_discrepancy::run(a),
+        Command::Render(a) => cmd_render::run_render(a),
+        Command::Reference(a) => cmd_render::run_reference(a),
+        Command::Merge(a) => cmd_render::run_merge(a),
+        Command::Converge(a) => cmd_converge::run(a),
+    }
+}
+
+/// One clear line: the error and its causes, joined, leaving out a cause whose text the
+/// message before it already ends with (errors that print their source as well as chaining it).
+pub fn error_line(e: &anyhow::Error) -> String {
+    let mut line = String::new();
+    for cause in e.chain() {
+        // A multi-line message (a TOML error with its source snippet): its first line and
+        // its last, which says what is wrong.
+        let full = cause.to_string();
+        let lines: Vec<&str> = full
+            .lines()
+            .map(str::trim)
+            .filter(|l| !l.is_empty())
+            .collect();
+        let text = match lines.as_slice() {
+            [] => String::new(),
+            [one] => (*one).to_string(),
+            [first, .., last] => format!("{first}: {last}"),
+        };
+        if text.is_empty() || line.ends_with(&text) {
+            continue;
+        }
+        if !line.is_empty() {
+            line.push_str(": ");
+        }
+        line.push_str(text.trim_end());
+    }
+    line
+}
+
+/// The first paragraph of a clap usage error, on one line, without clap's `error: ` prefix;
+/// a negative number where a value was expected (clap reads it as an unknown option) is named
+/// as such.
+pub fn clap_error_line(e: &clap::Error) -> String {
+    use clap::error::{ContextKind, ContextValue, ErrorKind};
+    if e.kind() == ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand {
+        return "no command given (see 'ir --help')".to_string();
+    }
+    if e.kind() == ErrorKind::UnknownArgument
+        && let Some(ContextValue::String(arg)) = e.get(ContextKind::InvalidArg)
+        && arg.len() > 1
+        && arg.starts_with('-')
+        && arg[1..].parse::<f64>().is_ok()
+    {
+        return format!(
+            "unexpected argument '{arg}': negative values are not accepted (counts, sizes, dimensions and settings are positive)"
+        );
+    }
+    // The first paragraph (clap continues it on indented lines), joined into one line.
+    let text = e.render().to_string();
+    let para: Vec<&str> = text
+        .lines()
+        .skip_while(|l| l.trim().is_empty())
+        .take_while(|l| !l.trim().is_empty())
+        .map(str::trim)
+        .collect();
+    let line = para.join(" ");
+    line.strip_prefix("error: ").unwrap_or(&line).to_string()
+}
