@@ -381,16 +381,7 @@ pub fn gather(
             power: v.power * subsets as f32,
         });
     }
-    let offsets: Vec<Vec2> = match s.aa {
-        AntiAliasing::Hammersley => {
-            let jh = sampling::JitteredHammersley::new(m as u64, s.seed)?;
-            (0..m as u64)
-                .map(|k| Vec2::new(jh.sample_f32(k, 0), jh.sample_f32(k, 1)))
-                .collect()
-        }
-        AntiAliasing::None => vec![Vec2::splat(0.5); m],
-        AntiAliasing::Stratified => Vec::new(), // per pixel, below
-    };
+    let offsets = pass_offsets(s)?; // empty for stratified: per pixel, below
     let grid = strata_grid(m);
     let diag = scene.bounds().diagonal();
     let bound = s.clamp.map_or(f32::INFINITY, |c| c / (diag * diag));
@@ -686,6 +677,23 @@ fn compensate(
         n = y.normal;
     }
     (out, rays)
+}
+
+/// The whole-image sub-pixel offset of each pass: jittered-Hammersley point k for pass k, the
+/// pixel centre without anti-aliasing, and nothing for stratified sampling (which draws its
+/// offsets per pixel). Shared by every accumulator so their images agree pass by pass.
+pub(crate) fn pass_offsets(s: &GatherSettings) -> Result<Vec<Vec2>> {
+    let m = s.passes as usize;
+    Ok(match s.aa {
+        AntiAliasing::Hammersley => {
+            let jh = sampling::JitteredHammersley::new(m as u64, s.seed)?;
+            (0..m as u64)
+                .map(|k| Vec2::new(jh.sample_f32(k, 0), jh.sample_f32(k, 1)))
+                .collect()
+        }
+        AntiAliasing::None => vec![Vec2::splat(0.5); m],
+        AntiAliasing::Stratified => Vec::new(),
+    })
 }
 
 /// The most square `a × b = m` grid (`a ≤ b`).

@@ -28,7 +28,6 @@ use crate::scene::{Scene, SurfaceHit, mean3};
 use crate::vpl::VplSet;
 use glam::{DVec3, Vec2, Vec3};
 use rayon::prelude::*;
-use sampling::Sequence;
 use std::f32::consts::PI;
 
 /// Most ideal-mirror reflections followed in a row (a path between two parallel mirrors
@@ -131,16 +130,7 @@ pub fn gather_general(
             lobe_exponent,
         });
     }
-    let offsets: Vec<Vec2> = match s.aa {
-        AntiAliasing::Hammersley => {
-            let jh = sampling::JitteredHammersley::new(m as u64, s.seed)?;
-            (0..m as u64)
-                .map(|k| Vec2::new(jh.sample_f32(k, 0), jh.sample_f32(k, 1)))
-                .collect()
-        }
-        AntiAliasing::None => vec![Vec2::splat(0.5); m],
-        AntiAliasing::Stratified => Vec::new(),
-    };
+    let offsets = crate::render::pass_offsets(s)?; // empty for stratified: per pixel
     let grid = strata_grid(m);
     let diag = scene.bounds().diagonal();
     let bound = s.clamp.map_or(f32::INFINITY, |c| c / (diag * diag));

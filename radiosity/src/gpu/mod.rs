@@ -67,7 +67,6 @@ use crate::render::{Accumulation, AntiAliasing, GatherSettings, pass_of};
 use crate::scene::Scene;
 use crate::vpl::VplSet;
 use glam::{DVec3, Mat4, Vec2, Vec3, Vec4};
-use sampling::Sequence;
 use std::fmt;
 use std::sync::{Arc, Mutex};
 use wgpu::util::DeviceExt;
@@ -722,15 +721,8 @@ impl GpuRenderer {
         }
 
         // Projections: the camera, translated by each pass's sub-pixel offset.
-        let offsets: Vec<Vec2> = match s.aa {
-            AntiAliasing::Hammersley => {
-                let jh = sampling::JitteredHammersley::new(m as u64, s.seed)?;
-                (0..m as u64)
-                    .map(|k| Vec2::new(jh.sample_f32(k, 0), jh.sample_f32(k, 1)))
-                    .collect()
-            }
-            _ => vec![Vec2::splat(0.5); m],
-        };
+        // (Stratified sampling was refused above: its offsets differ per pixel.)
+        let offsets = crate::render::pass_offsets(s)?;
         let diag = scene.bounds().diagonal();
         let cam = scene.camera();
         let cameras: Vec<[[f32; 4]; 4]> = offsets
