@@ -282,6 +282,40 @@ impl Accumulation {
     }
 }
 
+/// Per-row energy statistics of a gather: kept, clamped and compensated light, shadow rays.
+pub(crate) type RowStats = (f64, f64, f64, u64);
+
+impl Accumulation {
+    /// The accumulation of a gather over `range` from its pixel sums and per-row statistics
+    /// (shared by the Lambertian and the general CPU loops).
+    pub(crate) fn from_rows(
+        s: &GatherSettings,
+        range: Range<usize>,
+        total_vpls: usize,
+        vpl_sum: Vec<DVec3>,
+        emitted_sum: Vec<DVec3>,
+        stats: &[RowStats],
+    ) -> Self {
+        let (kept_energy, clamped_energy, compensated_energy, shadow_rays) =
+            stats.iter().fold((0.0, 0.0, 0.0, 0), |a, b| {
+                (a.0 + b.0, a.1 + b.1, a.2 + b.2, a.3 + b.3)
+            });
+        Self {
+            width: s.width,
+            height: s.height,
+            passes: s.passes,
+            vpl_ranges: vec![range],
+            total_vpls,
+            vpl_sum,
+            emitted_sum,
+            kept_energy,
+            clamped_energy,
+            compensated_energy,
+            shadow_rays,
+        }
+    }
+}
+
 /// A VPL as the gather loop wants it: 36 bytes, nothing it does not read.
 #[derive(Clone, Copy, Debug)]
 struct GatherVpl {
@@ -393,7 +427,7 @@ pub fn gather(
     // pixel's first-pass hit.
     let plane_tol = 1e-3 * diag;
     type RowGeometry = (Vec<Vec3>, Vec<Option<(Vec3, Vec3)>>);
-    let rows: Vec<((f64, f64, f64, u64), RowGeometry)> = vpl_sum
+    let rows: Vec<(RowStats, RowGeometry)> = vpl_sum
         .par_chunks_mut(w)
         .zip(emitted_sum.par_chunks_mut(w))
         .enumerate()
@@ -496,28 +530,19 @@ pub fn gather(
         })
         .collect();
     let (stats, geometry): (Vec<_>, Vec<RowGeometry>) = rows.into_iter().unzip();
-    let (kept_energy, clamped_energy, compensated_energy, shadow_rays) =
-        stats.iter().fold((0.0, 0.0, 0.0, 0), |a, b| {
-            (a.0 + b.0, a.1 + b.1, a.2 + b.2, a.3 + b.3)
-        });
     if il > 1 {
         let (albedo, surface): (Vec<Vec<Vec3>>, Vec<Vec<_>>) = geometry.into_iter().unzip();
         let (albedo, surface) = (albedo.concat(), surface.concat());
         vpl_sum = interleave_filter(&vpl_sum, &albedo, &surface, w, il / 2, plane_tol);
     }
-    Ok(Accumulation {
-        width: s.width,
-        height: s.height,
-        passes: s.passes,
-        vpl_ranges: vec![range],
-        total_vpls: vpls.vpls.len(),
+    Ok(Accumulation::from_rows(
+        s,
+        range,
+        vpls.vpls.len(),
         vpl_sum,
         emitted_sum,
-        kept_energy,
-        clamped_energy,
-        compensated_energy,
-        shadow_rays,
-    })
+        &stats,
+    ))
 }
 
 /// The geometry-aware filter of interleaved sampling: each pixel's light becomes its albedo

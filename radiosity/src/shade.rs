@@ -139,7 +139,7 @@ pub fn gather_general(
     let w = s.width;
     let mut vpl_sum = vec![DVec3::ZERO; w * s.height];
     let mut emitted_sum = vec![DVec3::ZERO; w * s.height];
-    let stats: Vec<(f64, f64, f64, u64)> = vpl_sum
+    let stats: Vec<crate::render::RowStats> = vpl_sum
         .par_chunks_mut(w)
         .zip(emitted_sum.par_chunks_mut(w))
         .enumerate()
@@ -208,23 +208,14 @@ pub fn gather_general(
             (kept, clamped, compensated, rays)
         })
         .collect();
-    let (kept_energy, clamped_energy, compensated_energy, shadow_rays) =
-        stats.iter().fold((0.0, 0.0, 0.0, 0), |a, b| {
-            (a.0 + b.0, a.1 + b.1, a.2 + b.2, a.3 + b.3)
-        });
-    Ok(Accumulation {
-        width: s.width,
-        height: s.height,
-        passes: s.passes,
-        vpl_ranges: vec![range],
-        total_vpls: vpls.vpls.len(),
+    Ok(Accumulation::from_rows(
+        s,
+        range,
+        vpls.vpls.len(),
         vpl_sum,
         emitted_sum,
-        kept_energy,
-        clamped_energy,
-        compensated_energy,
-        shadow_rays,
-    })
+        &stats,
+    ))
 }
 
 /// Radiance towards `wo` at the hit from the VPLs of `slice` (clamped geometry term), the
