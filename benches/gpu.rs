@@ -2,7 +2,7 @@
 //! the CPU gather, on the Cornell box at 256×256 and 512×512, in the same run.
 //!
 //! Run with `cargo bench --bench gpu`. Throughput is per VPL (one shadow map and one shaded
-//! contribution per pixel each). Both backends render the same VPL set with compensation off.
+//! contribution per pixel each, or per n² pixels with interleaving). Both backends render the same VPL set with compensation off.
 //! Without any GPU adapter the GPU half is skipped with a message.
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
@@ -12,7 +12,7 @@ use radiosity::{GatherSettings, RenderConfig, cornell_box, render::gather};
 fn bench(c: &mut Criterion) {
     let scene = cornell_box().expect("built-in scene");
     let mut cfg = RenderConfig::default();
-    cfg.walk.paths = 256;
+    cfg.walk.paths = 1024;
     let vpls = radiosity::walk(&scene, &cfg).expect("walk");
     let n = vpls.vpls.len() as u64;
     let mut gpu = match GpuRenderer::new() {
@@ -27,25 +27,28 @@ fn bench(c: &mut Criterion) {
     };
     let gs = GpuSettings::default();
     for size in [256usize, 512] {
-        let s = GatherSettings {
-            width: size,
-            height: size,
-            passes: 16,
-            compensate: false,
-            interleave: 1,
-            ..GatherSettings::default()
-        };
         let mut g = c.benchmark_group(format!("vpl_passes_{size}"));
         g.sample_size(10);
         g.throughput(Throughput::Elements(n));
-        if let Some(gpu) = gpu.as_mut() {
-            g.bench_function(BenchmarkId::new("gpu", n), |b| {
-                b.iter(|| gpu.gather(&scene, &vpls, &s, &gs).expect("gpu gather"))
+        // Interleaving off (every pixel gathers every VPL) and 3×3 (the default).
+        for il in [1u32, 3] {
+            let s = GatherSettings {
+                width: size,
+                height: size,
+                passes: 16,
+                compensate: false,
+                interleave: il,
+                ..GatherSettings::default()
+            };
+            if let Some(gpu) = gpu.as_mut() {
+                g.bench_function(BenchmarkId::new(format!("gpu_interleave{il}"), n), |b| {
+                    b.iter(|| gpu.gather(&scene, &vpls, &s, &gs).expect("gpu gather"))
+                });
+            }
+            g.bench_function(BenchmarkId::new(format!("cpu_interleave{il}"), n), |b| {
+                b.iter(|| gather(&scene, &vpls, &s, &|_| {}).expect("cpu gather"))
             });
         }
-        g.bench_function(BenchmarkId::new("cpu", n), |b| {
-            b.iter(|| gather(&scene, &vpls, &s, &|_| {}).expect("cpu gather"))
-        });
         g.finish();
     }
 }

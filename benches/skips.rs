@@ -24,6 +24,8 @@ fn cfg() -> RenderConfig {
     c.gather.width = 96;
     c.gather.height = 96;
     c.gather.passes = 16;
+    // The general loop has no interleaving: compare like with like (the same image).
+    c.gather.interleave = 1;
     c
 }
 

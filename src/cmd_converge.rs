@@ -74,6 +74,77 @@ pub struct Args {
     /// Worker threads [default: all cores].
     #[arg(long)]
     pub threads: Option<usize>,
+    /// Study 4 also times Instant Radiosity on the wgpu backend (series `ir-gpu`, without the
+    /// bias compensation that backend lacks); fails if no adapter exists.
+    #[arg(long)]
+    pub gpu: bool,
+}
+
+/// A study with its settings resolved (preset plus overrides), checked before anything runs.
+enum Prepared {
+    Integrals(IntegralStudy),
+    Pixels(PixelStudy),
+    Cornell(CornellStudy),
+    Time(TimeStudy),
+}
+
+/// The quick or the full preset of a study.
+fn preset<T>(quick: bool, quick_preset: fn() -> T, full_preset: fn() -> T) -> T {
+    if quick { quick_preset() } else { full_preset() }
+}
+
+impl Prepared {
+    fn new(study: Study, args: &Args) -> Prepared {
+        match study {
+            Study::Integrals => {
+                let mut s = preset(args.quick, IntegralStudy::quick, IntegralStudy::full);
+                s.seed = args.seed;
+                if let Some(r) = args.reps {
+                    s.reps = r;
+                }
+                if let Some(k) = args.log2_max {
+                    s.log2_max = k;
+                }
+                Prepared::Integrals(s)
+            }
+            Study::Pixels => {
+                let mut s = preset(args.quick, PixelStudy::quick, PixelStudy::full);
+                s.seed = args.seed;
+                if let Some(r) = args.reps {
+                    s.edges = r;
+                }
+                if let Some(k) = args.log2_max {
+                    s.log2_max = k;
+                }
+                Prepared::Pixels(s)
+            }
+            Study::Cornell => {
+                let mut s = preset(args.quick, CornellStudy::quick, CornellStudy::full);
+                s.seed = args.seed;
+                if let Some(r) = args.reps {
+                    s.reps = r;
+                }
+                Prepared::Cornell(s)
+            }
+            Study::Time => {
+                let mut s = preset(args.quick, TimeStudy::quick, TimeStudy::full);
+                s.seed = args.seed;
+                if args.gpu {
+                    s.gpu_paths = s.paths.clone();
+                }
+                Prepared::Time(s)
+            }
+        }
+    }
+
+    fn check(&self) -> radiosity::Result<()> {
+        match self {
+            Prepared::Integrals(s) => s.check(),
+            Prepared::Pixels(s) => s.check(),
+            Prepared::Cornell(s) => s.check(),
+            Prepared::Time(s) => s.check(),
+        }
+    }
 }
 
 /// Runs `ir converge`.
@@ -85,36 +156,35 @@ pub fn run(args: Args) -> Result<()> {
             .num_threads(t)
             .build_global();
     }
+    let studies = if args.studies.is_empty() {
+        vec![Study::Integrals, Study::Pixels, Study::Cornell, Study::Time]
+    } else {
+        args.studies.clone()
+    };
+    // Every setting is checked before the output directory is created or anything runs.
+    let prepared: Vec<(Study, Prepared)> = studies
+        .iter()
+        .map(|&s| (s, Prepared::new(s, &args)))
+        .collect();
+    for (_, p) in &prepared {
+        p.check()?;
+    }
+    if args.out.exists() && !args.out.is_dir() {
+        anyhow::bail!("the output directory '{}' is a file", args.out.display());
+    }
     std::fs::create_dir_all(&args.out).with_context(|| {
         format!(
             "cannot create the output directory '{}'",
             args.out.display()
         )
     })?;
-    let studies = if args.studies.is_empty() {
-        vec![Study::Integrals, Study::Pixels, Study::Cornell, Study::Time]
-    } else {
-        args.studies.clone()
-    };
     if !args.no_plots {
         plot::register_font()?;
     }
-    for study in studies {
+    for (study, prepared) in prepared {
         let t = Instant::now();
-        let (rows, settings) = match study {
-            Study::Integrals => {
-                let mut s = if args.quick {
-                    IntegralStudy::quick()
-                } else {
-                    IntegralStudy::full()
-                };
-                s.seed = args.seed;
-                if let Some(r) = args.reps {
-                    s.reps = r;
-                }
-                if let Some(k) = args.log2_max {
-                    s.log2_max = k;
-                }
+        let (rows, settings) = match prepared {
+            Prepared::Integrals(s) => {
                 let settings = json!({
                     "families": s.families.iter().map(|f| f.name()).collect::<Vec<_>>(),
                     "dims": s.dims, "indicators": s.indicators,
@@ -125,19 +195,7 @@ pub fn run(args: Args) -> Result<()> {
                 });
                 (s.run()?, settings)
             }
-            Study::Pixels => {
-                let mut s = if args.quick {
-                    PixelStudy::quick()
-                } else {
-                    PixelStudy::full()
-                };
-                s.seed = args.seed;
-                if let Some(r) = args.reps {
-                    s.edges = r;
-                }
-                if let Some(k) = args.log2_max {
-                    s.log2_max = k;
-                }
+            Prepared::Pixels(s) => {
                 let settings = json!({
                     "edges": s.edges,
                     "samplers": s.samplers.iter().map(|k| k.name()).collect::<Vec<_>>(),
@@ -146,16 +204,7 @@ pub fn run(args: Args) -> Result<()> {
                 });
                 (s.run()?, settings)
             }
-            Study::Cornell => {
-                let mut s = if args.quick {
-                    CornellStudy::quick()
-                } else {
-                    CornellStudy::full()
-                };
-                s.seed = args.seed;
-                if let Some(r) = args.reps {
-                    s.reps = r;
-                }
+            Prepared::Cornell(s) => {
                 let settings = json!({
                     "scene": "cornell", "width": s.width, "height": s.height, "paths": s.paths,
                     "sequences": s.sequences.iter().map(|k| k.name()).collect::<Vec<_>>(),
@@ -169,21 +218,13 @@ pub fn run(args: Args) -> Result<()> {
                     settings,
                 )
             }
-            Study::Time => {
-                let s = if args.quick {
-                    TimeStudy::quick()
-                } else {
-                    TimeStudy::full()
-                };
-                let s = TimeStudy {
-                    seed: args.seed,
-                    ..s
-                };
+            Prepared::Time(s) => {
                 let settings = json!({
                     "scene": "cornell", "width": s.width, "height": s.height, "paths": s.paths, "spp": s.spp,
+                    "gpu_paths": s.gpu_paths,
                     "sequence": s.sequence.name(), "reference_spp": s.reference_spp, "seed": s.seed,
-                    "n": "nominal VPLs (ir-cpu) or samples per pixel (path-tracer)",
-                    "wall_s": "whole render on all threads",
+                    "n": "nominal VPLs (ir-cpu, ir-gpu) or samples per pixel (path-tracer)",
+                    "wall_s": "whole render on all threads (ir-gpu: walk + GPU gather, device created beforehand)",
                 });
                 (
                     s.run(&radiosity::cornell_box()?, Some(&args.out))?,
@@ -319,57 +360,61 @@ fn print_table(name: &str, series: &[Series], elapsed: f64) {
     }
 }
 
-/// Equal-error speed-ups of Instant Radiosity over the path tracer, at each path-traced
-/// render's error, and equal-time error ratios at each IR render's time.
+/// Equal-error speed-ups of Instant Radiosity (CPU, and GPU when measured) over the path
+/// tracer, at each path-traced render's error, and equal-time error ratios at each IR render's
+/// time.
 fn print_ratios(series: &[Series]) {
     for case in ["all", "masked"] {
+        let find = |seq: &str| series.iter().find(|s| s.case == case && s.sequence == seq);
         let curve = |seq: &str| -> Vec<(f64, f64)> {
-            series
-                .iter()
-                .find(|s| s.case == case && s.sequence == seq)
+            find(seq)
                 .map(|s| s.points.iter().map(|p| (p.wall_s, p.rmse)).collect())
                 .unwrap_or_default()
         };
-        let (ir, pt) = (curve("ir-cpu"), curve("path-tracer"));
-        let pt_n: Vec<u64> = series
-            .iter()
-            .find(|s| s.case == case && s.sequence == "path-tracer")
+        let pt = curve("path-tracer");
+        let pt_n: Vec<u64> = find("path-tracer")
             .map(|s| s.points.iter().map(|p| p.n).collect())
             .unwrap_or_default();
-        println!("\n{case} pixels: equal-error speed-up of ir-cpu over the path tracer");
-        for (&(t, e), n) in pt.iter().zip(&pt_n) {
-            match equal_error_speedup(&pt, &ir, e) {
-                Some(x) => println!(
-                    "  path tracer {n:>5} spp: error {:>6.2} % in {t:>8.3} s; IR speed-up {x:>6.2}×",
-                    100.0 * e
-                ),
-                None => {
-                    // No crossing to interpolate: either IR's cheapest run is already better
-                    // (a lower bound on the speed-up) or IR never gets there.
-                    let cheapest = ir.iter().copied().min_by(|a, b| a.0.total_cmp(&b.0));
-                    match cheapest {
-                        Some((t_ir, e_ir)) if e_ir <= e => println!(
-                            "  path tracer {n:>5} spp: error {:>6.2} % in {t:>8.3} s; IR's cheapest run ({t_ir:.3} s, {:.2} %) is already better: speed-up ≥ {:.2}×",
-                            100.0 * e,
-                            100.0 * e_ir,
-                            t / t_ir
-                        ),
-                        _ => println!(
-                            "  path tracer {n:>5} spp: error {:>6.2} % in {t:>8.3} s; IR does not reach it in the measured range",
-                            100.0 * e
-                        ),
+        for fast in ["ir-cpu", "ir-gpu"] {
+            let ir = curve(fast);
+            if ir.is_empty() {
+                continue;
+            }
+            println!("\n{case} pixels: equal-error speed-up of {fast} over the path tracer");
+            for (&(t, e), n) in pt.iter().zip(&pt_n) {
+                match equal_error_speedup(&pt, &ir, e) {
+                    Some(x) => println!(
+                        "  path tracer {n:>5} spp: error {:>6.2} % in {t:>8.3} s; {fast} speed-up {x:>6.2}×",
+                        100.0 * e
+                    ),
+                    None => {
+                        // No crossing to interpolate: either IR's cheapest run is already
+                        // better (a lower bound on the speed-up) or IR never gets there.
+                        let cheapest = ir.iter().copied().min_by(|a, b| a.0.total_cmp(&b.0));
+                        match cheapest {
+                            Some((t_ir, e_ir)) if e_ir <= e => println!(
+                                "  path tracer {n:>5} spp: error {:>6.2} % in {t:>8.3} s; {fast}'s cheapest run ({t_ir:.3} s, {:.2} %) is already better: speed-up ≥ {:.2}×",
+                                100.0 * e,
+                                100.0 * e_ir,
+                                t / t_ir
+                            ),
+                            _ => println!(
+                                "  path tracer {n:>5} spp: error {:>6.2} % in {t:>8.3} s; {fast} does not reach it in the measured range",
+                                100.0 * e
+                            ),
+                        }
                     }
                 }
             }
-        }
-        for &(t, e) in &ir {
-            if let Some(ept) = error_at_time(&pt, t) {
-                println!(
-                    "  at {t:>8.3} s: IR error {:>6.2} %, path tracer {:>6.2} % ({:.1}× IR's)",
-                    100.0 * e,
-                    100.0 * ept,
-                    ept / e
-                );
+            for &(t, e) in &ir {
+                if let Some(ept) = error_at_time(&pt, t) {
+                    println!(
+                        "  at {t:>8.3} s: {fast} error {:>6.2} %, path tracer {:>6.2} % ({:.1}× {fast}'s)",
+                        100.0 * e,
+                        100.0 * ept,
+                        ept / e
+                    );
+                }
             }
         }
     }

@@ -97,7 +97,7 @@ pub struct RenderArgs {
     pub passes: Option<u32>,
     /// Interleaved sampling: tile side n (each pixel gathers 1/n² of every pass's VPLs, then a
     /// geometry-aware filter averages the irradiance over its n×n neighbours on the same surface);
-    /// 1 turns it off. CPU backend, Lambertian scenes [default: 3].
+    /// 1 turns it off. Lambertian scenes, both backends [default: 3].
     #[arg(long)]
     pub interleave: Option<u32>,
     /// Do not add back the light the clamp removes (Kollig–Keller bias compensation is on by default).
@@ -112,6 +112,17 @@ pub struct RenderArgs {
     /// VPL's; the estimated share of the light dropped is reported.
     #[arg(long, value_name = "FRACTION", allow_negative_numbers = true)]
     pub cull_threshold: Option<f64>,
+    /// Keep adding independent batches of `--vpls` light paths (each its own scrambling and
+    /// sub-pixel offsets) until the relative RMSE estimated from their spread, outside the
+    /// luminaire and its 1-px border, is at most this (e.g. 0.02); at least 4 batches. Needs a
+    /// randomised sequence. The estimate is of the variance only, not of the bias that the
+    /// clamp, the interleaving filter and too few VPLs per interleaved subset leave (see the
+    /// README); --vpls is per batch.
+    #[arg(long, value_name = "FRACTION", allow_negative_numbers = true)]
+    pub target_rmse: Option<f64>,
+    /// With --target-rmse: stop after this many batches even if the target is not met.
+    #[arg(long, default_value_t = 256)]
+    pub max_batches: u32,
     /// Render only VPLs a..b (indices into the walk's VPL list) into a partial file for `ir merge`.
     #[arg(long, value_name = "A..B")]
     pub vpl_range: Option<String>,
@@ -222,6 +233,20 @@ fn progress_bar(rows: u64, quiet: bool, msg: &'static str) -> indicatif::Progres
     pb
 }
 
+fn target_progress(quiet: bool, ts: &radiosity::target::TargetSettings) -> indicatif::ProgressBar {
+    if quiet {
+        return indicatif::ProgressBar::hidden();
+    }
+    let pb = indicatif::ProgressBar::new(u64::from(ts.max_batches));
+    if let Ok(style) =
+        indicatif::ProgressStyle::with_template("batches {pos} (at most {len}), {elapsed}: {msg}")
+    {
+        pb.set_style(style);
+    }
+    pb.set_message(format!("target {:.3}%", 100.0 * ts.target));
+    pb
+}
+
 fn size(c: &CommonArgs, d: &RenderDefaults) -> (usize, usize) {
     (
         c.width.or(d.width).unwrap_or(512) as usize,
@@ -325,11 +350,7 @@ pub fn run_render(a: RenderArgs) -> Result<()> {
             vpl_range: range.clone(),
             // Kollig–Keller compensation is CPU-only (the GPU gather refuses it).
             compensate: !a.no_compensation && a.backend == Backend::Cpu,
-            interleave: if a.backend == Backend::Cpu {
-                a.interleave.unwrap_or(DEFAULT_INTERLEAVE)
-            } else {
-                1
-            },
+            interleave: a.interleave.unwrap_or(DEFAULT_INTERLEAVE),
         },
     };
     radiosity::camera::check_resolution(width, height)?;
@@ -346,53 +367,144 @@ pub fn run_render(a: RenderArgs) -> Result<()> {
         Some(p) => Some(load_reference(p, width, height)?),
         None => None,
     };
-    let pool = pool(a.common.threads)?;
-    let threads = pool.current_num_threads();
-    let t1 = Instant::now();
-    let vpls = pool.install(|| radiosity::walk(&scene, &config))?;
-    let (vpls, cull_report) = if a.cull || a.cull_threshold.is_some() {
-        let cs = radiosity::cull::CullSettings {
-            facing: a.cull,
-            threshold: a.cull_threshold,
-            secondary: config.gather.compensate || scene.has_mirror(),
-            clamp,
-            ..Default::default()
-        };
-        let (v, r) = radiosity::cull::cull(&scene, &vpls, &cs)?;
-        (v, Some(r))
-    } else {
-        (vpls, None)
-    };
-    let t_walk = t1.elapsed().as_secs_f64();
-    let pb = progress_bar(height as u64, a.common.quiet, "gathering");
-    let t2 = Instant::now();
-    let mut adapter = None;
-    let acc = match a.backend {
-        Backend::Cpu => pool.install(|| gather(&scene, &vpls, &config.gather, &|n| pb.inc(n)))?,
-        Backend::Gpu => {
-            if scene.has_glossy() || scene.has_mirror() {
+    let target = match a.target_rmse {
+        Some(t) => {
+            if range.is_some() {
+                bail!("--target-rmse renders whole images: it cannot be combined with --vpl-range");
+            }
+            if !sequence.is_randomized() {
                 bail!(
-                    "the GPU backend renders Lambertian scenes only; use --backend cpu for glossy or mirror materials"
+                    "--target-rmse needs a randomised sequence ('{}' gives the same VPLs for every batch): use lms-sobol, owen-sobol, scrambled-halton or random",
+                    sequence.name()
                 );
             }
+            let ts = radiosity::target::TargetSettings {
+                target: t,
+                max_batches: a.max_batches,
+                min_batches: 4.min(a.max_batches.max(2)),
+            };
+            ts.check()?;
+            Some(ts)
+        }
+        None => None,
+    };
+    let pool = pool(a.common.threads)?;
+    let threads = pool.current_num_threads();
+    if a.backend == Backend::Gpu && (scene.has_glossy() || scene.has_mirror()) {
+        bail!(
+            "the GPU backend renders Lambertian scenes only; use --backend cpu for glossy or mirror materials"
+        );
+    }
+    let mut gpu = match a.backend {
+        Backend::Cpu => None,
+        Backend::Gpu => {
             if !a.no_compensation && !a.common.quiet {
                 eprintln!("ir: the GPU backend has no bias compensation; rendering without it");
             }
-            let mut gpu = radiosity::gpu::GpuRenderer::new()?;
+            let gpu = radiosity::gpu::GpuRenderer::new()?;
             eprintln!("ir: GPU adapter: {}", gpu.adapter());
-            adapter = Some(gpu.adapter().to_string());
-            let acc = gpu.gather(
-                &scene,
-                &vpls,
-                &config.gather,
-                &radiosity::gpu::GpuSettings::default(),
-            )?;
-            pb.inc(height as u64);
-            acc
+            Some(gpu)
         }
     };
-    let t_gather = t2.elapsed().as_secs_f64();
-    pb.finish_and_clear();
+    let adapter = gpu.as_ref().map(|g| g.adapter().to_string());
+    // One whole render (walk, culling, gather) with the walk and the gather seeded by `seed`.
+    let (mut t_walk, mut t_gather) = (0.0f64, 0.0f64);
+    let mut cull_report = None;
+    let mut vpl_count = 0usize;
+    let mut depth_counts = Vec::new();
+    let mut absorption = 0.0f32;
+    let mut render_once = |seed: u64, pb: &indicatif::ProgressBar| -> Result<Accumulation> {
+        let mut config = config.clone();
+        config.seed = seed;
+        config.gather.seed = seed;
+        let t1 = Instant::now();
+        let vpls = pool.install(|| radiosity::walk(&scene, &config))?;
+        let vpls = if a.cull || a.cull_threshold.is_some() {
+            let cs = radiosity::cull::CullSettings {
+                facing: a.cull,
+                threshold: a.cull_threshold,
+                secondary: config.gather.compensate || scene.has_mirror(),
+                clamp,
+                ..Default::default()
+            };
+            let (v, r) = radiosity::cull::cull(&scene, &vpls, &cs)?;
+            cull_report = Some(r);
+            v
+        } else {
+            vpls
+        };
+        t_walk += t1.elapsed().as_secs_f64();
+        vpl_count += vpls.vpls.len();
+        depth_counts.clone_from(&vpls.depth_counts);
+        absorption = vpls.absorption;
+        let t2 = Instant::now();
+        let acc = match gpu.as_mut() {
+            None => pool.install(|| gather(&scene, &vpls, &config.gather, &|n| pb.inc(n)))?,
+            Some(gpu) => {
+                let acc = gpu.gather(
+                    &scene,
+                    &vpls,
+                    &config.gather,
+                    &radiosity::gpu::GpuSettings::default(),
+                )?;
+                pb.inc(config.gather.height as u64);
+                acc
+            }
+        };
+        t_gather += t2.elapsed().as_secs_f64();
+        Ok(acc)
+    };
+    let mut target_record = None;
+    let acc = match &target {
+        None => {
+            let pb = progress_bar(height as u64, a.common.quiet, "gathering");
+            let acc = render_once(seed, &pb)?;
+            pb.finish_and_clear();
+            acc
+        }
+        Some(ts) => {
+            let mask = radiosity::metrics::luminaire_mask(&scene, width, height, 1)?;
+            let pb = target_progress(a.common.quiet, ts);
+            let hidden = indicatif::ProgressBar::hidden();
+            let out = radiosity::target::render_to_target(
+                ts,
+                Some(&mask),
+                // Batch 0 is the plain render with `seed`; the others are further scramblings.
+                |b| {
+                    render_once(
+                        seed.wrapping_add(b.wrapping_mul(0x9e37_79b9_7f4a_7c15)),
+                        &hidden,
+                    )
+                },
+                &|b, e| {
+                    pb.set_position(u64::from(b));
+                    if e.is_finite() {
+                        pb.set_message(format!("estimated relative RMSE {:.3}%", 100.0 * e));
+                    }
+                },
+            )?;
+            pb.finish_and_clear();
+            if !out.met && !a.common.quiet {
+                eprintln!(
+                    "ir: warning: --target-rmse {} not met after {} batches (estimate {:.3}%)",
+                    ts.target,
+                    out.batches,
+                    100.0 * out.estimate()
+                );
+            }
+            target_record = Some(json!({
+                "target_relative_rmse": ts.target,
+                "met": out.met,
+                "batches": out.batches,
+                "paths_per_batch": config.walk.paths,
+                "estimated_relative_rmse": out.estimate(),
+                "estimates": out.estimates,
+                "vpls_total": vpl_count,
+                "estimate_covers": "variance between independent batches, outside the luminaire and its 1-px border; not the clamp bias or the interleaving filter's blur",
+            }));
+            out.mean
+        }
+    };
     let settings = json!({
         "scene": scene_name,
         "backend": a.backend.name(),
@@ -401,7 +513,7 @@ pub fn run_render(a: RenderArgs) -> Result<()> {
         "height": height,
         "paths": config.walk.paths,
         "bounces": config.walk.max_bounces,
-        "absorption": vpls.absorption,
+        "absorption": absorption,
         "sequence": sequence.name(),
         "clamp": clamp,
         "aa": aa.name(),
@@ -413,16 +525,19 @@ pub fn run_render(a: RenderArgs) -> Result<()> {
     let mut record = json!({
         "command": "render",
         "settings": settings,
-        "vpl_count": vpls.vpls.len(),
-        "depth_counts": vpls.depth_counts,
+        "vpl_count": vpl_count,
+        "depth_counts": depth_counts,
         "vpl_range": range.as_ref().map(|r| [r.start, r.end]),
         "threads": threads,
         "time_s": { "scene": t_scene, "walk": t_walk, "gather": t_gather, "total": t0.elapsed().as_secs_f64() },
         "clamped_energy_fraction": acc.clamped_fraction(),
         "compensated_energy_fraction": acc.compensated_fraction(),
         "shadow_rays": acc.shadow_rays,
-        "ns_per_vpl_pixel": t_gather * 1e9 * threads as f64 / (vpls.vpls.len().max(1) as f64 * (width * height) as f64),
+        "ns_per_vpl_pixel": t_gather * 1e9 * threads as f64 / (vpl_count.max(1) as f64 * (width * height) as f64),
     });
+    if let Some(t) = target_record {
+        record["target"] = t;
+    }
     if let Some(r) = &cull_report {
         record["cull"] = json!({
             "input_vpls": r.input,
@@ -442,9 +557,12 @@ pub fn run_render(a: RenderArgs) -> Result<()> {
         write_images(&out, &image, a.common.exposure, &record)?;
         if !a.common.quiet {
             eprintln!(
-                "ir: {} VPLs from {} paths, walk {:.3} s, gather {:.2} s, clamp removed {:.2}% of the VPL light; wrote {}",
-                vpls.vpls.len(),
+                "ir: {} VPLs from {} paths{}, walk {:.3} s, gather {:.2} s, clamp removed {:.2}% of the VPL light; wrote {}",
+                vpl_count,
                 config.walk.paths,
+                record["target"]["batches"]
+                    .as_u64()
+                    .map_or(String::new(), |b| format!(" × {b} batches")),
                 t_walk,
                 t_gather,
                 100.0 * acc.clamped_fraction(),

@@ -10,6 +10,7 @@ pub mod cmd_points;
 pub mod cmd_render;
 mod limits;
 mod output;
+pub use output::{INTERRUPTED_EXIT, install_interrupt_handler};
 pub mod pointfile;
 
 /// Quasi-Monte Carlo sampling and Keller's Instant Radiosity.

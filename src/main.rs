@@ -1,7 +1,7 @@
 //! `ir`: quasi-Monte Carlo points, discrepancy measures and Instant Radiosity from the shell.
 
 use clap::Parser;
-use instant_radiosity::{Cli, clap_error_line, error_line, run};
+use instant_radiosity::{Cli, clap_error_line, error_line, install_interrupt_handler, run};
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
@@ -14,6 +14,7 @@ fn main() -> ExitCode {
             return ExitCode::from(2);
         }
     };
+    install_interrupt_handler();
     match run(cli.command) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {

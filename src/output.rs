@@ -4,6 +4,47 @@
 use anyhow::{Context, Result, bail};
 use std::io::Write;
 use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+
+/// Temporary files being written right now: an interrupt removes them before the process
+/// exits, so Ctrl-C leaves neither a partial output nor a hidden temporary file.
+static IN_FLIGHT: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+
+/// Exit status of a command stopped by SIGINT (128 + 2, as shells report it).
+pub const INTERRUPTED_EXIT: i32 = 130;
+
+/// Installs the Ctrl-C (SIGINT) handler of the CLI: it deletes the temporary files
+/// being written, prints one line and exits with status 130. Outputs already renamed into
+/// place are complete; outputs not yet written do not exist, so an interrupted command never
+/// leaves a corrupt file. A `--vpl-range` part that was interrupted is simply rendered again
+/// before `ir merge`.
+pub fn install_interrupt_handler() {
+    // Failing to install (a handler already set by an embedding program) only loses the
+    // clean-up, never correctness: outputs are still written by rename.
+    let _ = ctrlc::set_handler(|| {
+        let files = match IN_FLIGHT.lock() {
+            Ok(g) => g.clone(),
+            Err(p) => p.into_inner().clone(),
+        };
+        for f in files {
+            let _ = std::fs::remove_file(f);
+        }
+        eprintln!("ir: interrupted; no partial output left behind");
+        std::process::exit(INTERRUPTED_EXIT);
+    });
+}
+
+fn track(tmp: &Path, add: bool) {
+    let mut g = match IN_FLIGHT.lock() {
+        Ok(g) => g,
+        Err(p) => p.into_inner(),
+    };
+    if add {
+        g.push(tmp.to_path_buf());
+    } else {
+        g.retain(|p| p != tmp);
+    }
+}
 
 /// Checks that `path` can be written (its directory exists, it is not a directory) before
 /// any expensive work starts, so a long render does not fail at the very end.
@@ -40,6 +81,7 @@ where
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_default();
     let tmp = dir.join(format!(".{name}.tmp{}", std::process::id()));
+    track(&tmp, true);
     let result = (|| -> Result<()> {
         let file = std::fs::File::create(&tmp)
             .with_context(|| format!("cannot create '{}'", tmp.display()))?;
@@ -49,12 +91,14 @@ where
             .with_context(|| format!("cannot write '{}'", path.display()))?;
         Ok(())
     })();
-    match result {
+    let out = match result {
         Ok(()) => std::fs::rename(&tmp, path)
             .with_context(|| format!("cannot move the output into '{}'", path.display())),
-        Err(e) => {
-            let _ = std::fs::remove_file(&tmp);
-            Err(e)
-        }
+        Err(e) => Err(e),
+    };
+    if out.is_err() {
+        let _ = std::fs::remove_file(&tmp);
     }
+    track(&tmp, false);
+    out
 }

@@ -24,6 +24,12 @@ impl Scratch {
             ("truncated.npy", b"\x93NUMPY\x01\x00\xff\xff{'descr'"),
             ("empty.obj", b""),
             ("nolight.obj", b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"),
+            // tobj 4.0.5 panics on a colour with one number; the loader checks first.
+            ("short.mtl", b"newmtl m\nKd 0.5\n"),
+            (
+                "shortkd.obj",
+                b"mtllib short.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl m\nf 1 2 3\n",
+            ),
             ("garbage.toml", b"this is = = not toml [[["),
             ("noobj.toml", b"[render]\nwidth = 8\n"),
             ("garbage.json", b"{\"obj\": 12,"),
@@ -369,6 +375,10 @@ fn every_command_refuses_nonsense_with_one_line() {
         (r(&["--scene", &d.p("empty.csv")]), ".toml"),
         (r(&["--scene", &d.p("empty.obj")]), "cannot load scene"),
         (r(&["--scene", &d.p("nolight.obj")]), "no material"),
+        (
+            r(&["--scene", &d.p("shortkd.obj")]),
+            "line 2: Kd needs three numbers, got 1",
+        ),
         (r(&["--scene", &d.p("garbage.toml")]), "cannot load scene"),
         (r(&["--scene", &d.p("noobj.toml")]), "cannot load scene"),
         (r(&["--scene", &d.p("garbage.json")]), "cannot load scene"),
@@ -568,9 +578,9 @@ fn every_command_refuses_nonsense_with_one_line() {
         "exposure",
     );
 
-    // ir converge (each fails before any study runs)
-    // (converge creates its output directory first: give it one outside out/)
-    let cdir = d.p("converge");
+    // ir converge: each fails before any study runs and before its output directory exists
+    // (inside out/, which must stay empty).
+    let cdir = o("converge");
     let quick = ["converge", "--quick", "--no-plots", "--study", "integrals"];
     let c = |extra: &[&str]| -> Vec<String> {
         quick.iter().chain(extra).map(|s| s.to_string()).collect()

@@ -203,3 +203,99 @@ fn glossy_and_mirror_variants_render_and_cull_reports() {
     assert!(String::from_utf8_lossy(&r.stderr).contains("cull-threshold"));
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// Starts `ir args…`, waits until it has worked for `after`, sends SIGINT (what Ctrl-C sends)
+/// and returns its exit status and stderr.
+fn interrupt(args: &[&str], after: std::time::Duration) -> (Option<i32>, String) {
+    let child = Command::new(env!("CARGO_BIN_EXE_ir"))
+        .args(args)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("start ir");
+    std::thread::sleep(after);
+    let killed = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .expect("run kill");
+    assert!(killed.success());
+    let out = child.wait_with_output().unwrap();
+    (
+        out.status.code(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+fn entries(dir: &Path) -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    v.sort();
+    v
+}
+
+/// Ctrl-C during a render: exit status 130, one line, and nothing in the output directory
+/// (no partial file, no temporary file). An interrupted `--vpl-range` part is rendered again
+/// and the parts still merge into the full render.
+#[test]
+fn an_interrupted_render_leaves_nothing_and_parts_still_merge() {
+    let dir = scratch("interrupt");
+    let long = [
+        "--width", "256", "--height", "256", "--vpls", "8192", "--quiet",
+    ];
+    let (code, err) = interrupt(
+        &[&["render"][..], &long, &["-o", s(&dir.join("big.exr"))]].concat(),
+        std::time::Duration::from_millis(1500),
+    );
+    assert_eq!(code, Some(130), "{err}");
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(err.contains("interrupted"), "{err}");
+    assert_eq!(entries(&dir), Vec::<String>::new());
+
+    // Parts: the first completes, the second is interrupted, rendered again, and merged.
+    let common = [
+        "--width", "96", "--height", "96", "--vpls", "4096", "--quiet",
+    ];
+    let full = dir.join("full.exr");
+    let r = ir(&[&["render"][..], &common, &["-o", s(&full)]].concat());
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let record: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("full.json")).unwrap()).unwrap();
+    let n = record["vpl_count"].as_u64().unwrap();
+    let (r1, r2) = (format!("0..{}", n / 2), format!("{}..{n}", n / 2));
+    let (a, b) = (dir.join("a.irpart"), dir.join("b.irpart"));
+    fn part<'a>(common: &[&'a str], range: &'a str, out: &'a Path) -> Vec<&'a str> {
+        [
+            &["render"][..],
+            common,
+            &["--vpl-range", range, "-o", s(out)],
+        ]
+        .concat()
+    }
+    let r = ir(&part(&common, &r1, &a));
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let before = entries(&dir);
+    let (code, err) = interrupt(
+        &part(&common, &r2, &b),
+        std::time::Duration::from_millis(300),
+    );
+    assert_eq!(code, Some(130), "{err}");
+    assert_eq!(entries(&dir), before, "the interrupted part left files");
+    let m = dir.join("m.exr");
+    let r = ir(&["merge", s(&a), "-o", s(&m)]);
+    assert!(
+        !r.status.success(),
+        "a lone part must not merge without --allow-incomplete"
+    );
+    let r = ir(&part(&common, &r2, &b));
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let r = ir(&["merge", s(&a), s(&b), "-o", s(&m)]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let (x, y) = (
+        radiosity::io::read_image(&full).unwrap(),
+        radiosity::io::read_image(&m).unwrap(),
+    );
+    assert!(radiosity::metrics::relative_rmse(&y, &x, None).unwrap() < 1e-6);
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -51,6 +51,7 @@ pub mod reference;
 pub mod render;
 pub mod scene;
 pub mod shade;
+pub mod target;
 pub mod vpl;
 
 pub use camera::Camera;

@@ -265,6 +265,18 @@ pub fn load_scene(path: &Path) -> Result<(Scene, RenderDefaults)> {
     Ok((b.build()?, file.render))
 }
 
+/// The first MTL colour statement (`Ka`, `Kd`, `Ks`, `Ke`) with fewer than three numbers, which
+/// tobj would panic on; `None` if there is none.
+fn short_mtl_colour(text: &str) -> Option<String> {
+    text.lines().enumerate().find_map(|(i, line)| {
+        let mut words = line.split_whitespace();
+        let key = words.next()?;
+        let n = words.count();
+        (matches!(key, "Ka" | "Kd" | "Ks" | "Ke") && n < 3)
+            .then(|| format!("line {}: {key} needs three numbers, got {n}", i + 1))
+    })
+}
+
 /// Adds every model of an OBJ file (triangulated) with its MTL material; returns the bounds.
 pub fn add_obj(b: &mut SceneBuilder, path: &Path) -> Result<(Vec3, Vec3)> {
     if !path.is_file() {
@@ -285,11 +297,40 @@ pub fn add_obj(b: &mut SceneBuilder, path: &Path) -> Result<(Vec3, Vec3)> {
         reason,
     };
     // tobj 4.0.5 panics on an MTL colour with fewer than three numbers (`Kd 0.5`; found by
-    // fuzz/obj_mtl): a typed error instead.
-    let loaded = std::panic::catch_unwind(|| tobj::load_obj(path, &opts))
-        .map_err(|_| obj_err("malformed MTL file (a colour needs three numbers)".into()))?;
+    // fuzz/obj_mtl). The MTL text is therefore read and checked here before tobj parses it,
+    // which also lets the error name the line; the catch_unwind stays as a backstop.
+    let mtl_problem = std::cell::RefCell::new(None::<String>);
+    let load_mtl = |mtl: &Path| -> tobj::MTLLoadResult {
+        let full = path
+            .parent()
+            .map_or_else(|| mtl.to_path_buf(), |d| d.join(mtl));
+        let text = std::fs::read_to_string(&full).map_err(|e| {
+            *mtl_problem.borrow_mut() = Some(format!("cannot read '{}': {e}", full.display()));
+            tobj::LoadError::OpenFileFailed
+        })?;
+        if let Some(reason) = short_mtl_colour(&text) {
+            *mtl_problem.borrow_mut() = Some(format!("'{}': {reason}", full.display()));
+            return Err(tobj::LoadError::MaterialParseError);
+        }
+        tobj::load_mtl_buf(&mut text.as_bytes())
+    };
+    let file = std::fs::File::open(path).map_err(|e| Error::Io {
+        path: path.to_path_buf(),
+        source: e,
+    })?;
+    let mut reader = std::io::BufReader::new(file);
+    let loaded = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        tobj::load_obj_buf(&mut reader, &opts, load_mtl)
+    }))
+    .map_err(|_| obj_err("malformed MTL file".into()))?;
+    let mtl_problem = mtl_problem.into_inner();
     let (models, materials) = loaded.map_err(|e| obj_err(e.to_string()))?;
-    let materials = materials.map_err(|e| obj_err(format!("cannot load its MTL file: {e}")))?;
+    let materials = materials.map_err(|e| {
+        obj_err(match &mtl_problem {
+            Some(p) => format!("cannot load its MTL file {p}"),
+            None => format!("cannot load its MTL file: {e}"),
+        })
+    })?;
     let ids: Vec<_> = materials
         .iter()
         .map(|m| b.material(mtl_material(m)))

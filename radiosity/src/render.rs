@@ -30,7 +30,7 @@ use crate::camera::check_resolution;
 use crate::error::{Error, Result};
 use crate::geometry::offset_origin;
 use crate::image::Image;
-use crate::scene::{Scene, mean3};
+use crate::scene::{Scene, SurfaceHit, mean3};
 use crate::vpl::VplSet;
 use glam::{DVec3, Vec2, Vec3};
 use rayon::prelude::*;
@@ -392,6 +392,11 @@ pub fn gather(
     let subsets = il * il;
     let mut slices: Vec<Vec<Vec<GatherVpl>>> = vec![vec![Vec::new(); subsets]; m];
     let mut seen = vec![0usize; m];
+    // The compensation's emission term (a compensation path that lands on the luminaire) is
+    // not a sum over VPLs: exactly one part of a `--vpl-range` split must add it for each
+    // subset, or merged parts would count it once per part. The part holding the subset's
+    // first VPL (in walk order) owns it; a subset without VPLs belongs to the part at 0.
+    let mut owns_emission = vec![vec![range.start == 0; subsets]; m];
     for (i, v) in vpls.vpls.iter().enumerate() {
         let Some(&count) = vpls.depth_counts.get(v.depth as usize) else {
             return Err(Error::InvalidSetting {
@@ -406,6 +411,9 @@ pub fn gather(
         let k = (pass_of(v.path, count, s.passes) as usize).min(m - 1);
         let j = seen[k];
         seen[k] += 1;
+        if j < subsets {
+            owns_emission[k][j] = range.contains(&i);
+        }
         if !range.contains(&i) || v.power == Vec3::ZERO {
             continue;
         }
@@ -463,15 +471,7 @@ pub fn gather(
                     hits.push(scene.intersect(&ray, f32::INFINITY));
                 }
                 let first = hits.first().copied().flatten();
-                let uniform = il > 1
-                    && first.is_some_and(|f| {
-                        hits.iter().all(|h| {
-                            h.is_some_and(|h| {
-                                f.normal.dot(h.normal) > 0.99
-                                    && f.normal.dot(h.position - f.position).abs() <= plane_tol
-                            })
-                        })
-                    });
+                let uniform = il > 1 && on_one_plane(&hits, plane_tol);
                 let (own, scale) = if il == 1 || uniform {
                     (subset..subset + 1, 1.0)
                 } else {
@@ -489,8 +489,11 @@ pub fn gather(
                         continue;
                     }
                     let f = mat.reflectance / (PI * PI);
-                    for slice in &pass[own.clone()] {
-                        if slice.is_empty() {
+                    let compensating = s.compensate && bound.is_finite();
+                    for (slice, &owns) in
+                        pass[own.clone()].iter().zip(&owns_emission[k][own.clone()])
+                    {
+                        if slice.is_empty() && !(compensating && owns) {
                             continue;
                         }
                         let (acc, removed, nrays) =
@@ -500,7 +503,7 @@ pub fn gather(
                         let mut c = (acc * f).as_dvec3() * scale;
                         kept += (c.x + c.y + c.z) / 3.0;
                         clamped += f64::from(mean3(removed * f)) * scale;
-                        if s.compensate && bound.is_finite() {
+                        if compensating {
                             let (comp, nrays) = compensate(
                                 scene,
                                 hit,
@@ -508,6 +511,7 @@ pub fn gather(
                                 bound,
                                 eps,
                                 m,
+                                owns,
                                 [s.seed, pixel, k as u64],
                             );
                             rays += nrays;
@@ -543,6 +547,88 @@ pub fn gather(
         emitted_sum,
         &stats,
     ))
+}
+
+/// Whether every primary hit of a pixel lies on the first one's plane (normals within ~8°,
+/// plane distance at most `tol`): only such a pixel may gather a single interleaving subset.
+fn on_one_plane(hits: &[Option<SurfaceHit>], tol: f32) -> bool {
+    let Some(f) = hits.first().copied().flatten() else {
+        return false;
+    };
+    hits.iter().all(|h| {
+        h.is_some_and(|h| {
+            f.normal.dot(h.normal) > 0.99 && f.normal.dot(h.position - f.position).abs() <= tol
+        })
+    })
+}
+
+/// What interleaved sampling needs per pixel, for an accumulator that shades elsewhere (the
+/// GPU): whether the pixel's primary hits over all passes lie on one plane, `Σ_k ρ_k`, and
+/// that plane. From the same rays as [`gather`] (the whole-image offsets of `s`), so a GPU
+/// image is filtered exactly as the CPU image is.
+pub(crate) struct InterleaveGeometry {
+    pub one_plane: Vec<bool>,
+    albedo: Vec<Vec3>,
+    surface: Vec<Option<(Vec3, Vec3)>>,
+    tol: f32,
+}
+
+impl InterleaveGeometry {
+    pub(crate) fn new(scene: &Scene, s: &GatherSettings) -> Result<Self> {
+        let frame = scene.camera().frame(s.width, s.height)?;
+        let offsets = pass_offsets(s)?;
+        let tol = 1e-3 * scene.bounds().diagonal();
+        let w = s.width;
+        type PixelGeometry = (bool, Vec3, Option<(Vec3, Vec3)>);
+        let per_pixel: Vec<PixelGeometry> = (0..w * s.height)
+            .into_par_iter()
+            .map_init(Vec::new, |hits, p| {
+                let (row, col) = (p / w, p % w);
+                hits.clear();
+                for off in &offsets {
+                    let ray = frame.ray(col as f32 + off.x, row as f32 + off.y);
+                    hits.push(scene.intersect(&ray, f32::INFINITY));
+                }
+                let albedo = hits
+                    .iter()
+                    .flatten()
+                    .map(|h| scene.material(h.material).reflectance)
+                    .sum();
+                let one = on_one_plane(hits, tol);
+                let surface = hits
+                    .first()
+                    .copied()
+                    .flatten()
+                    .filter(|_| one)
+                    .map(|f| (f.position, f.normal));
+                (one, albedo, surface)
+            })
+            .collect();
+        let mut g = Self {
+            one_plane: Vec::with_capacity(per_pixel.len()),
+            albedo: Vec::with_capacity(per_pixel.len()),
+            surface: Vec::with_capacity(per_pixel.len()),
+            tol,
+        };
+        for (one, a, sf) in per_pixel {
+            g.one_plane.push(one);
+            g.albedo.push(a);
+            g.surface.push(sf);
+        }
+        Ok(g)
+    }
+
+    /// The geometry-aware filter applied to a pixel sum of VPL light.
+    pub(crate) fn filter(&self, light: &[DVec3], width: usize, interleave: u32) -> Vec<DVec3> {
+        interleave_filter(
+            light,
+            &self.albedo,
+            &self.surface,
+            width,
+            interleave as usize / 2,
+            self.tol,
+        )
+    }
 }
 
 /// The geometry-aware filter of interleaved sampling: each pixel's light becomes its albedo
@@ -650,6 +736,7 @@ const MAX_COMPENSATION_DEPTH: u32 = 4;
 /// radiance at the hit (this pass's VPL slice, plus `Le/M` on a luminaire's front face) plus,
 /// recursively, its own compensation. Only rays that land where the clamp acts (`G > bound`,
 /// near geometry) contribute, so the extra cost is small away from corners.
+#[allow(clippy::too_many_arguments)]
 fn compensate(
     scene: &Scene,
     hit: &crate::scene::SurfaceHit,
@@ -657,6 +744,7 @@ fn compensate(
     bound: f32,
     eps: f32,
     passes: usize,
+    emission: bool,
     key: [u64; 3],
 ) -> (Vec3, u64) {
     let mut out = Vec3::ZERO;
@@ -690,7 +778,7 @@ fn compensate(
         let (acc, _, nrays) = gather_point(scene, y.position, y.normal, slice, bound, eps);
         rays += nrays;
         let mut ly = acc * my.reflectance / (PI * PI);
-        if y.front_face {
+        if emission && y.front_face {
             ly += my.emission / passes as f32;
         }
         out += weight * ly;

@@ -105,6 +105,24 @@ pub fn gather_general(
     let frame = scene.camera().frame(s.width, s.height)?;
     let m = s.passes as usize;
     let mut slices: Vec<Vec<ShadeVpl>> = vec![Vec::new(); m];
+    // The emission terms of compensation and of the via-mirror rays are not sums over VPLs:
+    // one part of a `--vpl-range` split adds them per pass (see `render::gather`), the part
+    // holding the pass's first shaded VPL, or the part at 0 for a pass without any.
+    let mut owns_emission = vec![range.start == 0; m];
+    let mut owner_set = vec![false; m];
+    for (i, v) in vpls.vpls.iter().enumerate() {
+        if v.power == Vec3::ZERO && v.incident == Vec3::ZERO {
+            continue;
+        }
+        let Some(&count) = vpls.depth_counts.get(v.depth as usize) else {
+            continue; // validate() has refused such a set already
+        };
+        let k = (pass_of(v.path, count, s.passes) as usize).min(m - 1);
+        if !owner_set[k] {
+            owner_set[k] = true;
+            owns_emission[k] = range.contains(&i);
+        }
+    }
     for v in &vpls.vpls[range.clone()] {
         if v.power == Vec3::ZERO && v.incident == Vec3::ZERO {
             continue;
@@ -186,8 +204,18 @@ pub fn gather_general(
                         clamped += f64::from(mean3(thr * removed));
                         let mut c = c.as_dvec3();
                         if s.compensate && bound.is_finite() {
-                            let (comp, n) =
-                                compensate(scene, &hit, wo, brdf, slice, bound, eps, m, key);
+                            let (comp, n) = compensate(
+                                scene,
+                                &hit,
+                                wo,
+                                brdf,
+                                slice,
+                                bound,
+                                eps,
+                                m,
+                                owns_emission[k],
+                                key,
+                            );
                             rays += n;
                             let comp = (thr * comp).as_dvec3();
                             compensated += (comp.x + comp.y + comp.z) / 3.0;
@@ -196,7 +224,18 @@ pub fn gather_general(
                         vacc += c;
                     }
                     if chains {
-                        let (l, n) = via_mirror(scene, &hit, wo, &brdf, slice, bound, eps, m, key);
+                        let (l, n) = via_mirror(
+                            scene,
+                            &hit,
+                            wo,
+                            &brdf,
+                            slice,
+                            bound,
+                            eps,
+                            m,
+                            owns_emission[k],
+                            key,
+                        );
                         rays += n;
                         vacc += (thr * l).as_dvec3();
                     }
@@ -297,6 +336,7 @@ fn compensate(
     bound: f32,
     eps: f32,
     passes: usize,
+    emission: bool,
     key: [u64; 3],
 ) -> (Vec3, u64) {
     let mut out = Vec3::ZERO;
@@ -326,7 +366,7 @@ fn compensate(
         let (acc, _, nrays) = shade_point(scene, &y, wo_y, &my.brdf(), slice, bound, eps);
         rays += nrays;
         let mut ly = acc;
-        if y.front_face {
+        if emission && y.front_face {
             ly += my.emission / passes as f32;
         }
         out += weight * ly;
@@ -351,6 +391,7 @@ fn via_mirror(
     bound: f32,
     eps: f32,
     passes: usize,
+    emission: bool,
     key: [u64; 3],
 ) -> (Vec3, u64) {
     let Some(smp) = brdf.sample(hit.normal, wo, hashed_u(key, 0, 0x6d69_7272_6f72_7321)) else {
@@ -374,7 +415,7 @@ fn via_mirror(
     };
     let my = scene.material(y.material);
     let mut ly = Vec3::ZERO;
-    if y.front_face {
+    if emission && y.front_face {
         ly += my.emission / passes as f32;
     }
     let mut rays = 1;

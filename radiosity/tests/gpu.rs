@@ -116,9 +116,18 @@ fn masked_mean(acc: &Accumulation, mask: &[bool]) -> f64 {
 #[test]
 fn gpu_cornell_box_agrees_with_cpu() {
     let Some(mut gpu) = renderer() else { return };
+    // Without and with interleaved sampling (each pixel of a 3×3 tile gathers its own ninth of
+    // every pass's VPLs; the same subsets and the same geometry-aware filter as the CPU).
+    for il in [1, 3] {
+        agrees_with_cpu(&mut gpu, il);
+    }
+}
+
+fn agrees_with_cpu(gpu: &mut GpuRenderer, il: u32) {
     let scene = cornell_box().unwrap();
     let vpls = walk(&scene, 256);
-    let s = settings(64, 16);
+    let mut s = settings(64, 16);
+    s.interleave = il;
     let t = std::time::Instant::now();
     let g = gpu
         .gather(&scene, &vpls, &s, &GpuSettings::default())
@@ -160,7 +169,7 @@ fn gpu_cornell_box_agrees_with_cpu() {
     let clamped = g.clamped_energy / c.clamped_energy - 1.0;
     let tests = g.shadow_rays as f64 / c.shadow_rays as f64 - 1.0;
     eprintln!(
-        "{} VPLs, 64², 16 passes: GPU {t_gpu:.2} s; relative RMSE {:.3}% (outside the luminaire \
+        "{} VPLs, 64², 16 passes, interleave {il}: GPU {t_gpu:.2} s; relative RMSE {:.3}% (outside the luminaire \
          {:.3}%, VPL light only {:.3}%), emission {:.3}%, block bases ({} px) GPU/CPU {:.4}, kept energy {:+.3}%, \
          clamped {:+.3}%, shadow tests {:+.3}%",
         vpls.vpls.len(),
@@ -194,6 +203,23 @@ fn gpu_cornell_box_agrees_with_cpu() {
         mg / mc
     );
     assert!(tests.abs() < 1e-3, "shadow tests differ: {tests}");
+    // Parts of the VPL range merge into the full GPU render (to the f32 folds' precision).
+    let n = vpls.vpls.len();
+    let parts: Vec<_> = [0..n / 3, n / 3..n]
+        .into_iter()
+        .map(|r| {
+            let mut p = s.clone();
+            p.vpl_range = Some(r);
+            gpu.gather(&scene, &vpls, &p, &GpuSettings::default())
+                .unwrap()
+        })
+        .collect();
+    let merged = Accumulation::merge(&parts).unwrap();
+    let merge_err = radiosity::metrics::relative_rmse(&merged.image(), &gi, None).unwrap();
+    assert!(
+        merge_err < 1e-5,
+        "interleave {il}: merged parts differ by {merge_err}"
+    );
     if debug {
         for no in [0.25f32, 0.5, 1.0, 2.0] {
             for sb in [0.5f32, 1.0, 2.0, 4.0] {

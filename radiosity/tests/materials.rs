@@ -68,11 +68,9 @@ fn compare_with_reference(name: &str, compensate: bool) -> Vec<(String, f64, f64
     let size = 20;
     let k = 6;
     let mut irs = Vec::new();
-    let mut clamped = Vec::new();
     for seed in 0..k {
         let cfg = config(1536, size, 8, 100 + seed, compensate);
         let (_, acc) = radiosity::render::render(&scene, &cfg).unwrap();
-        clamped.push(acc.clamped_energy / (size * size) as f64);
         irs.push(acc.image());
     }
     let r = path_trace(
@@ -110,7 +108,6 @@ fn compare_with_reference(name: &str, compensate: bool) -> Vec<(String, f64, f64
             / (n * n);
         let se = (se_ir * se_ir + var_pt).sqrt();
         out.push((label.to_string(), m, pt, se));
-        let _ = &clamped;
     }
     out
 }
@@ -131,6 +128,102 @@ fn glossy_box_agrees_with_path_tracer() {
         assert!(
             (ir - pt).abs() < 4.0 * se + 0.02 * pt,
             "{label}: IR {ir} vs PT {pt} ± {se}"
+        );
+    }
+}
+
+/// Without compensation the clamped render is biased low by exactly the light the clamp
+/// removed. Two checks, outside the luminaire and its border (whose anti-aliased emission
+/// differs between the two renderers): (1) the clamped energy the render reports is the light
+/// it removed, i.e. the unclamped render of the same VPLs minus the clamped one, summed over
+/// the image; (2) the measured bias, path tracer − clamped IR, equals that removed light
+/// within the combined standard error, and is far from zero.
+#[test]
+fn uncompensated_bias_is_the_clamped_energy_the_render_reports() {
+    for name in ["cornell", "cornell-glossy"] {
+        let scene = cornell_variant(name).unwrap();
+        let size = 16;
+        let mask = radiosity::metrics::luminaire_mask(&scene, size, size, 1).unwrap();
+        let k = 8;
+        let (mut ir, mut removed) = (Vec::new(), Vec::new());
+        let mut fraction = 0.0;
+        for seed in 0..k {
+            let cfg = config(1536, size, 8, 300 + seed, false);
+            let vpls = radiosity::walk(&scene, &cfg).unwrap();
+            let clamped = gather(&scene, &vpls, &cfg.gather, &|_| {}).unwrap();
+            let mut open = cfg.gather.clone();
+            open.clamp = None;
+            let unclamped = gather(&scene, &vpls, &open, &|_| {}).unwrap();
+            assert_eq!(clamped.compensated_energy, 0.0);
+            assert_eq!(unclamped.clamped_energy, 0.0);
+            // (1) Σ over all pixels of (unclamped − clamped) light = the reported clamped energy.
+            let diff: f64 = unclamped
+                .vpl_sum
+                .iter()
+                .zip(&clamped.vpl_sum)
+                .map(|(u, c)| (u.x + u.y + u.z - c.x - c.y - c.z) / 3.0)
+                .sum();
+            assert!(
+                (diff - clamped.clamped_energy).abs() <= 1e-6 * clamped.clamped_energy,
+                "{name}: removed {diff} vs reported {}",
+                clamped.clamped_energy
+            );
+            let (ci, ui) = (clamped.image(), unclamped.image());
+            let m = masked_mean(&ci, &mask);
+            ir.push(m);
+            removed.push(masked_mean(&ui, &mask) - m);
+            fraction += clamped.clamped_fraction() / k as f64;
+        }
+        let mean_se = |v: &[f64]| {
+            let m = v.iter().sum::<f64>() / v.len() as f64;
+            let var = v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (v.len() as f64 - 1.0);
+            (m, (var / v.len() as f64).sqrt())
+        };
+        let r = path_trace(
+            &scene,
+            &ReferenceSettings {
+                width: size,
+                height: size,
+                spp: 2048,
+                seed: 77,
+                max_bounces: None,
+            },
+            &|_| {},
+        )
+        .unwrap();
+        let pt = masked_mean(&r.mean, &mask);
+        let n = mask.iter().filter(|&&b| b).count() as f64;
+        let se_pt = (r
+            .variance
+            .pixels
+            .iter()
+            .zip(&mask)
+            .filter(|(_, m)| **m)
+            .map(|(v, _)| f64::from(v.x + v.y + v.z) / 9.0)
+            .sum::<f64>()
+            / (n * n))
+            .sqrt();
+        let (ir_m, ir_se) = mean_se(&ir);
+        // Per seed: clamped IR + the light its clamp removed.
+        let restored: Vec<f64> = ir.iter().zip(&removed).map(|(a, b)| a + b).collect();
+        let (re_m, re_se) = mean_se(&restored);
+        let (rm_m, _) = mean_se(&removed);
+        let bias = pt - ir_m;
+        let se = (re_se * re_se + se_pt * se_pt).sqrt();
+        eprintln!(
+            "{name}: PT {pt:.4}, clamped IR {ir_m:.4}: bias {:.2}% of the image; light the clamp removed {:.2}% ({:.2}% of the VPL light); PT − (IR + removed) = {:+.4} ± {se:.4}",
+            100.0 * bias / pt,
+            100.0 * rm_m / pt,
+            100.0 * fraction,
+            pt - re_m
+        );
+        assert!(
+            bias > 5.0 * (ir_se * ir_se + se_pt * se_pt).sqrt(),
+            "{name}: the clamp's bias {bias} is not significant; the test would be empty"
+        );
+        assert!(
+            (pt - re_m).abs() < 4.0 * se,
+            "{name}: PT {pt} vs IR + removed light {re_m} ± {se}"
         );
     }
 }

@@ -75,48 +75,61 @@ fn vpls_on_edges_and_corners_give_finite_pixels() {
 
 #[test]
 fn renders_are_deterministic_and_partial_renders_merge_exactly() {
-    let scene = cornell_box().unwrap();
-    let mut cfg = RenderConfig {
-        walk: WalkSettings {
-            paths: 64,
+    // The Lambertian fast path and the general one (glossy, mirror chains), each with bias
+    // compensation on: its emission term is not a sum over VPLs and must be added by one part
+    // only (it was once added by every part).
+    for name in ["cornell", "cornell-glossy", "cornell-mirror"] {
+        let scene = radiosity::cornell::cornell_variant(name).unwrap();
+        let mut cfg = RenderConfig {
+            walk: WalkSettings {
+                paths: 1024,
+                ..Default::default()
+            },
             ..Default::default()
-        },
-        ..Default::default()
-    };
-    cfg.gather.width = 24;
-    cfg.gather.height = 24;
-    cfg.gather.passes = 4;
-    let vpls = radiosity::walk(&scene, &cfg).unwrap();
-    let full = gather(&scene, &vpls, &cfg.gather, &|_| {}).unwrap();
-    let one = rayon::ThreadPoolBuilder::new()
-        .num_threads(1)
-        .build()
-        .unwrap();
-    let again = one.install(|| gather(&scene, &vpls, &cfg.gather, &|_| {}).unwrap());
-    assert_eq!(
-        full.image(),
-        again.image(),
-        "thread count changed the image"
-    );
-    let n = vpls.vpls.len();
-    let parts: Vec<_> = [0..n / 3, n / 3..n / 2, n / 2..n]
-        .into_iter()
-        .map(|r| {
-            let mut g = cfg.gather.clone();
-            g.vpl_range = Some(r);
-            gather(&scene, &vpls, &g, &|_| {}).unwrap()
-        })
-        .collect();
-    let merged = radiosity::Accumulation::merge(&parts).unwrap();
-    assert!(merged.is_complete());
-    for (a, b) in merged.image().pixels.iter().zip(&full.image().pixels) {
+        };
+        cfg.gather.width = 32;
+        cfg.gather.height = 32;
+        cfg.gather.passes = 4;
+        assert!(cfg.gather.compensate);
+        let vpls = radiosity::walk(&scene, &cfg).unwrap();
+        let full = gather(&scene, &vpls, &cfg.gather, &|_| {}).unwrap();
         assert!(
-            (*a - *b).abs().max_element() <= 1e-5 * b.max_element().max(1e-6),
-            "{a} vs {b}"
+            full.compensated_energy > 0.0,
+            "{name}: compensation never ran"
         );
+        let one = rayon::ThreadPoolBuilder::new()
+            .num_threads(1)
+            .build()
+            .unwrap();
+        let again = one.install(|| gather(&scene, &vpls, &cfg.gather, &|_| {}).unwrap());
+        assert_eq!(
+            full.image(),
+            again.image(),
+            "{name}: thread count changed the image"
+        );
+        let n = vpls.vpls.len();
+        let parts: Vec<_> = [0..n / 3, n / 3..n / 2, n / 2..n]
+            .into_iter()
+            .map(|r| {
+                let mut g = cfg.gather.clone();
+                g.vpl_range = Some(r);
+                gather(&scene, &vpls, &g, &|_| {}).unwrap()
+            })
+            .collect();
+        let merged = radiosity::Accumulation::merge(&parts).unwrap();
+        assert!(merged.is_complete());
+        for (a, b) in merged.image().pixels.iter().zip(&full.image().pixels) {
+            assert!(
+                (*a - *b).abs().max_element() <= 1e-5 * b.max_element().max(1e-6),
+                "{name}: {a} vs {b}"
+            );
+        }
+        if name != "cornell" {
+            continue;
+        }
+        // Overlapping parts are refused.
+        assert!(radiosity::Accumulation::merge(&[parts[0].clone(), parts[0].clone()]).is_err());
     }
-    // Overlapping parts are refused.
-    assert!(radiosity::Accumulation::merge(&[parts[0].clone(), parts[0].clone()]).is_err());
 }
 
 fn builder_with_light() -> SceneBuilder {

@@ -24,7 +24,7 @@ fn err(e: impl std::fmt::Display) -> anyhow::Error {
 
 /// One colour per sequence name, the same in every panel and figure.
 fn color(sequence: &str) -> RGBColor {
-    const ORDER: [&str; 11] = [
+    const ORDER: [&str; 12] = [
         "random",
         "halton",
         "scrambled-halton",
@@ -35,9 +35,10 @@ fn color(sequence: &str) -> RGBColor {
         "stratified",
         "scrambled-halton-clamped",
         "ir-cpu",
+        "ir-gpu",
         "path-tracer",
     ];
-    const COLORS: [RGBColor; 11] = [
+    const COLORS: [RGBColor; 12] = [
         RGBColor(120, 120, 120),
         RGBColor(31, 119, 180),
         RGBColor(23, 190, 207),
@@ -48,8 +49,11 @@ fn color(sequence: &str) -> RGBColor {
         RGBColor(140, 86, 75),
         RGBColor(227, 119, 194),
         RGBColor(214, 39, 40),
+        RGBColor(31, 119, 180),
         RGBColor(0, 0, 0),
     ];
+    // Unknown names share the last colour (black) with the path tracer; every series that
+    // `ir converge` writes is listed.
     let i = ORDER
         .iter()
         .position(|&n| n == sequence)

@@ -68,10 +68,15 @@ pub fn reference(
         for (path, im) in [(m, &r.mean), (v, &r.variance)] {
             let mut bytes = Vec::new();
             crate::io::write_exr(im, &mut bytes)?;
-            std::fs::write(path, bytes).map_err(|e| Error::Io {
+            // Beside the target, then renamed: an interrupted run never leaves a truncated
+            // cache entry that a later run would trust.
+            let tmp = path.with_extension(format!("exr.tmp{}", std::process::id()));
+            let io = |e| Error::Io {
                 path: path.clone(),
                 source: e,
-            })?;
+            };
+            std::fs::write(&tmp, bytes).map_err(io)?;
+            std::fs::rename(&tmp, path).map_err(io)?;
         }
     }
     Ok(r)
@@ -171,6 +176,21 @@ impl CornellStudy {
     /// sequence × N: the error of the mean of the repetitions, i.e. the bias once the variance
     /// is averaged away, up to a `1/√R` remainder).
     pub fn run(&self, scene: &Scene, cache: Option<&Path>) -> Result<Vec<Row>> {
+        self.check()?;
+        let r = reference(
+            scene,
+            self.width,
+            self.height,
+            self.reference_spp,
+            self.seed,
+            cache,
+        )?;
+        self.run_against(scene, &r)
+    }
+
+    /// Checks the settings without running anything (what [`CornellStudy::run`] checks first).
+    pub fn check(&self) -> Result<()> {
+        crate::camera::check_resolution(self.width, self.height)?;
         if self.reps < 2 {
             return Err(Error::InvalidSetting {
                 name: "reps",
@@ -183,14 +203,16 @@ impl CornellStudy {
                 reason: "need at least one positive path count".into(),
             });
         }
-        let r = reference(
-            scene,
-            self.width,
-            self.height,
-            self.reference_spp,
-            self.seed,
-            cache,
-        )?;
+        if self.reference_spp == 0 || self.passes == 0 {
+            return Err(Error::InvalidSetting {
+                name: "reference_spp",
+                reason: "the reference's samples and the passes must be positive".into(),
+            });
+        }
+        Ok(())
+    }
+
+    fn run_against(&self, scene: &Scene, r: &ReferenceImage) -> Result<Vec<Row>> {
         let mask = luminaire_mask(scene, self.width, self.height, 1)?;
         let mut variants: Vec<(String, SequenceKind, bool)> = self
             .sequences
@@ -234,7 +256,7 @@ impl CornellStudy {
                     for (s, p) in sum.iter_mut().zip(&image.pixels) {
                         *s += p.as_dvec3();
                     }
-                    let [all, masked] = errors(&image, &r, &mask)?;
+                    let [all, masked] = errors(&image, r, &mask)?;
                     for (case, error) in [("all", all), ("masked", masked)] {
                         rows.push(Row {
                             study: "cornell".into(),
@@ -257,7 +279,7 @@ impl CornellStudy {
                     height: self.height,
                     pixels: sum.iter().map(|s| (*s / k).as_vec3()).collect(),
                 };
-                let [_, masked] = errors(&mean, &r, &mask)?;
+                let [_, masked] = errors(&mean, r, &mask)?;
                 rows.push(Row {
                     study: "cornell".into(),
                     case: "masked-bias".into(),
@@ -295,6 +317,11 @@ pub struct TimeStudy {
     pub reference_spp: u32,
     /// Base seed (the reference uses another seed than the path-traced renders it judges).
     pub seed: u64,
+    /// Light-path counts of Instant Radiosity on the wgpu backend (series `ir-gpu`; empty:
+    /// none). The GPU gather has no bias compensation, so this series renders without it
+    /// (interleaved, as the CPU series); the device is created once, before the first timed
+    /// render.
+    pub gpu_paths: Vec<u32>,
 }
 
 impl TimeStudy {
@@ -309,31 +336,44 @@ impl TimeStudy {
             sequence: crate::DEFAULT_SEQUENCE,
             reference_spp: 4096,
             seed: 1,
+            gpu_paths: Vec::new(),
         }
     }
 
     /// The full study of the issue: 256×256, IR with 16 … 16384 paths, the path tracer at
-    /// 1 … 1024 spp, a 16384-spp reference (computed once, then cached).
+    /// 1 … 1024 spp, an 8192-spp reference (about 1 % relative noise, which the error
+    /// subtracts; computed once, then cached).
     pub fn full() -> Self {
         Self {
             width: 256,
             height: 256,
             paths: vec![16, 64, 256, 1024, 4096, 16384],
             spp: vec![1, 4, 16, 64, 256, 1024],
-            reference_spp: 16384,
+            reference_spp: 8192,
             ..Self::quick()
         }
     }
 
-    /// Runs the study; rows have sequence `ir-cpu` (n = VPLs) or `path-tracer` (n = spp), cases
-    /// `all` and `masked`, and the wall time of the whole render on all cores.
-    pub fn run(&self, scene: &Scene, cache: Option<&Path>) -> Result<Vec<Row>> {
-        if self.paths.contains(&0) || self.spp.contains(&0) {
+    /// Checks the settings without running anything (what [`TimeStudy::run`] checks first).
+    pub fn check(&self) -> Result<()> {
+        crate::camera::check_resolution(self.width, self.height)?;
+        if self.paths.contains(&0)
+            || self.gpu_paths.contains(&0)
+            || self.spp.contains(&0)
+            || self.reference_spp == 0
+        {
             return Err(Error::InvalidSetting {
                 name: "paths",
                 reason: "path and sample counts must be positive".into(),
             });
         }
+        Ok(())
+    }
+
+    /// Runs the study; rows have sequence `ir-cpu` (n = VPLs) or `path-tracer` (n = spp), cases
+    /// `all` and `masked`, and the wall time of the whole render on all cores.
+    pub fn run(&self, scene: &Scene, cache: Option<&Path>) -> Result<Vec<Row>> {
+        self.check()?;
         // The reference's seed differs from the judged renders', so its noise is independent.
         let r = reference(
             scene,
@@ -364,7 +404,8 @@ impl TimeStudy {
             }
             Ok(())
         };
-        for &paths in &self.paths {
+        // The render settings of both IR series: the defaults at this size and seed.
+        let config = |paths: u32| {
             let mut cfg = RenderConfig {
                 sequence: self.sequence,
                 seed: self.seed,
@@ -377,8 +418,11 @@ impl TimeStudy {
             cfg.gather.width = self.width;
             cfg.gather.height = self.height;
             cfg.gather.seed = self.seed;
+            cfg
+        };
+        for &paths in &self.paths {
             let t = Instant::now();
-            let (_, acc) = crate::render::render(scene, &cfg)?;
+            let (_, acc) = crate::render::render(scene, &config(paths))?;
             let image = acc.image();
             push(
                 "ir-cpu",
@@ -386,6 +430,28 @@ impl TimeStudy {
                 &image,
                 t.elapsed().as_secs_f64(),
             )?;
+        }
+        if !self.gpu_paths.is_empty() {
+            let mut gpu = crate::gpu::GpuRenderer::new()?;
+            for &paths in &self.gpu_paths {
+                let mut cfg = config(paths);
+                cfg.gather.compensate = false;
+                let t = Instant::now();
+                let vpls = crate::walk(scene, &cfg)?;
+                let acc = gpu.gather(
+                    scene,
+                    &vpls,
+                    &cfg.gather,
+                    &crate::gpu::GpuSettings::default(),
+                )?;
+                let image = acc.image();
+                push(
+                    "ir-gpu",
+                    nominal_vpls(scene, paths)?,
+                    &image,
+                    t.elapsed().as_secs_f64(),
+                )?;
+            }
         }
         for &spp in &self.spp {
             let t = Instant::now();

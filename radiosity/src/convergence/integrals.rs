@@ -107,7 +107,8 @@ impl IntegralStudy {
         Ok(cases)
     }
 
-    fn check(&self) -> Result<()> {
+    /// Checks the settings without running anything (what [`IntegralStudy::run`] checks first).
+    pub fn check(&self) -> Result<()> {
         check_range(self.log2_min, self.log2_max, 30)?;
         if self.reps < 2 {
             return Err(Error::InvalidSetting {
@@ -416,8 +417,8 @@ impl PixelStudy {
         }
     }
 
-    /// Runs the study on all cores.
-    pub fn run(&self) -> Result<Vec<Row>> {
+    /// Checks the settings without running anything (what [`PixelStudy::run`] checks first).
+    pub fn check(&self) -> Result<()> {
         check_range(self.log2_min, self.log2_max, 24)?;
         if self.edges < 2 {
             return Err(Error::InvalidSetting {
@@ -431,6 +432,12 @@ impl PixelStudy {
                 reason: "no sampler to study".into(),
             });
         }
+        Ok(())
+    }
+
+    /// Runs the study on all cores.
+    pub fn run(&self) -> Result<Vec<Row>> {
+        self.check()?;
         let jobs: Vec<(u32, usize)> = (0..self.edges)
             .flat_map(|e| (0..self.samplers.len()).map(move |s| (e, s)))
             .collect();

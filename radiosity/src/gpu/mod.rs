@@ -38,10 +38,20 @@
 //! mappable buffer and the next draw clears them; the host adds each copy into the f64 sums
 //! of the [`Accumulation`] (two staging buffers, so the GPU rarely waits for the host).
 //!
+//! # Interleaved sampling
+//! With `GatherSettings::interleave` n > 1 every pixel of an n×n tile whose primary hits (over
+//! all passes) lie on one plane gathers only its subset of each pass's VPLs, with n² times
+//! their power, exactly as on the CPU: the same subsets (a VPL's position within its pass
+//! slice, counted over the whole walk, mod n²; stored in `power.w`), the same one-plane test
+//! (from the CPU's primary rays, uploaded as a per-pixel flag) and the same geometry-aware
+//! filter on the read-back sums. The shader strides through a draw's VPLs by n² from its
+//! subset's first one, so all pixels of a tile run the same number of iterations: on a SIMD
+//! rasteriser such as lavapipe a branch per VPL would leave 8 of 9 lanes idle instead of
+//! saving their work. Edge pixels gather every subset at full cost.
+//!
 //! # Not on the GPU
-//! Kollig–Keller bias compensation (`GatherSettings::compensate`), interleaved sampling
-//! (`GatherSettings::interleave`) and per-pixel stratified anti-aliasing are CPU-only;
-//! asking for them is an [`Error::InvalidSetting`]. Without the `FLOAT32_BLENDABLE`
+//! Kollig–Keller bias compensation (`GatherSettings::compensate`) and per-pixel stratified
+//! anti-aliasing are CPU-only; asking for them is an [`Error::InvalidSetting`]. Without the `FLOAT32_BLENDABLE`
 //! feature (wgpu's GL backend) there is no fallback yet:
 //! [`GpuRenderer::new`] fails with [`Error::Gpu`] naming the adapter.
 //!
@@ -53,7 +63,6 @@
 //! cfg.gather.width = 128;
 //! cfg.gather.height = 128;
 //! cfg.gather.compensate = false; // CPU-only
-//! cfg.gather.interleave = 1; // CPU-only
 //! let vpls = radiosity::walk(&scene, &cfg)?;
 //! let mut gpu = GpuRenderer::new()?;
 //! println!("adapter: {}", gpu.adapter());
@@ -75,9 +84,9 @@ use wgpu::util::DeviceExt;
 pub use wgpu;
 
 /// WGSL of the hemicube depth pass (`vs_shadow`).
-pub const SHADOW_SHADER: &str = include_str!("shadow.wgsl");
+pub const SHADOW_SHADER: &str = concat!(include_str!("common.wgsl"), include_str!("shadow.wgsl"));
 /// WGSL of the camera passes (`vs_camera`, `fs_prepass`, `fs_emit`, `fs_shade`).
-pub const SHADE_SHADER: &str = include_str!("shade.wgsl");
+pub const SHADE_SHADER: &str = concat!(include_str!("common.wgsl"), include_str!("shade.wgsl"));
 
 const ACC_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
 const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
@@ -215,7 +224,7 @@ struct GpuVpl {
     power: [f32; 4],
 }
 
-/// The uniform block shared by both shaders (48 bytes, WGSL layout).
+/// The uniform block shared by both shaders (64 bytes, WGSL layout; `common.wgsl`).
 #[repr(C)]
 #[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
 struct Params {
@@ -227,6 +236,9 @@ struct Params {
     shadow_near: f32,
     normal_offset: f32,
     depth_bias: f32,
+    interleave: u32,
+    width: u32,
+    pad: [u32; 2],
 }
 
 /// A group of VPLs of one pass: one shadow render pass, one camera render pass.
@@ -396,6 +408,7 @@ impl GpuRenderer {
                 storage(1),
                 storage(2),
                 storage(3),
+                storage(6),
                 wgpu::BindGroupLayoutEntry {
                     binding: 4,
                     visibility: wgpu::ShaderStages::FRAGMENT,
@@ -600,7 +613,7 @@ impl GpuRenderer {
 
     /// Gathers the VPLs into an [`Accumulation`], like [`crate::render::gather`] (which see
     /// for the settings), with shadow maps for visibility. `s.compensate` must be off,
-    /// `s.interleave` 1, and `s.aa` not [`AntiAliasing::Stratified`].
+    /// and `s.aa` not [`AntiAliasing::Stratified`].
     pub fn gather(
         &mut self,
         scene: &Scene,
@@ -625,12 +638,6 @@ impl GpuRenderer {
                     .into(),
             });
         }
-        if s.interleave != 1 {
-            return Err(Error::InvalidSetting {
-                name: "interleave",
-                reason: "the GPU backend gathers every pass's VPLs at every pixel: use 1".into(),
-            });
-        }
         if s.aa == AntiAliasing::Stratified {
             return Err(Error::InvalidSetting {
                 name: "aa",
@@ -642,12 +649,15 @@ impl GpuRenderer {
         let (w, h) = (s.width as u32, s.height as u32);
         let m = s.passes as usize;
 
-        // VPLs in pass order (stable: path order within a pass), as the CPU slices them.
+        // VPLs in pass order (stable: path order within a pass), as the CPU slices them. With
+        // interleaving each carries its subset (position within the pass slice, counted over
+        // the whole walk, mod n², as on the CPU), and zero-power VPLs are kept so that the
+        // subsets cycle regularly through a draw's range (the shader strides through it).
+        let il = s.interleave;
+        let subsets = il * il;
         let mut slices: Vec<Vec<GpuVpl>> = vec![Vec::new(); m];
-        for v in &vpls.vpls[range.clone()] {
-            if v.power == Vec3::ZERO {
-                continue;
-            }
+        let mut seen = vec![0u32; m];
+        for (i, v) in vpls.vpls.iter().enumerate() {
             let count = vpls
                 .depth_counts
                 .get(v.depth as usize)
@@ -657,15 +667,31 @@ impl GpuRenderer {
                     reason: format!("a VPL has depth {} beyond the walk's depth counts", v.depth),
                 })?;
             let k = (pass_of(v.path, count, s.passes) as usize).min(m - 1);
+            let j = seen[k];
+            seen[k] = seen[k].wrapping_add(1);
+            if !range.contains(&i) || (il == 1 && v.power == Vec3::ZERO) {
+                continue;
+            }
             let (t, b) = v.normal.any_orthonormal_pair();
             slices[k].push(GpuVpl {
                 position: v.position.extend(1.0).to_array(),
                 normal: v.normal.extend(0.0).to_array(),
                 tangent: t.extend(0.0).to_array(),
                 bitangent: b.extend(0.0).to_array(),
-                power: v.power.extend(0.0).to_array(),
+                power: v.power.extend((j % subsets) as f32).to_array(),
             });
         }
+        // The interleaving geometry comes from the CPU's primary rays (the same as the CPU
+        // gather's), so that the GPU image is filtered exactly as the CPU image is.
+        let geometry = if il > 1 {
+            Some(crate::render::InterleaveGeometry::new(scene, s)?)
+        } else {
+            None
+        };
+        let one_plane: Vec<u32> = match &geometry {
+            Some(g) => g.one_plane.iter().map(|&b| u32::from(b)).collect(),
+            None => vec![0],
+        };
         let largest = slices.iter().map(Vec::len).max().unwrap_or(0) as u32;
         let total: usize = slices.iter().map(Vec::len).sum();
         if total as u64 * u64::from(FACES) > u64::from(u32::MAX) {
@@ -770,6 +796,9 @@ impl GpuRenderer {
             shadow_near: diag * 1e-5,
             normal_offset: g.normal_offset,
             depth_bias: g.depth_bias,
+            interleave: il,
+            width: w,
+            pad: [0; 2],
         };
 
         let d = &self.device;
@@ -789,6 +818,7 @@ impl GpuRenderer {
         let vpl_buf = buffer("ir vpls", bytemuck::cast_slice(&gpu_vpls), sto);
         let draw_buf = buffer("ir draws", bytemuck::cast_slice(&draws), sto);
         let cam_buf = buffer("ir cameras", bytemuck::cast_slice(&cameras), sto);
+        let plane_buf = buffer("ir one-plane pixels", bytemuck::cast_slice(&one_plane), sto);
         let vert_buf = buffer(
             "ir vertices",
             bytemuck::cast_slice(&verts),
@@ -881,6 +911,10 @@ impl GpuRenderer {
                 wgpu::BindGroupEntry {
                     binding: 5,
                     resource: wgpu::BindingResource::Sampler(&self.sampler),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 6,
+                    resource: plane_buf.as_entire_binding(),
                 },
             ],
         });
@@ -1037,6 +1071,9 @@ impl GpuRenderer {
         self.check()?;
 
         let kept_energy = sums.light.iter().map(|v| (v.x + v.y + v.z) / 3.0).sum();
+        if let Some(g) = &geometry {
+            sums.light = g.filter(&sums.light, s.width, il);
+        }
         Ok(Accumulation {
             width: s.width,
             height: s.height,

@@ -7,25 +7,6 @@
 // Targets: 0 = (Σ VPL radiance, Σ radiance the clamp removed (channel mean));
 //          1 = (Σ emitted radiance seen directly, Σ shadow tests).
 
-struct Params {
-    camera_pos: vec4<f32>,
-    atlas_inv: vec2<f32>,
-    face_size: f32,
-    atlas_cols: u32,
-    bound: f32,
-    shadow_near: f32,
-    normal_offset: f32,
-    depth_bias: f32,
-}
-
-struct Vpl {
-    position: vec4<f32>,
-    normal: vec4<f32>,
-    tangent: vec4<f32>,
-    bitangent: vec4<f32>,
-    power: vec4<f32>,
-}
-
 // One draw: camera pass, first VPL, VPL count, first VPL of the group (atlas slot 0).
 struct Draw {
     camera: u32,
@@ -34,12 +15,13 @@ struct Draw {
     group_first: u32,
 }
 
-@group(0) @binding(0) var<uniform> params: Params;
-@group(0) @binding(1) var<storage, read> vpls: array<Vpl>;
 @group(0) @binding(2) var<storage, read> draws: array<Draw>;
 @group(0) @binding(3) var<storage, read> cameras: array<mat4x4<f32>>;
 @group(0) @binding(4) var atlas: texture_depth_2d;
 @group(0) @binding(5) var atlas_sampler: sampler_comparison;
+// Per pixel, with interleaving: 1 where every pass's primary hit lies on one plane (the pixel
+// gathers its own subset; the host filters afterwards), 0 at edges (it gathers every subset).
+@group(0) @binding(6) var<storage, read> one_plane: array<u32>;
 
 const INV_PI2: f32 = 0.10132118364233778;
 
@@ -176,10 +158,30 @@ fn fs_shade(in: VsOut) -> FsOut {
     if !front_face(in) {
         n = -n;
     }
+    // Interleaving: a pixel on one plane visits only its subset of the draw's VPLs, every
+    // n²-th from the first of its subset, with n² times their power. The loop's trip count
+    // is then the same for every pixel of the tile, so neighbouring pixels (one SIMD group on
+    // a software rasteriser) stay in step while each gathers a different subset.
+    var start = 0u;
+    var step = 1u;
+    var scale = 1.0;
+    let il = params.interleave;
+    if il > 1u {
+        let px = u32(in.clip.x);
+        let py = u32(in.clip.y);
+        if one_plane[py * params.width + px] != 0u {
+            let subsets = il * il;
+            let own = (py % il) * il + px % il;
+            let first = u32(vpls[dr.first].power.w);
+            start = (own + subsets - first) % subsets;
+            step = subsets;
+            scale = f32(subsets);
+        }
+    }
     var acc = vec3<f32>(0.0);
     var removed = vec3<f32>(0.0);
     var tests = 0.0;
-    for (var i = 0u; i < dr.count; i++) {
+    for (var i = start; i < dr.count; i += step) {
         let vi = dr.first + i;
         let v = vpls[vi];
         let dv = v.position.xyz - x;
@@ -200,7 +202,7 @@ fn fs_shade(in: VsOut) -> FsOut {
         acc += v.power.xyz * (gc * vis);
         removed += v.power.xyz * ((g - gc) * vis);
     }
-    let f = in.reflectance * INV_PI2;
+    let f = in.reflectance * (INV_PI2 * scale);
     let rm = removed * f;
     return FsOut(vec4<f32>(acc * f, (rm.x + rm.y + rm.z) / 3.0), vec4<f32>(0.0, 0.0, 0.0, tests));
 }

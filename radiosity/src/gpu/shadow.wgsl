@@ -6,27 +6,6 @@
 // reversed (near/forward, 1 at the near plane, 0 at infinity): f32 then resolves relative
 // distances evenly from the VPL out to the far wall.
 
-struct Params {
-    camera_pos: vec4<f32>,
-    atlas_inv: vec2<f32>,
-    face_size: f32,
-    atlas_cols: u32,
-    bound: f32,
-    shadow_near: f32,
-    normal_offset: f32,
-    depth_bias: f32,
-}
-
-struct Vpl {
-    position: vec4<f32>,
-    normal: vec4<f32>,
-    tangent: vec4<f32>,
-    bitangent: vec4<f32>,
-    power: vec4<f32>,
-}
-
-@group(0) @binding(0) var<uniform> params: Params;
-@group(0) @binding(1) var<storage, read> vpls: array<Vpl>;
 
 // Clip position of local point `l` (tangent, bitangent, normal coordinates relative to the VPL)
 // on hemicube face `face`: 0 front (+n), 1 +t, 2 −t, 3 +b, 4 −b. Side faces keep only the half
