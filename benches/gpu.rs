@@ -44,6 +44,16 @@ fn bench(c: &mut Criterion) {
                 g.bench_function(BenchmarkId::new(format!("gpu_interleave{il}"), n), |b| {
                     b.iter(|| gpu.gather(&scene, &vpls, &s, &gs).expect("gpu gather"))
                 });
+                // The compute fallback of adapters without FLOAT32_BLENDABLE, forced.
+                if il == 3 && size == 256 {
+                    let forced = GpuSettings {
+                        compute_accumulation: true,
+                        ..gs.clone()
+                    };
+                    g.bench_function(BenchmarkId::new("gpu_compute_interleave3", n), |b| {
+                        b.iter(|| gpu.gather(&scene, &vpls, &s, &forced).expect("gpu gather"))
+                    });
+                }
             }
             g.bench_function(BenchmarkId::new(format!("cpu_interleave{il}"), n), |b| {
                 b.iter(|| gather(&scene, &vpls, &s, &|_| {}).expect("cpu gather"))

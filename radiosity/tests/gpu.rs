@@ -5,7 +5,9 @@
 //! `.ci/run`), and they assert a Vulkan adapter. Only where no adapter exists at all do they
 //! skip, saying so on stderr.
 
-use radiosity::gpu::{GpuRenderer, GpuSettings, SHADE_SHADER, SHADOW_SHADER, wgpu};
+use radiosity::gpu::{
+    ACCUMULATE_SHADER, GpuRenderer, GpuSettings, SHADE_SHADER, SHADOW_SHADER, wgpu,
+};
 use radiosity::render::gather;
 use radiosity::{Accumulation, Error, GatherSettings, RenderConfig, Scene, VplSet, cornell_box};
 
@@ -32,7 +34,11 @@ fn renderer() -> Option<GpuRenderer> {
 
 #[test]
 fn shaders_pass_naga_validation() {
-    for (name, src) in [("shadow.wgsl", SHADOW_SHADER), ("shade.wgsl", SHADE_SHADER)] {
+    for (name, src) in [
+        ("shadow.wgsl", SHADOW_SHADER),
+        ("shade.wgsl", SHADE_SHADER),
+        ("accumulate.wgsl", ACCUMULATE_SHADER),
+    ] {
         let module = naga::front::wgsl::parse_str(src)
             .unwrap_or_else(|e| panic!("{name}: {}", e.emit_to_string(src)));
         naga::valid::Validator::new(
@@ -203,6 +209,21 @@ fn agrees_with_cpu(gpu: &mut GpuRenderer, il: u32) {
         mg / mc
     );
     assert!(tests.abs() < 1e-3, "shadow tests differ: {tests}");
+    // The compute fallback (for adapters without FLOAT32_BLENDABLE; forced here) adds the same
+    // f32 values in the same order as the blending does.
+    let forced = GpuSettings {
+        compute_accumulation: true,
+        ..GpuSettings::default()
+    };
+    let k = gpu.gather(&scene, &vpls, &s, &forced).unwrap();
+    let compute_err = radiosity::metrics::relative_rmse(&k.image(), &gi, None).unwrap();
+    eprintln!("interleave {il}: compute accumulation vs blending {compute_err:.2e}");
+    assert!(
+        compute_err < 1e-6,
+        "compute accumulation differs by {compute_err}"
+    );
+    assert_eq!(k.shadow_rays, g.shadow_rays);
+    assert!((k.clamped_energy / g.clamped_energy - 1.0).abs() < 1e-6);
     // Parts of the VPL range merge into the full GPU render (to the f32 folds' precision).
     let n = vpls.vpls.len();
     let parts: Vec<_> = [0..n / 3, n / 3..n]
@@ -329,6 +350,21 @@ fn folding_keeps_drift_below_1e4_over_1e5_passes() {
         GpuSettings::default().fold_every
     );
     assert!(folded < 1e-4, "drift {folded} ≥ 1e-4");
+    // The compute fallback folds the same way; fewer passes, since each of its draws is a
+    // render pass and a compute pass of its own.
+    let m = 20_000;
+    gs.fold_every = GpuSettings::default().fold_every;
+    gs.compute_accumulation = true;
+    let acc = gpu.gather(&scene, &set(m), &s, &gs).unwrap();
+    let mut worst = 0.0f64;
+    for (a, b) in acc.vpl_sum.iter().zip(&one.vpl_sum) {
+        let expect = *b * m as f64;
+        if expect.max_element() > 0.0 {
+            worst = worst.max((*a - expect).abs().max_element() / expect.max_element());
+        }
+    }
+    eprintln!("2·10^4 compute-accumulated passes: relative drift {worst:.2e}");
+    assert!(worst < 1e-4, "compute fallback drift {worst} ≥ 1e-4");
 }
 
 #[test]

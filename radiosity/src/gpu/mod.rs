@@ -38,6 +38,13 @@
 //! mappable buffer and the next draw clears them; the host adds each copy into the f64 sums
 //! of the [`Accumulation`] (two staging buffers, so the GPU rarely waits for the host).
 //!
+//! Where the adapter cannot blend `Rgba32Float` (no `FLOAT32_BLENDABLE`: wgpu's GL backend,
+//! some mobile GPUs), or with [`GpuSettings::compute_accumulation`], every emission and
+//! shading draw gets a render pass of its own that writes its sum unblended, and a compute
+//! pass (`accumulate.wgsl`) adds the two targets into f32 storage buffers, which are folded
+//! the same way. The additions are the same f32 additions in the same order, so the image is
+//! bit-identical to the blended one (a test checks it); the cost is two passes per draw.
+//!
 //! # Interleaved sampling
 //! With `GatherSettings::interleave` n > 1 every pixel of an n×n tile whose primary hits (over
 //! all passes) lie on one plane gathers only its subset of each pass's VPLs, with n² times
@@ -51,9 +58,7 @@
 //!
 //! # Not on the GPU
 //! Kollig–Keller bias compensation (`GatherSettings::compensate`) and per-pixel stratified
-//! anti-aliasing are CPU-only; asking for them is an [`Error::InvalidSetting`]. Without the `FLOAT32_BLENDABLE`
-//! feature (wgpu's GL backend) there is no fallback yet:
-//! [`GpuRenderer::new`] fails with [`Error::Gpu`] naming the adapter.
+//! anti-aliasing are CPU-only; asking for them is an [`Error::InvalidSetting`].
 //!
 //! ```no_run
 //! use radiosity::gpu::{GpuRenderer, GpuSettings};
@@ -87,6 +92,8 @@ pub use wgpu;
 pub const SHADOW_SHADER: &str = concat!(include_str!("common.wgsl"), include_str!("shadow.wgsl"));
 /// WGSL of the camera passes (`vs_camera`, `fs_prepass`, `fs_emit`, `fs_shade`).
 pub const SHADE_SHADER: &str = concat!(include_str!("common.wgsl"), include_str!("shade.wgsl"));
+/// WGSL of the compute fallback of the accumulation (`cs_accumulate`).
+pub const ACCUMULATE_SHADER: &str = include_str!("accumulate.wgsl");
 
 const ACC_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
 const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
@@ -116,6 +123,10 @@ pub struct GpuSettings {
     pub slope_bias: f32,
     /// Relative depth bias of the receiver (for f32 rounding).
     pub depth_bias: f32,
+    /// Accumulate with a compute shader (each draw written unblended, then added into
+    /// storage buffers) even where the adapter can blend `Rgba32Float` targets. Where it
+    /// cannot (no `FLOAT32_BLENDABLE`), the compute accumulation is used anyway.
+    pub compute_accumulation: bool,
 }
 
 impl Default for GpuSettings {
@@ -131,6 +142,7 @@ impl Default for GpuSettings {
             normal_offset: 0.5,
             slope_bias: 0.5,
             depth_bias: 1e-4,
+            compute_accumulation: false,
         }
     }
 }
@@ -280,6 +292,13 @@ pub struct GpuRenderer {
     emit_pipeline: wgpu::RenderPipeline,
     shade_pipeline: wgpu::RenderPipeline,
     sampler: wgpu::Sampler,
+    /// Whether the adapter can blend `Rgba32Float` (else only the compute accumulation).
+    blendable: bool,
+    /// The compute fallback: unblended emission and shading pipelines and the adding pass.
+    emit_overwrite: wgpu::RenderPipeline,
+    shade_overwrite: wgpu::RenderPipeline,
+    accumulate_layout: wgpu::BindGroupLayout,
+    accumulate_pipeline: wgpu::ComputePipeline,
 }
 
 impl fmt::Debug for GpuRenderer {
@@ -290,6 +309,20 @@ impl fmt::Debug for GpuRenderer {
     }
 }
 
+/// A compute-stage binding of an unfilterable float texture (an accumulation target).
+fn texture_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::COMPUTE,
+        ty: wgpu::BindingType::Texture {
+            sample_type: wgpu::TextureSampleType::Float { filterable: false },
+            view_dimension: wgpu::TextureViewDimension::D2,
+            multisampled: false,
+        },
+        count: None,
+    }
+}
+
 fn gpu_err(what: &str, e: impl fmt::Display) -> Error {
     Error::Gpu(format!("{what}: {e}"))
 }
@@ -297,8 +330,8 @@ fn gpu_err(what: &str, e: impl fmt::Display) -> Error {
 impl GpuRenderer {
     /// Opens the best headless adapter: a real GPU when present, else a software Vulkan
     /// driver (lavapipe), else wgpu's GL backend. `WGPU_BACKEND=vulkan|gl` restricts the
-    /// choice. [`Error::GpuUnavailable`] when there is no adapter at all; [`Error::Gpu`] when
-    /// the best one cannot blend `Rgba32Float` targets.
+    /// choice (an adapter that can blend `Rgba32Float` targets first; one that cannot uses
+    /// the compute accumulation). [`Error::GpuUnavailable`] when there is no adapter at all.
     pub fn new() -> Result<Self> {
         let backends =
             wgpu::Backends::from_env().unwrap_or(wgpu::Backends::VULKAN | wgpu::Backends::GL);
@@ -333,21 +366,20 @@ impl GpuRenderer {
                 .trim()
                 .to_string(),
         };
-        if !adapter
+        // Without FLOAT32_BLENDABLE the accumulation runs in a compute shader instead.
+        let blendable = adapter
             .features()
-            .contains(wgpu::Features::FLOAT32_BLENDABLE)
-        {
-            return Err(Error::Gpu(format!(
-                "adapter {info} cannot blend Rgba32Float targets (no FLOAT32_BLENDABLE), which \
-                 the accumulation needs; the compute fallback is not implemented (use the CPU \
-                 backend, or a Vulkan driver such as lavapipe)"
-            )));
-        }
+            .contains(wgpu::Features::FLOAT32_BLENDABLE);
+        let features = if blendable {
+            wgpu::Features::FLOAT32_BLENDABLE
+        } else {
+            wgpu::Features::empty()
+        };
         let limits = adapter.limits();
         let (device, queue) = adapter
             .request_device(&wgpu::DeviceDescriptor {
                 label: Some("ir gather"),
-                required_features: wgpu::Features::FLOAT32_BLENDABLE,
+                required_features: features,
                 required_limits: limits.clone(),
                 ..Default::default()
             })
@@ -366,6 +398,7 @@ impl GpuRenderer {
             info,
             error,
             limits.max_texture_dimension_2d,
+            blendable,
         ))
     }
 
@@ -375,6 +408,7 @@ impl GpuRenderer {
         info: AdapterSummary,
         error: Arc<Mutex<Option<String>>>,
         max_texture: u32,
+        blendable: bool,
     ) -> Self {
         let vf = wgpu::ShaderStages::VERTEX | wgpu::ShaderStages::FRAGMENT;
         let storage = |binding| wgpu::BindGroupLayoutEntry {
@@ -462,10 +496,12 @@ impl GpuRenderer {
                 operation: wgpu::BlendOperation::Add,
             },
         };
-        let target = |mask: wgpu::ColorWrites| {
+        // Without FLOAT32_BLENDABLE a blended Rgba32Float target is invalid: the prepass, which
+        // writes no colour, is then built unblended too.
+        let target = |mask: wgpu::ColorWrites, blend: bool| {
             Some(wgpu::ColorTargetState {
                 format: ACC_FORMAT,
-                blend: Some(additive),
+                blend: blend.then_some(additive),
                 write_mask: mask,
             })
         };
@@ -473,7 +509,8 @@ impl GpuRenderer {
                                entry: &str,
                                masks: [wgpu::ColorWrites; 2],
                                write: bool,
-                               compare: wgpu::CompareFunction| {
+                               compare: wgpu::CompareFunction,
+                               blend: bool| {
             device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
                 label: Some(label),
                 layout: Some(&shade_pipeline_layout),
@@ -500,7 +537,7 @@ impl GpuRenderer {
                     module: &shade_module,
                     entry_point: Some(entry),
                     compilation_options: Default::default(),
-                    targets: &[target(masks[0]), target(masks[1])],
+                    targets: &[target(masks[0], blend), target(masks[1], blend)],
                 }),
                 multiview_mask: None,
                 cache: None,
@@ -513,21 +550,85 @@ impl GpuRenderer {
             [none, none],
             true,
             wgpu::CompareFunction::Greater,
+            blendable,
         );
-        let emit_pipeline = camera_pipeline(
-            "ir emission",
+        let emit_masks = [none, wgpu::ColorWrites::COLOR];
+        let shade_masks = [wgpu::ColorWrites::ALL, wgpu::ColorWrites::ALPHA];
+        let equal = wgpu::CompareFunction::Equal;
+        // (Where blending is unavailable these are never used; the unblended ones are.)
+        let (emit_pipeline, shade_pipeline) = (
+            camera_pipeline(
+                "ir emission",
+                "fs_emit",
+                emit_masks,
+                false,
+                equal,
+                blendable,
+            ),
+            camera_pipeline("ir shade", "fs_shade", shade_masks, false, equal, blendable),
+        );
+        let emit_overwrite = camera_pipeline(
+            "ir emission (unblended)",
             "fs_emit",
-            [none, wgpu::ColorWrites::COLOR],
+            emit_masks,
             false,
-            wgpu::CompareFunction::Equal,
+            equal,
+            false,
         );
-        let shade_pipeline = camera_pipeline(
-            "ir shade",
+        let shade_overwrite = camera_pipeline(
+            "ir shade (unblended)",
             "fs_shade",
-            [wgpu::ColorWrites::ALL, wgpu::ColorWrites::ALPHA],
+            shade_masks,
             false,
-            wgpu::CompareFunction::Equal,
+            equal,
+            false,
         );
+        let accumulate_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("ir accumulate"),
+            entries: &[
+                texture_entry(0),
+                texture_entry(1),
+                wgpu::BindGroupLayoutEntry {
+                    binding: 2,
+                    visibility: wgpu::ShaderStages::COMPUTE,
+                    ty: wgpu::BindingType::Buffer {
+                        ty: wgpu::BufferBindingType::Storage { read_only: false },
+                        has_dynamic_offset: false,
+                        min_binding_size: None,
+                    },
+                    count: None,
+                },
+                wgpu::BindGroupLayoutEntry {
+                    binding: 3,
+                    visibility: wgpu::ShaderStages::COMPUTE,
+                    ty: wgpu::BindingType::Buffer {
+                        ty: wgpu::BufferBindingType::Uniform,
+                        has_dynamic_offset: false,
+                        min_binding_size: None,
+                    },
+                    count: None,
+                },
+            ],
+        });
+        let accumulate_module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("accumulate.wgsl"),
+            source: wgpu::ShaderSource::Wgsl(ACCUMULATE_SHADER.into()),
+        });
+        let accumulate_pipeline =
+            device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                label: Some("ir accumulate"),
+                layout: Some(
+                    &device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                        label: Some("ir accumulate"),
+                        bind_group_layouts: &[Some(&accumulate_layout)],
+                        immediate_size: 0,
+                    }),
+                ),
+                module: &accumulate_module,
+                entry_point: Some("cs_accumulate"),
+                compilation_options: Default::default(),
+                cache: None,
+            });
         let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
             label: Some("ir shadow compare"),
             mag_filter: wgpu::FilterMode::Linear,
@@ -550,6 +651,11 @@ impl GpuRenderer {
             emit_pipeline,
             shade_pipeline,
             sampler,
+            blendable,
+            emit_overwrite,
+            shade_overwrite,
+            accumulate_layout,
+            accumulate_pipeline,
         }
     }
 
@@ -846,14 +952,14 @@ impl GpuRenderer {
             w,
             h,
             ACC_FORMAT,
-            attach | wgpu::TextureUsages::COPY_SRC,
+            attach | wgpu::TextureUsages::COPY_SRC | wgpu::TextureUsages::TEXTURE_BINDING,
         );
         let extra_tex = texture(
             "ir emission sum",
             w,
             h,
             ACC_FORMAT,
-            attach | wgpu::TextureUsages::COPY_SRC,
+            attach | wgpu::TextureUsages::COPY_SRC | wgpu::TextureUsages::TEXTURE_BINDING,
         );
         let depth_tex = texture("ir camera depth", w, h, DEPTH_FORMAT, attach);
         let atlas_tex = texture(
@@ -918,8 +1024,85 @@ impl GpuRenderer {
                 },
             ],
         });
-        let row_bytes = (w * 16).next_multiple_of(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT);
+        // The compute fallback keeps its sums in a storage buffer, tightly packed; textures
+        // are copied out with rows padded to the copy alignment.
+        let compute = g.compute_accumulation || !self.blendable;
+        let row_bytes = if compute {
+            w * 16
+        } else {
+            (w * 16).next_multiple_of(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT)
+        };
         let plane = u64::from(row_bytes) * u64::from(h);
+        let sums_buf = d.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("ir compute sums"),
+            size: if compute { 2 * plane } else { 16 },
+            usage: sto | wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let dims_buf = buffer(
+            "ir compute dims",
+            bytemuck::cast_slice(&[w, h, 0, 0]),
+            wgpu::BufferUsages::UNIFORM,
+        );
+        let accumulate_bg = d.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("ir accumulate"),
+            layout: &self.accumulate_layout,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: wgpu::BindingResource::TextureView(&light_view),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: wgpu::BindingResource::TextureView(&extra_view),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 2,
+                    resource: sums_buf.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 3,
+                    resource: dims_buf.as_entire_binding(),
+                },
+            ],
+        });
+        // Copies the running f32 sums into a staging buffer (and, for the compute sums,
+        // zeroes them: the textures are cleared by the next camera pass instead).
+        let encode_fold =
+            |enc: &mut wgpu::CommandEncoder, staging: &wgpu::Buffer, l: &FoldLayout| {
+                if compute {
+                    enc.copy_buffer_to_buffer(&sums_buf, 0, staging, 0, 2 * plane);
+                    enc.clear_buffer(&sums_buf, 0, None);
+                } else {
+                    copy_targets(enc, &light_tex, &extra_tex, staging, l);
+                }
+            };
+        // One unblended draw of the compute fallback: its own render pass (the depth of the
+        // group's prepass loaded, the colour cleared), then the pass adding it to the sums.
+        let overwrite_draw =
+            |enc: &mut wgpu::CommandEncoder, pipeline: &wgpu::RenderPipeline, inst: u32| {
+                {
+                    let mut rp = camera_pass(
+                        enc,
+                        "ir camera draw",
+                        [&light_view, &extra_view],
+                        &depth_view,
+                        wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
+                        wgpu::Operations {
+                            load: wgpu::LoadOp::Load,
+                            store: wgpu::StoreOp::Store,
+                        },
+                    );
+                    rp.set_bind_group(0, &shade_bg, &[]);
+                    rp.set_vertex_buffer(0, vert_buf.slice(..));
+                    rp.set_pipeline(pipeline);
+                    rp.draw(0..nv, inst..inst + 1);
+                }
+                let mut cp = enc.begin_compute_pass(&Default::default());
+                cp.set_pipeline(&self.accumulate_pipeline);
+                cp.set_bind_group(0, &accumulate_bg, &[]);
+                cp.dispatch_workgroups(w.div_ceil(8), h.div_ceil(8), 1);
+            };
         let mut ring: Vec<Staging> = (0..RING)
             .map(|_| Staging {
                 buffer: d.create_buffer(&wgpu::BufferDescriptor {
@@ -956,13 +1139,7 @@ impl GpuRenderer {
             let n_adds = grp.chunks.len() as u32 + u32::from(grp.emit);
             if adds > 0 && adds.saturating_add(n_adds) > g.fold_every {
                 self.wait_fold(&mut ring[next], &layout, &mut sums)?;
-                copy_targets(
-                    &mut enc,
-                    &light_tex,
-                    &extra_tex,
-                    &ring[next].buffer,
-                    &layout,
-                );
+                encode_fold(&mut enc, &ring[next].buffer, &layout);
                 let done = std::mem::replace(&mut enc, new_encoder());
                 let idx = self.queue.submit([done.finish()]);
                 start_map(&mut ring[next], idx);
@@ -1004,42 +1181,46 @@ impl GpuRenderer {
                 } else {
                     wgpu::LoadOp::Load
                 };
-                let color = |view| {
-                    Some(wgpu::RenderPassColorAttachment {
-                        view,
-                        depth_slice: None,
-                        resolve_target: None,
-                        ops: wgpu::Operations {
-                            load,
-                            store: wgpu::StoreOp::Store,
+                let mut rp = camera_pass(
+                    &mut enc,
+                    "ir camera",
+                    [&light_view, &extra_view],
+                    &depth_view,
+                    load,
+                    wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(0.0),
+                        // The compute fallback's draws load it in passes of their own.
+                        store: if compute {
+                            wgpu::StoreOp::Store
+                        } else {
+                            wgpu::StoreOp::Discard
                         },
-                    })
-                };
-                let mut rp = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
-                    label: Some("ir camera"),
-                    color_attachments: &[color(&light_view), color(&extra_view)],
-                    depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                        view: &depth_view,
-                        depth_ops: Some(wgpu::Operations {
-                            load: wgpu::LoadOp::Clear(0.0),
-                            store: wgpu::StoreOp::Discard,
-                        }),
-                        stencil_ops: None,
-                    }),
-                    ..Default::default()
-                });
+                    },
+                );
                 rp.set_bind_group(0, &shade_bg, &[]);
                 rp.set_vertex_buffer(0, vert_buf.slice(..));
                 rp.set_pipeline(&self.prepass_pipeline);
                 rp.draw(0..nv, grp.head..grp.head + 1);
+                if !compute {
+                    if grp.emit {
+                        rp.set_pipeline(&self.emit_pipeline);
+                        rp.draw(0..nv, grp.head..grp.head + 1);
+                    }
+                    if grp.count > 0 {
+                        rp.set_pipeline(&self.shade_pipeline);
+                        for c in grp.chunks.clone() {
+                            rp.draw(0..nv, c..c + 1);
+                        }
+                    }
+                }
+            }
+            if compute {
                 if grp.emit {
-                    rp.set_pipeline(&self.emit_pipeline);
-                    rp.draw(0..nv, grp.head..grp.head + 1);
+                    overwrite_draw(&mut enc, &self.emit_overwrite, grp.head);
                 }
                 if grp.count > 0 {
-                    rp.set_pipeline(&self.shade_pipeline);
                     for c in grp.chunks.clone() {
-                        rp.draw(0..nv, c..c + 1);
+                        overwrite_draw(&mut enc, &self.shade_overwrite, c);
                     }
                 }
             }
@@ -1056,13 +1237,7 @@ impl GpuRenderer {
         }
         // The last fold, then wait for every fold in flight.
         self.wait_fold(&mut ring[next], &layout, &mut sums)?;
-        copy_targets(
-            &mut enc,
-            &light_tex,
-            &extra_tex,
-            &ring[next].buffer,
-            &layout,
-        );
+        encode_fold(&mut enc, &ring[next].buffer, &layout);
         let idx = self.queue.submit([enc.finish()]);
         start_map(&mut ring[next], idx);
         for st in &mut ring {
@@ -1163,6 +1338,39 @@ impl FoldLayout {
             }
         }
     }
+}
+
+/// A render pass over the two accumulation targets (`color_load` for both) and the camera
+/// depth buffer.
+fn camera_pass<'e>(
+    enc: &'e mut wgpu::CommandEncoder,
+    label: &str,
+    targets: [&wgpu::TextureView; 2],
+    depth: &wgpu::TextureView,
+    color_load: wgpu::LoadOp<wgpu::Color>,
+    depth_ops: wgpu::Operations<f32>,
+) -> wgpu::RenderPass<'e> {
+    let color = |view| {
+        Some(wgpu::RenderPassColorAttachment {
+            view,
+            depth_slice: None,
+            resolve_target: None,
+            ops: wgpu::Operations {
+                load: color_load,
+                store: wgpu::StoreOp::Store,
+            },
+        })
+    };
+    enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+        label: Some(label),
+        color_attachments: &[color(targets[0]), color(targets[1])],
+        depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+            view: depth,
+            depth_ops: Some(depth_ops),
+            stencil_ops: None,
+        }),
+        ..Default::default()
+    })
 }
 
 /// Encodes the copies of both targets into a staging buffer.
