@@ -22,10 +22,7 @@ pub fn install_interrupt_handler() {
     // Failing to install (a handler already set by an embedding program) only loses the
     // clean-up, never correctness: outputs are still written by rename.
     let _ = ctrlc::set_handler(|| {
-        let files = match IN_FLIGHT.lock() {
-            Ok(g) => g.clone(),
-            Err(p) => p.into_inner().clone(),
-        };
+        let files = in_flight().clone();
         for f in files {
             let _ = std::fs::remove_file(f);
         }
@@ -34,11 +31,13 @@ pub fn install_interrupt_handler() {
     });
 }
 
+/// The list of temporary files in flight (a panic while it was held leaves it usable).
+fn in_flight() -> std::sync::MutexGuard<'static, Vec<PathBuf>> {
+    IN_FLIGHT.lock().unwrap_or_else(|p| p.into_inner())
+}
+
 fn track(tmp: &Path, add: bool) {
-    let mut g = match IN_FLIGHT.lock() {
-        Ok(g) => g,
-        Err(p) => p.into_inner(),
-    };
+    let mut g = in_flight();
     if add {
         g.push(tmp.to_path_buf());
     } else {

@@ -138,7 +138,6 @@ pub fn path_trace(
 pub fn radiance(scene: &Scene, mut ray: Ray, max_bounces: Option<u32>, rng: &mut SmallRng) -> Vec3 {
     let last = max_bounces.map_or(MAX_DEPTH, |b| b.min(MAX_DEPTH - 1) + 1);
     let eps = scene.ray_epsilon();
-    let lights = scene.lights();
     let mut l = Vec3::ZERO;
     let mut beta = Vec3::ONE;
     // Emission found by a ray counts on the camera ray and after a mirror (where next-event
@@ -191,14 +190,8 @@ pub fn radiance(scene: &Scene, mut ray: Ray, max_bounces: Option<u32>, rng: &mut
         let x = hit.position;
         let n = hit.normal;
         // Next-event estimation: one light point by area.
-        let ls = lights.sample(Vec2::new(rng.random(), rng.random()));
-        let d = ls.position - x;
-        let r2 = d.length_squared();
-        let cx = n.dot(d);
-        let cl = -ls.normal.dot(d);
-        if cx > 0.0 && cl > 0.0 && r2 > 0.0 && scene.visible(x, n, ls.position, ls.normal) {
-            let g = (cx / r2) * (cl / r2);
-            l += beta * rho / PI * ls.emission * (g / ls.pdf_area);
+        if let Some((_, le, g_pdf)) = next_event(scene, x, n, rng) {
+            l += beta * rho / PI * le * g_pdf;
         }
         // Continue with a cosine-weighted direction: weight × ρ.
         beta *= rho;
@@ -217,6 +210,23 @@ pub fn radiance(scene: &Scene, mut ray: Ray, max_bounces: Option<u32>, rng: &mut
     l
 }
 
+/// One light point sampled by area for next-event estimation at `x` (unit normal `n`): the
+/// unit direction towards it, its `Le` and `G / pdf_area`, or `None` when it faces away or is
+/// occluded. The estimate is `f · Le · G / pdf_area`.
+fn next_event(scene: &Scene, x: Vec3, n: Vec3, rng: &mut SmallRng) -> Option<(Vec3, Vec3, f32)> {
+    let ls = scene.lights().sample(Vec2::new(rng.random(), rng.random()));
+    let d = ls.position - x;
+    let r2 = d.length_squared();
+    let cx = n.dot(d);
+    let cl = -ls.normal.dot(d);
+    if cx > 0.0 && cl > 0.0 && r2 > 0.0 && scene.visible(x, n, ls.position, ls.normal) {
+        let g = (cx / r2) * (cl / r2);
+        Some((d / r2.sqrt(), ls.emission, g / ls.pdf_area))
+    } else {
+        None
+    }
+}
+
 /// Next-event estimation with the BRDF at a glossy vertex (none at a mirror), then a
 /// BRDF-sampled continuation: `(direction, f·cos/pdf, whether it is the mirror's)`.
 fn general_vertex(
@@ -230,17 +240,10 @@ fn general_vertex(
 ) -> Option<(Vec3, Vec3, bool)> {
     let (x, n) = (hit.position, hit.normal);
     let wo = -ray.dir.normalize();
-    if !brdf.is_mirror() {
-        let ls = scene.lights().sample(Vec2::new(rng.random(), rng.random()));
-        let d = ls.position - x;
-        let r2 = d.length_squared();
-        let cx = n.dot(d);
-        let cl = -ls.normal.dot(d);
-        if cx > 0.0 && cl > 0.0 && r2 > 0.0 && scene.visible(x, n, ls.position, ls.normal) {
-            let g = (cx / r2) * (cl / r2);
-            let f = brdf.eval(n, d / r2.sqrt(), wo);
-            *l += beta * f * ls.emission * (g / ls.pdf_area);
-        }
+    if !brdf.is_mirror()
+        && let Some((dir, le, g_pdf)) = next_event(scene, x, n, rng)
+    {
+        *l += beta * brdf.eval(n, dir, wo) * le * g_pdf;
     }
     let s = brdf.sample(n, wo, Vec2::new(rng.random(), rng.random()))?;
     Some((s.dir, s.weight, s.specular))

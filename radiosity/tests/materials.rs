@@ -5,7 +5,7 @@ use radiosity::brdf::Specular;
 use radiosity::cornell::cornell_variant;
 use radiosity::cull::{CullSettings, cull};
 use radiosity::glam::Vec3;
-use radiosity::reference::{ReferenceSettings, path_trace};
+use radiosity::reference::{ReferenceImage, ReferenceSettings, path_trace};
 use radiosity::render::gather;
 use radiosity::shade::{ShadeOptions, gather_general};
 use radiosity::{AntiAliasing, Error, GatherSettings, Image, RenderConfig, Scene, WalkSettings};
@@ -61,6 +61,30 @@ fn masked_mean(im: &Image, mask: &[bool]) -> f64 {
     s / n.max(1) as f64
 }
 
+/// Mean and standard error of the mean of independent values.
+fn mean_se(v: &[f64]) -> (f64, f64) {
+    let n = v.len() as f64;
+    let m = v.iter().sum::<f64>() / n;
+    let var = v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1.0);
+    (m, (var / n).sqrt())
+}
+
+/// The path-traced reference's channel-mean radiance over `mask` and its standard error (from
+/// the per-pixel variance of the mean, pixels independent).
+fn reference_mean_se(r: &ReferenceImage, mask: &[bool]) -> (f64, f64) {
+    let n = mask.iter().filter(|&&b| b).count() as f64;
+    let var: f64 = r
+        .variance
+        .pixels
+        .iter()
+        .zip(mask)
+        .filter(|(_, m)| **m)
+        .map(|(v, _)| f64::from(v.x + v.y + v.z) / 9.0)
+        .sum::<f64>()
+        / (n * n);
+    (masked_mean(&r.mean, mask), var.sqrt())
+}
+
 /// IR (mean of `k` independent walks) against the path tracer over the image outside the
 /// luminaire and over the tall block; returns the relative differences and tolerances.
 fn compare_with_reference(name: &str, compensate: bool) -> Vec<(String, f64, f64, f64)> {
@@ -92,21 +116,9 @@ fn compare_with_reference(name: &str, compensate: bool) -> Vec<(String, f64, f64
     let mut out = Vec::new();
     for (label, mask) in [("image", &all), ("tall block", &tall)] {
         let vals: Vec<f64> = irs.iter().map(|im| masked_mean(im, mask)).collect();
-        let m = vals.iter().sum::<f64>() / k as f64;
-        let sd = (vals.iter().map(|v| (v - m).powi(2)).sum::<f64>() / (k as f64 - 1.0)).sqrt();
-        let se_ir = sd / (k as f64).sqrt();
-        let pt = masked_mean(&r.mean, mask);
-        let n = mask.iter().filter(|&&b| b).count() as f64;
-        let var_pt: f64 = r
-            .variance
-            .pixels
-            .iter()
-            .zip(mask.iter())
-            .filter(|(_, m)| **m)
-            .map(|(v, _)| f64::from(v.x + v.y + v.z) / 9.0)
-            .sum::<f64>()
-            / (n * n);
-        let se = (se_ir * se_ir + var_pt).sqrt();
+        let (m, se_ir) = mean_se(&vals);
+        let (pt, se_pt) = reference_mean_se(&r, mask);
+        let se = (se_ir * se_ir + se_pt * se_pt).sqrt();
         out.push((label.to_string(), m, pt, se));
     }
     out
@@ -174,11 +186,6 @@ fn uncompensated_bias_is_the_clamped_energy_the_render_reports() {
             removed.push(masked_mean(&ui, &mask) - m);
             fraction += clamped.clamped_fraction() / k as f64;
         }
-        let mean_se = |v: &[f64]| {
-            let m = v.iter().sum::<f64>() / v.len() as f64;
-            let var = v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (v.len() as f64 - 1.0);
-            (m, (var / v.len() as f64).sqrt())
-        };
         let r = path_trace(
             &scene,
             &ReferenceSettings {
@@ -191,18 +198,7 @@ fn uncompensated_bias_is_the_clamped_energy_the_render_reports() {
             &|_| {},
         )
         .unwrap();
-        let pt = masked_mean(&r.mean, &mask);
-        let n = mask.iter().filter(|&&b| b).count() as f64;
-        let se_pt = (r
-            .variance
-            .pixels
-            .iter()
-            .zip(&mask)
-            .filter(|(_, m)| **m)
-            .map(|(v, _)| f64::from(v.x + v.y + v.z) / 9.0)
-            .sum::<f64>()
-            / (n * n))
-            .sqrt();
+        let (pt, se_pt) = reference_mean_se(&r, &mask);
         let (ir_m, ir_se) = mean_se(&ir);
         // Per seed: clamped IR + the light its clamp removed.
         let restored: Vec<f64> = ir.iter().zip(&removed).map(|(a, b)| a + b).collect();
