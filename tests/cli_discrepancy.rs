@@ -12,8 +12,11 @@ fn ir(args: &[&str], stdin: Option<&[u8]>) -> Output {
         .spawn()
         .expect("spawn ir");
     let mut pipe = child.stdin.take().expect("stdin");
-    pipe.write_all(stdin.unwrap_or_default())
-        .expect("write stdin");
+    // A usage error makes ir exit before it reads its input: the write may then meet a closed
+    // pipe, which is that case's expected outcome, not a failure of the test.
+    if let Err(e) = pipe.write_all(stdin.unwrap_or_default()) {
+        assert_eq!(e.kind(), std::io::ErrorKind::BrokenPipe, "write stdin: {e}");
+    }
     drop(pipe);
     child.wait_with_output().expect("ir runs")
 }
