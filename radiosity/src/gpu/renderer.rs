@@ -1,0 +1,209 @@
+//! [`GpuRenderer`]: the GPU gather, from the VPL set to the [`Accumulation`].
+
+use super::GpuSettings;
+use super::device::{AdapterSummary, Context};
+use super::pipelines::Pipelines;
+use super::plan::{Atlas, DrawPlan, FACES, pass_slices};
+use super::readback::{FoldLayout, Readback, Sums};
+use super::resources::{Inputs, Resources};
+use super::upload::{self, Params};
+use crate::error::{Error, Result};
+use crate::render::{Accumulation, AntiAliasing, GatherSettings, InterleaveGeometry};
+use crate::scene::Scene;
+use crate::vpl::VplSet;
+use std::fmt;
+
+/// Draws per command buffer (submitting every pass costs more than the pass on lavapipe).
+const SUBMIT_DRAWS: u32 = 2048;
+
+/// A headless wgpu device with the pipelines of the GPU gather. Create it once and call
+/// [`GpuRenderer::gather`] for every image: the pipelines are compiled once; each gather
+/// allocates its buffers and targets once and nothing per pass.
+pub struct GpuRenderer {
+    ctx: Context,
+    pipes: Pipelines,
+}
+
+impl fmt::Debug for GpuRenderer {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("GpuRenderer")
+            .field("adapter", &self.ctx.info)
+            .finish_non_exhaustive()
+    }
+}
+
+/// Refuses what the GPU gather does not do: bias compensation, glossy or mirror materials,
+/// per-pixel stratified anti-aliasing.
+fn check_supported(scene: &Scene, s: &GatherSettings) -> Result<()> {
+    if s.compensate {
+        return Err(Error::InvalidSetting {
+            name: "compensate",
+            reason: "the GPU backend has no bias compensation (it is CPU-only); turn it off".into(),
+        });
+    }
+    if scene.has_glossy() || scene.has_mirror() {
+        return Err(Error::InvalidSetting {
+            name: "backend",
+            reason: "the GPU backend shades Lambertian surfaces only; this scene has glossy \
+                     or mirror materials (use the CPU backend)"
+                .into(),
+        });
+    }
+    if s.aa == AntiAliasing::Stratified {
+        return Err(Error::InvalidSetting {
+            name: "aa",
+            reason: "the GPU backend shifts the whole image per pass: use hammersley or none"
+                .into(),
+        });
+    }
+    Ok(())
+}
+
+impl GpuRenderer {
+    /// Opens the best headless adapter: a real GPU when present, else a software Vulkan
+    /// driver (lavapipe), else wgpu's GL backend. `WGPU_BACKEND=vulkan|gl` restricts the
+    /// choice (an adapter that can blend `Rgba32Float` targets first; one that cannot uses
+    /// the compute accumulation). [`Error::GpuUnavailable`] when there is no adapter at all.
+    pub fn new() -> Result<Self> {
+        let backends =
+            wgpu::Backends::from_env().unwrap_or(wgpu::Backends::VULKAN | wgpu::Backends::GL);
+        Self::with_backends(backends)
+    }
+
+    /// Like [`GpuRenderer::new`], restricted to `backends`.
+    pub fn with_backends(backends: wgpu::Backends) -> Result<Self> {
+        let ctx = pollster::block_on(Context::open(backends))?;
+        let pipes = Pipelines::new(&ctx.device, ctx.blendable);
+        Ok(Self { ctx, pipes })
+    }
+
+    /// The adapter in use.
+    pub fn adapter(&self) -> &AdapterSummary {
+        &self.ctx.info
+    }
+
+    /// Gathers the VPLs into an [`Accumulation`], like [`crate::render::gather`] (which see
+    /// for the settings), with shadow maps for visibility. `s.compensate` must be off,
+    /// and `s.aa` not [`AntiAliasing::Stratified`].
+    pub fn gather(
+        &mut self,
+        scene: &Scene,
+        vpls: &VplSet,
+        s: &GatherSettings,
+        g: &GpuSettings,
+    ) -> Result<Accumulation> {
+        let range = crate::render::validate(s, vpls)?;
+        g.validate(self.ctx.max_texture)?;
+        check_supported(scene, s)?;
+        let shadow = self.pipes.shadow(&self.ctx.device, g.slope_bias);
+        let (w, h) = (s.width as u32, s.height as u32);
+        let il = s.interleave;
+
+        let slices = pass_slices(vpls, s.passes, range.clone())?;
+        let (gpu_vpls, lens) = upload::gpu_vpls(vpls, &slices, il);
+        // The interleaving geometry comes from the CPU's primary rays (the same as the CPU
+        // gather's), so that the GPU image is filtered exactly as the CPU image is.
+        let geometry = if il > 1 {
+            Some(InterleaveGeometry::new(scene, s)?)
+        } else {
+            None
+        };
+        let one_plane: Vec<u32> = match &geometry {
+            Some(g) => g.one_plane.iter().map(|&b| u32::from(b)).collect(),
+            None => vec![0],
+        };
+        let plan = DrawPlan::new(&lens, g)?;
+        // (Stratified sampling was refused above: its offsets differ per pixel.)
+        let cameras = upload::cameras(scene, &crate::render::pass_offsets(s)?, w, h);
+        let vertices = upload::vertices(scene);
+        let atlas = Atlas::new(plan.per_group, g.shadow_size, self.ctx.max_texture)?;
+        let params = Params::new(scene, s, g, &atlas);
+        let compute = g.compute_accumulation || !self.ctx.blendable;
+        let fold = FoldLayout::new(s.width, s.height, compute);
+        let inputs = Inputs {
+            params: &params,
+            vpls: &gpu_vpls,
+            draws: &plan.draws,
+            cameras: &cameras,
+            one_plane: &one_plane,
+            vertices: &vertices,
+            width: w,
+            height: h,
+            atlas: &atlas,
+            fold,
+            compute,
+        };
+        let res = Resources::new(&self.ctx.device, &self.pipes, &inputs);
+        let ring = Readback::new(&self.ctx.device, fold);
+        self.ctx.check()?;
+
+        let mut sums = self.run(&plan, &atlas, &res, &shadow, ring, g.fold_every)?;
+        let kept_energy = sums.light.iter().map(|v| (v.x + v.y + v.z) / 3.0).sum();
+        if let Some(g) = &geometry {
+            sums.light = g.filter(&sums.light, s.width, il);
+        }
+        Ok(Accumulation {
+            width: s.width,
+            height: s.height,
+            passes: s.passes,
+            vpl_ranges: vec![range],
+            total_vpls: vpls.vpls.len(),
+            vpl_sum: sums.light,
+            emitted_sum: sums.emitted,
+            kept_energy,
+            clamped_energy: sums.clamped,
+            compensated_energy: 0.0,
+            shadow_rays: sums.tests.round() as u64,
+        })
+    }
+
+    /// Encodes and submits the plan's groups, folding the f32 targets into the f64 sums
+    /// after at most `fold_every` blended draws per pixel, and returns the sums.
+    fn run(
+        &self,
+        plan: &DrawPlan,
+        atlas: &Atlas,
+        res: &Resources,
+        shadow: &wgpu::RenderPipeline,
+        mut ring: Readback,
+        fold_every: u32,
+    ) -> Result<Sums> {
+        let d = &self.ctx.device;
+        let new_encoder = || d.create_command_encoder(&Default::default());
+        let mut enc = new_encoder();
+        let mut encoded = 0u32; // draws since the last submit
+        let mut adds = 0u32; // blended draws per pixel since the last fold
+        let mut clear = true;
+        for grp in &plan.groups {
+            let n_adds = grp.chunks.len() as u32 + u32::from(grp.emit);
+            if adds > 0 && adds.saturating_add(n_adds) > fold_every {
+                let done = std::mem::replace(&mut enc, new_encoder());
+                ring.fold(&self.ctx, done, &res.fold_source())?;
+                encoded = 0;
+                clear = true;
+                adds = 0;
+                self.ctx.check()?;
+            }
+            if grp.count > 0 {
+                res.encode_shadows(&mut enc, shadow, grp, atlas);
+            }
+            res.encode_camera(&mut enc, &self.pipes, grp, clear);
+            res.encode_overwrites(&mut enc, &self.pipes, grp);
+            clear = false;
+            adds += n_adds;
+            encoded += grp.count * FACES + n_adds + 1;
+            if encoded >= SUBMIT_DRAWS {
+                let done = std::mem::replace(&mut enc, new_encoder());
+                self.ctx.queue.submit([done.finish()]);
+                let _ = d.poll(wgpu::PollType::Poll);
+                encoded = 0;
+                self.ctx.check()?;
+            }
+        }
+        // The last fold, then wait for every fold in flight.
+        ring.fold(&self.ctx, enc, &res.fold_source())?;
+        let sums = ring.finish(&self.ctx)?;
+        self.ctx.check()?;
+        Ok(sums)
+    }
+}
