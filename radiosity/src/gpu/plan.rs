@@ -253,7 +253,7 @@ mod tests {
                 );
                 assert!(grp.chunks.start == grp.head + 1);
                 if g.fold_every > 1 {
-                    assert!(grp.chunks.len() as u32 <= g.fold_every - 1);
+                    assert!((grp.chunks.len() as u32) < g.fold_every);
                 }
                 for c in grp.chunks.clone() {
                     let [pass, first, count, slot0] = plan.draws[c as usize];
@@ -381,7 +381,7 @@ mod tests {
         // 36 × 4 texels exactly.
         let a = Atlas::new(3, 4, 1000).unwrap();
         assert_eq!((a.cols, a.rows, a.size()), (3, 1, (36, 4)));
-        let mut cover = vec![0u8; 36 * 4];
+        let mut cover = [0u8; 36 * 4];
         for slot in 0..3 {
             for f in 0..FACES {
                 let r = a.face_rect(slot, f);
@@ -435,7 +435,7 @@ mod tests {
         let passes = 4;
         let all = pass_slices(&set, passes, 0..12).unwrap();
         assert_eq!(all.len(), 4);
-        let mut seen = vec![0usize; 12];
+        let mut seen = [0usize; 12];
         for (k, slice) in all.iter().enumerate() {
             for (j, pv) in slice.iter().enumerate() {
                 let x = &set.vpls[pv.index];
