@@ -124,7 +124,9 @@ pub fn hashed_permutation(d: u32, b: u32, hash: u64) -> u32 {
 /// is input bit `k` XOR a function of the lower bits (addition, multiplication by an
 /// odd constant, XOR with a multiple by an even constant) are applied — so each digit
 /// is flipped by a function of the seed and the digits before it, which is exactly
-/// the structure of a nested scrambling, and the map is a bijection.
+/// the structure of a nested scrambling, and the map is a bijection. The first
+/// [`OWEN_TREE_DIGITS`] digits are scrambled exactly instead (see
+/// [`owen_scramble_reversed`]).
 ///
 /// ```
 /// use sampling::scramble::owen_scramble;
@@ -139,16 +141,40 @@ pub fn owen_scramble(x: u64, seed: u64) -> u64 {
     owen_scramble_reversed(x.reverse_bits(), seed).reverse_bits()
 }
 
+/// Leading digits that [`owen_scramble_reversed`] scrambles with an explicit tree of
+/// independent flips: the `2^6 − 1 = 63` flips of digits 1…6 (one per prefix) are the
+/// bits of one 64-bit hash of the seed.
+pub const OWEN_TREE_DIGITS: u32 = 6;
+
 /// The core of [`owen_scramble`] on an already bit-reversed fraction (leading digit in
 /// bit 0); returns the scrambled fraction, still reversed.
+///
+/// A hash of this kind cannot make the flips of the lowest bits independent fair coins
+/// per prefix: there only a few seed bits reach a digit, and across 4096 seeds the flips
+/// of digit 4 for prefixes that differ in digit 2 agreed far from half the time (z ≈ 15
+/// with one hash round, 5 with two). Owen's variance needs exactly that pairwise
+/// independence, and the leading digits matter most, so digit `k < 6` is flipped by bit
+/// `2^k − 1 + prefix` of a 64-bit hash of the seed: a nested uniform scrambling there.
+/// The hash's multiplier is mixed from the seed: `(seed >> 1) | 1` put seed bit k at
+/// multiplier bit k−1, where (times input bit 1) it cancels the seed bit k that the
+/// addition puts into digit k for half of all inputs, and biased every digit's flip over
+/// seeds (z ≈ 8 at 1024 seeds).
 #[inline(always)]
-pub fn owen_scramble_reversed(mut v: u64, seed: u64) -> u64 {
-    v = v.wrapping_add(seed);
-    v ^= v.wrapping_mul(0x6c50_b47c_d1e2_8a3e);
-    v = v.wrapping_mul((seed >> 1) | 1);
-    v ^= v.wrapping_mul(0xb82f_1e52_9c4a_07d6);
-    v ^= v.wrapping_mul(0xc7af_e638_21f3_95ba);
-    v
+pub fn owen_scramble_reversed(v: u64, seed: u64) -> u64 {
+    let m = seed.wrapping_mul(0xd1b5_4a32_d192_ed03).rotate_left(32) | 1;
+    let mut h = v.wrapping_add(seed);
+    h ^= h.wrapping_mul(0x6c50_b47c_d1e2_8a3e);
+    h = h.wrapping_mul(m);
+    h ^= h.wrapping_mul(0xb82f_1e52_9c4a_07d6);
+    h ^= h.wrapping_mul(0xc7af_e638_21f3_95ba);
+    let tree = splitmix64(seed ^ 0x7ee);
+    let mut flips = 0u64;
+    for k in 0..OWEN_TREE_DIGITS {
+        let prefix = v & ((1 << k) - 1);
+        flips |= ((tree >> ((1 << k) - 1 + prefix)) & 1) << k;
+    }
+    let low = (1u64 << OWEN_TREE_DIGITS) - 1;
+    (h & !low) | ((v ^ flips) & low)
 }
 
 /// A random lower-triangular binary matrix with unit diagonal for Matoušek's random

@@ -313,12 +313,127 @@ fn exact_star_matches_rational_brute_force_in_1_to_4_dimensions() {
     }
 }
 
+/// Star discrepancy in `f64` straight from the definition: every corner of the grid of point
+/// coordinates (and 1) in every dimension, open and closed boxes, points counted one by one:
+/// O(N^(d+1)), independent of the sweep and of the cell decomposition.
+fn star_brute_force(data: &[f64], d: usize) -> f64 {
+    let n = data.len() / d;
+    let grids: Vec<Vec<f64>> = (0..d)
+        .map(|k| {
+            let mut g: Vec<f64> = data.chunks(d).map(|p| p[k]).chain([1.0]).collect();
+            g.sort_by(f64::total_cmp);
+            g.dedup();
+            g
+        })
+        .collect();
+    let mut best = 0.0f64;
+    let mut y = vec![0.0; d];
+    // The last coordinate of the corner is the outer loop: only the points with
+    // p[d−1] ≤ y[d−1] can be in either box, and whether they are in the open one.
+    for &last in &grids[d - 1] {
+        y[d - 1] = last;
+        let near: Vec<(&[f64], bool)> = data
+            .chunks(d)
+            .filter(|p| p[d - 1] <= last)
+            .map(|p| (p, p[d - 1] < last))
+            .collect();
+        let mut idx = vec![0usize; d - 1];
+        loop {
+            for k in 0..d - 1 {
+                y[k] = grids[k][idx[k]];
+            }
+            let vol: f64 = y.iter().product();
+            let (mut open, mut closed) = (0usize, 0usize);
+            for &(p, open_last) in &near {
+                let lower = &p[..d - 1];
+                open += (open_last && lower.iter().zip(&y).all(|(a, b)| a < b)) as usize;
+                closed += lower.iter().zip(&y).all(|(a, b)| a <= b) as usize;
+            }
+            best = best
+                .max(vol - open as f64 / n as f64)
+                .max(closed as f64 / n as f64 - vol);
+            let mut k = 0;
+            loop {
+                if k == d - 1 {
+                    break;
+                }
+                idx[k] += 1;
+                if idx[k] < grids[k].len() {
+                    break;
+                }
+                idx[k] = 0;
+                k += 1;
+            }
+            if k == d - 1 {
+                break;
+            }
+        }
+    }
+    best
+}
+
+/// The witness box holds the number of points it claims and has the claimed discrepancy.
+fn check_witness(data: &[f64], d: usize, s: &sampling::discrepancy::StarDiscrepancy) {
+    let w = &s.witness;
+    let count = data
+        .chunks(d)
+        .filter(|p| {
+            p.iter()
+                .zip(&w.corner)
+                .all(|(a, b)| if w.closed { a <= b } else { a < b })
+        })
+        .count();
+    assert_eq!(count, w.count, "{w:?}");
+    assert!((w.local_discrepancy(data.len() / d) - s.lower).abs() <= 4.0 * f64::EPSILON);
+}
+
 #[test]
-fn exact_2d_star_is_fast_enough_for_4096_points_in_the_test_profile() {
-    // not a timing test: a size check that the O(N²) sweep (not O(N³)) is what runs
-    let data = random_points(4096, 2, 5);
-    let s = star_exact(&PointSet::new(&data, 2).unwrap());
-    assert!(s.is_exact() && s.lower > 0.0 && s.lower < 0.05);
+fn exact_star_matches_f64_brute_force_at_hundreds_of_points() {
+    // 2-D, N = 300 … 500: random points, and points on a 1/16 grid (many ties in each
+    // coordinate and repeated points); 3-D, N = 50 random and tied. The values agree to a few
+    // ulps (the same f64 expressions, formed in another order).
+    let tied = |n: usize, d: usize, seed: u64| {
+        let mut rng = SmallRng::seed_from_u64(seed);
+        (0..n * d)
+            .map(|_| rng.random_range(0..=16) as f64 / 16.0)
+            .collect::<Vec<f64>>()
+    };
+    let cases: Vec<(&str, Vec<f64>, usize)> = vec![
+        ("random 2-D N=300", random_points(300, 2, 31), 2),
+        ("random 2-D N=450", random_points(450, 2, 32), 2),
+        ("tied 2-D N=400", tied(400, 2, 33), 2),
+        (
+            "half tied 2-D N=350",
+            {
+                // x on the grid, y random: ties in one coordinate only
+                let mut v = random_points(350, 2, 34);
+                for (i, x) in tied(350, 1, 35).into_iter().enumerate() {
+                    v[2 * i] = x;
+                }
+                v
+            },
+            2,
+        ),
+        ("random 3-D N=50", random_points(50, 3, 36), 3),
+        ("tied 3-D N=50", tied(50, 3, 37), 3),
+        (
+            "Sobol 3-D N=48",
+            sequence_points(&Sobol::new(3).unwrap(), 48),
+            3,
+        ),
+    ];
+    for (name, data, d) in cases {
+        let s = star_exact(&PointSet::new(&data, d).unwrap());
+        let b = star_brute_force(&data, d);
+        eprintln!("{name}: D* = {} (brute force {b})", s.lower);
+        assert!(s.is_exact(), "{name}");
+        assert!(
+            (s.lower - b).abs() <= 4.0 * f64::EPSILON,
+            "{name}: {} vs {b}",
+            s.lower
+        );
+        check_witness(&data, d, &s);
+    }
 }
 
 #[test]
@@ -707,17 +822,21 @@ fn qmc_beats_random_on_every_measure() {
     }
 }
 
-/// Least-squares slope of `log D` against `log N`.
-fn slope(ns: &[usize], ds: &[f64]) -> f64 {
+/// Least-squares slope of `log D` against `log N`, and its standard error.
+fn slope(ns: &[usize], ds: &[f64]) -> (f64, f64) {
     let xs: Vec<f64> = ns.iter().map(|&n| (n as f64).ln()).collect();
     let ys: Vec<f64> = ds.iter().map(|d| d.ln()).collect();
-    let (mx, my) = (
-        xs.iter().sum::<f64>() / xs.len() as f64,
-        ys.iter().sum::<f64>() / ys.len() as f64,
-    );
+    let m = xs.len() as f64;
+    let (mx, my) = (xs.iter().sum::<f64>() / m, ys.iter().sum::<f64>() / m);
     let sxy: f64 = xs.iter().zip(&ys).map(|(x, y)| (x - mx) * (y - my)).sum();
     let sxx: f64 = xs.iter().map(|x| (x - mx).powi(2)).sum();
-    sxy / sxx
+    let b = sxy / sxx;
+    let sse: f64 = xs
+        .iter()
+        .zip(&ys)
+        .map(|(x, y)| (y - my - b * (x - mx)).powi(2))
+        .sum();
+    (b, (sse / (m - 2.0) / sxx).sqrt())
 }
 
 /// Discrepancy falls like `(log N)^d / N` for QMC and `N^-1/2` for random points: measure
@@ -764,13 +883,24 @@ fn measured_convergence_slopes() {
         ("random D*", slope(&ns, &random_star)),
         ("random L2*", slope(&ns, &random_l2)),
     ];
-    eprintln!("measured slopes of log D vs log N (N = 64..4096, d = 2): {slopes:?}");
-    // (log N)²/N has local slope −1 + 2/ln N ≈ −0.65 … −0.76 here, 1/N gives −1
-    for (name, s) in &slopes[..3] {
-        assert!((-1.1..=-0.6).contains(s), "{name}: slope {s}");
+    eprintln!("measured slopes ± se of log D vs log N (N = 64..4096, d = 2): {slopes:?}");
+    // Disjoint bands, each slope ± 3 se inside its own: (log N)/N and (log N)²/N have local
+    // slopes −1 + 1/ln N ≈ −0.86 and −1 + 2/ln N ≈ −0.71 here (1/N would give −1); random
+    // points −1/2.
+    let (qmc, random) = ((-1.1, -0.66), (-0.64, -0.36));
+    for (name, (s, se)) in &slopes[..3] {
+        assert!(*se < 0.06, "{name}: slope {s} ± {se}");
+        assert!(
+            qmc.0 <= s - 3.0 * se && s + 3.0 * se <= qmc.1,
+            "{name}: slope {s} ± {se}"
+        );
     }
-    for (name, s) in &slopes[3..] {
-        assert!((-0.65..=-0.35).contains(s), "{name}: slope {s}");
+    for (name, (s, se)) in &slopes[3..] {
+        assert!(*se < 0.06, "{name}: slope {s} ± {se}");
+        assert!(
+            random.0 <= s - 3.0 * se && s + 3.0 * se <= random.1,
+            "{name}: slope {s} ± {se}"
+        );
     }
 }
 

@@ -294,3 +294,136 @@ proptest! {
         }
     }
 }
+
+// ------------------------------------------------ Owen scrambling is not a digital shift
+
+/// Worst z-scores of the statistics that tell a nested uniform (Owen) scrambling of 64-bit
+/// binary fractions apart from a digital shift. `scr(x, s)` scrambles `x` with the `s`-th of
+/// `seeds` randomisations. Under Owen scrambling output digit `k+1` is input digit `k+1`
+/// XOR a flip that is a fair coin for every `k`-digit prefix, independent across prefixes;
+/// a digital shift uses one flip per level for every prefix, the identity none.
+#[derive(Debug)]
+struct OwenStats {
+    /// Each output digit of a fixed input is 1 for half of the seeds.
+    bit: f64,
+    /// For two inputs whose prefixes differ (at any digit `j < k`), the flips of digit
+    /// `k+1` agree for half of the seeds.
+    pair: f64,
+    /// The digit `k` and prefix digit `j` of the worst pair statistic.
+    pair_at: (u32, u32),
+    /// For one seed, half of the `2^k` prefixes flip digit `k+1` (k = 6 … 12).
+    prefix: f64,
+}
+
+fn owen_stats(seeds: usize, scr: impl Fn(u64, usize) -> u64) -> OwenStats {
+    use rand::rngs::SmallRng;
+    use rand::{Rng, SeedableRng};
+    let mut rng = SmallRng::seed_from_u64(0x0e4e);
+    let z = |count: usize, trials: usize| {
+        (count as f64 - trials as f64 / 2.0).abs() / (trials as f64 / 4.0).sqrt()
+    };
+    // Digit k (0-based from the most significant) of x.
+    let digit = |x: u64, k: u32| (x >> (63 - k)) & 1;
+    let mut bit = 0.0f64;
+    for _ in 0..8 {
+        let x: u64 = rng.random();
+        let mut ones = [0usize; 64];
+        for s in 0..seeds {
+            let y = scr(x, s);
+            for (k, o) in ones.iter_mut().enumerate() {
+                *o += digit(y, k as u32) as usize;
+            }
+        }
+        bit = ones.iter().fold(bit, |m, &o| m.max(z(o, seeds)));
+    }
+    let (mut pair, mut pair_at) = (0.0f64, (0, 0));
+    for k in 1..64u32 {
+        for j in 0..k {
+            let x: u64 = rng.random();
+            let y = x ^ (1 << (63 - j));
+            let agree = (0..seeds)
+                .filter(|&s| digit(scr(x, s) ^ x, k) == digit(scr(y, s) ^ y, k))
+                .count();
+            if z(agree, seeds) > pair {
+                (pair, pair_at) = (z(agree, seeds), (k, j));
+            }
+        }
+    }
+    let mut prefix = 0.0f64;
+    for s in 0..seeds.min(64) {
+        for k in 6..=12u32 {
+            let tail: u64 = rng.random::<u64>() >> k;
+            let flips = (0..1u64 << k)
+                .filter(|&p| {
+                    let x = (p << (64 - k)) | tail;
+                    digit(scr(x, s) ^ x, k) == 1
+                })
+                .count();
+            prefix = prefix.max(z(flips, 1 << k));
+        }
+    }
+    OwenStats {
+        bit,
+        pair,
+        pair_at,
+        prefix,
+    }
+}
+
+/// Bound on the worst of about 2,000 z-scores of fair coins: a false alarm has probability
+/// below 1e-4 (and the seeds are fixed, so a pass is reproducible).
+const Z_MAX: f64 = 5.5;
+
+#[test]
+fn owen_scrambling_flips_each_digit_by_an_independent_coin_per_prefix() {
+    const SEEDS: usize = 1024;
+    let seeds: Vec<u64> = (0..SEEDS as u64)
+        .map(sampling::scramble::splitmix64)
+        .collect();
+    let owen = owen_stats(SEEDS, |x, s| owen_scramble(x, seeds[s]));
+    eprintln!(
+        "owen_scramble: {owen:?} (worst pair: digit {} for prefixes differing in digit {})",
+        owen.pair_at.0 + 1,
+        owen.pair_at.1 + 1
+    );
+    assert!(
+        owen.bit < Z_MAX && owen.pair < Z_MAX && owen.prefix < Z_MAX,
+        "owen_scramble: {owen:?}"
+    );
+    // The same through the Sobol sequence: dimension 0 is the van der Corput sequence, whose
+    // point of index `x.reverse_bits()` is the fraction `x`, so any input is reachable.
+    let sobols: Vec<Sobol> = seeds
+        .iter()
+        .map(|&seed| Sobol::scrambled(1, SobolScramble::Owen { seed }).unwrap())
+        .collect();
+    let sobol = owen_stats(SEEDS, |x, s| sobols[s].sample_bits(x.reverse_bits(), 0));
+    eprintln!("Owen-Sobol, dimension 0: {sobol:?}");
+    assert!(
+        sobol.bit < Z_MAX && sobol.pair < Z_MAX && sobol.prefix < Z_MAX,
+        "Owen-Sobol: {sobol:?}"
+    );
+}
+
+#[test]
+fn the_owen_statistics_reject_a_digital_shift_and_the_identity() {
+    // The statistics above have power: a digital shift (the crate's own and a plain XOR)
+    // passes the per-digit uniformity but fails both prefix tests, the identity fails all.
+    const SEEDS: usize = 1024;
+    let seeds: Vec<u64> = (0..SEEDS as u64)
+        .map(sampling::scramble::splitmix64)
+        .collect();
+    let xor = owen_stats(SEEDS, |x, s| x ^ seeds[s]);
+    let shifts: Vec<Sobol> = seeds
+        .iter()
+        .map(|&seed| Sobol::scrambled(1, SobolScramble::Shift { seed }).unwrap())
+        .collect();
+    let shift = owen_stats(SEEDS, |x, s| shifts[s].sample_bits(x.reverse_bits(), 0));
+    let identity = owen_stats(SEEDS, |x, _| x);
+    eprintln!("xor: {xor:?}\nSobol shift: {shift:?}\nidentity: {identity:?}");
+    for (name, st) in [("xor", &xor), ("Sobol shift", &shift)] {
+        assert!(st.bit < Z_MAX, "{name}: {st:?}");
+        // Every pair agrees: z = √SEEDS = 32; every prefix flips alike: z = 2^(k/2) ≥ 8.
+        assert!(st.pair >= 30.0 && st.prefix >= 8.0, "{name}: {st:?}");
+    }
+    assert!(identity.bit >= 30.0 && identity.pair >= 30.0 && identity.prefix >= 8.0);
+}

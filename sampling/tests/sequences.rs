@@ -559,3 +559,158 @@ fn owen_scrambled_sobol_converges_faster_than_random() {
         "{owen:?} vs {rand:?}"
     );
 }
+
+/// Least-squares slope of `ln y` against `ln x` and its standard error.
+fn loglog_slope(xs: &[f64], ys: &[f64]) -> (f64, f64) {
+    let lx: Vec<f64> = xs.iter().map(|x| x.ln()).collect();
+    let ly: Vec<f64> = ys.iter().map(|y| y.ln()).collect();
+    let m = lx.len() as f64;
+    let (mx, my) = (lx.iter().sum::<f64>() / m, ly.iter().sum::<f64>() / m);
+    let sxx: f64 = lx.iter().map(|x| (x - mx).powi(2)).sum();
+    let sxy: f64 = lx.iter().zip(&ly).map(|(x, y)| (x - mx) * (y - my)).sum();
+    let slope = sxy / sxx;
+    let sse: f64 = lx
+        .iter()
+        .zip(&ly)
+        .map(|(x, y)| (y - my - slope * (x - mx)).powi(2))
+        .sum();
+    (slope, (sse / (m - 2.0) / sxx).sqrt())
+}
+
+/// RMSE of `R` independent randomisations of the first `N = 2^m` points (m = 6 … 14; fresh
+/// seeds at every N, so the points of the fit are independent) for ∫∫ x·e^{xy} = e − 2.
+fn rqmc_rmse_slope(make: impl Fn(u64) -> Sobol) -> (f64, f64) {
+    const R: u64 = 32;
+    let exact = std::f64::consts::E - 2.0;
+    let (mut ns, mut rmse) = (Vec::new(), Vec::new());
+    for m in 6..=14u32 {
+        let n = 1u64 << m;
+        let mut buf = vec![0.0; 2 * n as usize];
+        let mut sq = 0.0;
+        for r in 0..R {
+            make(1000 * u64::from(m) + r).fill(0, &mut buf);
+            let est = buf
+                .chunks_exact(2)
+                .map(|p| p[0] * (p[0] * p[1]).exp())
+                .sum::<f64>()
+                / n as f64;
+            sq += (est - exact).powi(2);
+        }
+        ns.push(n as f64);
+        rmse.push((sq / R as f64).sqrt());
+    }
+    loglog_slope(&ns, &rmse)
+}
+
+#[test]
+fn owen_scrambled_sobol_converges_at_nearly_n_to_the_minus_three_halves() {
+    // Owen (1997): a scrambled (0,m,2)-net has RMSE O(N^-3/2 (log N)^{1/2}) on smooth
+    // integrands; a digitally shifted one keeps the O(N^-1) of the unscrambled net.
+    let owen = rqmc_rmse_slope(|seed| Sobol::scrambled(2, SobolScramble::Owen { seed }).unwrap());
+    let shift = rqmc_rmse_slope(|seed| Sobol::scrambled(2, SobolScramble::Shift { seed }).unwrap());
+    eprintln!("RMSE slopes, N = 2^6 … 2^14, R = 32: Owen {owen:?}, shift {shift:?}");
+    assert!(owen.1 < 0.05, "the slope is not resolved: {owen:?}");
+    assert!(owen.0 + 3.0 * owen.1 < -1.25, "Owen-Sobol: {owen:?}");
+    // The bound tells the two apart: a digital shift is well above it.
+    assert!(shift.0 - 3.0 * shift.1 > -1.25, "shifted Sobol: {shift:?}");
+}
+
+#[test]
+fn sobol_matches_scipy_on_two_to_the_16_points_in_64_dimensions() {
+    // tests/data/scipy_sobol_64d.csv (scripts/make_scipy_sobol_fixture.py): checksums of the
+    // exact integers k = x·2^16 of scipy's first 2^16 points (Gray-code positions n) in each
+    // of the first 64 dimensions, sampled rows in full, and points past 2^32 as 64-bit
+    // integers from scipy's 64-bit direction numbers.
+    let text = include_str!("data/scipy_sobol_64d.csv");
+    let s = Sobol::new(64).unwrap();
+    let ints = |rest: &str| -> Vec<u64> { rest.split(',').map(|x| x.parse().unwrap()).collect() };
+    let (mut weighted, mut poly, mut rows, mut far) = (None, None, Vec::new(), Vec::new());
+    for line in text.lines().filter(|l| !l.starts_with('#')) {
+        let (key, rest) = line.split_once(',').unwrap();
+        if key == "weighted" {
+            weighted = Some(ints(rest));
+        } else if key == "poly1000003" {
+            poly = Some(ints(rest));
+        } else if let Some(n) = key.strip_prefix("row") {
+            rows.push((n.parse::<u64>().unwrap(), ints(rest)));
+        } else if let Some(i) = key.strip_prefix("index") {
+            far.push((i.parse::<u64>().unwrap(), ints(rest)));
+        } else {
+            panic!("unknown line {key}");
+        }
+    }
+    let (weighted, poly) = (weighted.unwrap(), poly.unwrap());
+    assert_eq!((weighted.len(), poly.len()), (64, 64));
+    assert!(rows.len() >= 100 && far.len() >= 20);
+    const P: u64 = (1 << 61) - 1;
+    const B: u64 = 1_000_003;
+    let n_points = 1u64 << 16;
+    let mut buf = vec![0u64; 64];
+    let (mut w_sum, mut h_sum) = (vec![0u64; 64], vec![0u64; 64]);
+    let mut pow = 1u64;
+    let mut rows = rows.into_iter().peekable();
+    for (n, x) in s.gray_iter(0).take(n_points as usize).enumerate() {
+        let n = n as u64;
+        for (d, b) in buf.iter_mut().enumerate() {
+            let bits = s.sample_bits(n ^ (n >> 1), d);
+            // The 16 leading bits hold the whole point; the iterator gives the same value.
+            assert_eq!(bits << 16, 0, "position {n} dim {d}");
+            assert_eq!(x[d], bits as f64 / 2f64.powi(64));
+            *b = bits >> 48;
+        }
+        for d in 0..64 {
+            w_sum[d] += n * buf[d];
+            h_sum[d] = ((u128::from(h_sum[d]) + u128::from(buf[d]) * u128::from(pow))
+                % u128::from(P)) as u64;
+        }
+        pow = ((u128::from(pow) * u128::from(B)) % u128::from(P)) as u64;
+        if rows.peek().is_some_and(|(m, _)| *m == n) {
+            let (_, want) = rows.next().unwrap();
+            assert_eq!(buf, want, "position {n}");
+        }
+    }
+    assert!(rows.next().is_none(), "a sampled row was not reached");
+    assert_eq!(w_sum, weighted, "Σ n·k per dimension");
+    assert_eq!(h_sum, poly, "polynomial checksum per dimension");
+    for (i, want) in far {
+        let got: Vec<u64> = (0..64).map(|d| s.sample_bits(i, d)).collect();
+        assert_eq!(got, want, "index {i}");
+    }
+}
+
+#[test]
+fn sobol_points_past_two_to_the_32_are_new_points() {
+    // A 32-bit Sobol generator repeats (or stops) at index 2^32; 64-bit direction vectors
+    // keep going. Point 2^32 + i is point i XOR v_33 in every dimension (v_33 ≠ 0), so the
+    // 2^16 points from 2^32 are distinct from each other and from the first 2^16, and still
+    // stratify every coordinate (an aligned block of a (0,1)-sequence).
+    let s = Sobol::new(70).unwrap();
+    let n = 1usize << 16;
+    let base = 1u64 << 32;
+    let dims = [0usize, 1, 2, 7, 31, 63, 64, 69];
+    let mut seen = std::collections::HashSet::with_capacity(2 * n);
+    for start in [0, base] {
+        let mut strata = vec![vec![false; n]; dims.len()];
+        for i in 0..n as u64 {
+            let p: Vec<u64> = dims.iter().map(|&d| s.sample_bits(start + i, d)).collect();
+            for (k, &x) in p.iter().enumerate() {
+                let c = (x >> 48) as usize;
+                assert!(
+                    !strata[k][c],
+                    "start {start} dim {}: stratum {c} twice",
+                    dims[k]
+                );
+                strata[k][c] = true;
+                if start == base {
+                    assert_ne!(x, s.sample_bits(i, dims[k]), "index 2^32 + {i}");
+                }
+            }
+            assert!(seen.insert(p), "point {} repeats an earlier one", start + i);
+        }
+    }
+    assert_eq!(seen.len(), 2 * n);
+    // And the f64 coordinates differ too: v_33 reaches the leading 53 bits.
+    for d in dims {
+        assert_ne!(s.sample(base, d), s.sample(0, d), "dim {d}");
+    }
+}
