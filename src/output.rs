@@ -45,6 +45,24 @@ fn track(tmp: &Path, add: bool) {
     }
 }
 
+/// Test hook, for the interrupt tests only: when this environment variable names a file,
+/// every [`write_atomic`] announces its temporary file there (the file's path, written by
+/// rename so it is never seen half-written) once that file exists, then sleeps 60 s, so a
+/// test can send SIGINT at a known moment instead of guessing one with a timer. Unset, it
+/// costs one environment lookup per output file.
+pub const TEST_PAUSE_HOOK: &str = "IR_TEST_PAUSE_AFTER_TMP";
+
+fn test_pause_hook(tmp: &Path) {
+    if let Some(marker) = std::env::var_os(TEST_PAUSE_HOOK) {
+        let marker = PathBuf::from(marker);
+        let part = marker.with_extension("part");
+        if std::fs::write(&part, tmp.as_os_str().as_encoded_bytes()).is_ok() {
+            let _ = std::fs::rename(&part, &marker);
+        }
+        std::thread::sleep(std::time::Duration::from_secs(60));
+    }
+}
+
 /// Checks that `path` can be written (its directory exists, it is not a directory) before
 /// any expensive work starts, so a long render does not fail at the very end.
 pub fn check_writable(path: &Path) -> Result<()> {
@@ -84,6 +102,7 @@ where
     let result = (|| -> Result<()> {
         let file = std::fs::File::create(&tmp)
             .with_context(|| format!("cannot create '{}'", tmp.display()))?;
+        test_pause_hook(&tmp);
         let mut w = std::io::BufWriter::new(file);
         write(&mut w)?;
         w.flush()

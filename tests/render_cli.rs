@@ -204,25 +204,48 @@ fn glossy_and_mirror_variants_render_and_cull_reports() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
-/// Starts `ir args…`, waits until it has worked for `after`, sends SIGINT (what Ctrl-C sends)
-/// and returns its exit status and stderr.
-fn interrupt(args: &[&str], after: std::time::Duration) -> (Option<i32>, String) {
+/// Starts `ir args…` with the output code's test hook (`IR_TEST_PAUSE_AFTER_TMP`): the first
+/// output's temporary file is created, its path announced in a marker file, and the process
+/// pauses. Then the test checks that the temporary file exists, sends SIGINT (what Ctrl-C
+/// sends), and returns the exit status, stderr and the temporary file's path. No timer decides
+/// when the signal comes: it always lands while a temporary file is in flight, after the
+/// handler is installed.
+fn interrupt(args: &[&str], name: &str) -> (Option<i32>, String, PathBuf) {
+    let hook = scratch(&format!("hook-{name}"));
+    let marker = hook.join("tmp-path");
     let child = Command::new(env!("CARGO_BIN_EXE_ir"))
         .args(args)
+        .env("IR_TEST_PAUSE_AFTER_TMP", &marker)
         .stdout(std::process::Stdio::null())
         .stderr(std::process::Stdio::piped())
         .spawn()
         .expect("start ir");
-    std::thread::sleep(after);
+    let waited = std::time::Instant::now();
+    while !marker.exists() {
+        assert!(
+            waited.elapsed() < std::time::Duration::from_secs(300),
+            "the hook never announced a temporary file"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    let tmp = PathBuf::from(std::fs::read_to_string(&marker).unwrap());
+    assert!(
+        tmp.is_file(),
+        "the temporary file {} does not exist",
+        tmp.display()
+    );
+    assert!(tmp.file_name().unwrap().to_string_lossy().contains(".tmp"));
     let killed = Command::new("kill")
         .args(["-INT", &child.id().to_string()])
         .status()
         .expect("run kill");
     assert!(killed.success());
     let out = child.wait_with_output().unwrap();
+    std::fs::remove_dir_all(&hook).ok();
     (
         out.status.code(),
         String::from_utf8_lossy(&out.stderr).into_owned(),
+        tmp,
     )
 }
 
@@ -235,22 +258,25 @@ fn entries(dir: &Path) -> Vec<String> {
     v
 }
 
-/// Ctrl-C during a render: exit status 130, one line, and nothing in the output directory
-/// (no partial file, no temporary file). An interrupted `--vpl-range` part is rendered again
-/// and the parts still merge into the full render.
+/// Ctrl-C while an output is being written: exit status 130, one line, the temporary file
+/// that existed is gone and nothing is in the output directory (no partial file, no
+/// temporary file). An interrupted `--vpl-range` part is rendered again and the parts still
+/// merge into the full render.
 #[test]
 fn an_interrupted_render_leaves_nothing_and_parts_still_merge() {
     let dir = scratch("interrupt");
-    let long = [
-        "--width", "256", "--height", "256", "--vpls", "8192", "--quiet",
+    let small = [
+        "--width", "32", "--height", "32", "--vpls", "256", "--quiet",
     ];
-    let (code, err) = interrupt(
-        &[&["render"][..], &long, &["-o", s(&dir.join("big.exr"))]].concat(),
-        std::time::Duration::from_millis(1500),
+    let (code, err, tmp) = interrupt(
+        &[&["render"][..], &small, &["-o", s(&dir.join("big.exr"))]].concat(),
+        "render",
     );
     assert_eq!(code, Some(130), "{err}");
     assert_eq!(err.lines().count(), 1, "{err}");
     assert!(err.contains("interrupted"), "{err}");
+    assert_eq!(tmp.parent(), Some(dir.as_path()));
+    assert!(!tmp.exists(), "the temporary file survived the interrupt");
     assert_eq!(entries(&dir), Vec::<String>::new());
 
     // Parts: the first completes, the second is interrupted, rendered again, and merged.
@@ -276,11 +302,9 @@ fn an_interrupted_render_leaves_nothing_and_parts_still_merge() {
     let r = ir(&part(&common, &r1, &a));
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
     let before = entries(&dir);
-    let (code, err) = interrupt(
-        &part(&common, &r2, &b),
-        std::time::Duration::from_millis(300),
-    );
+    let (code, err, tmp) = interrupt(&part(&common, &r2, &b), "part");
     assert_eq!(code, Some(130), "{err}");
+    assert!(!tmp.exists(), "the temporary file survived the interrupt");
     assert_eq!(entries(&dir), before, "the interrupted part left files");
     let m = dir.join("m.exr");
     let r = ir(&["merge", s(&a), "-o", s(&m)]);
