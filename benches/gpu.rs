@@ -6,8 +6,10 @@
 //! Without any GPU adapter the GPU half is skipped with a message.
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
-use radiosity::gpu::{GpuRenderer, GpuSettings};
-use radiosity::{GatherSettings, RenderConfig, cornell_box, render::gather};
+use radiosity::gather::LambertianGather;
+use radiosity::gpu::GpuSettings;
+use radiosity::gpu_gather::GpuGather;
+use radiosity::{GatherSettings, RenderConfig, cornell_box, gather};
 
 fn bench(c: &mut Criterion) {
     let scene = cornell_box().expect("built-in scene");
@@ -15,9 +17,9 @@ fn bench(c: &mut Criterion) {
     cfg.walk.paths = 1024;
     let vpls = radiosity::walk(&scene, &cfg).expect("walk");
     let n = vpls.vpls.len() as u64;
-    let mut gpu = match GpuRenderer::new() {
+    let mut gpu = match GpuGather::new(GpuSettings::default()) {
         Ok(g) => {
-            eprintln!("gpu bench adapter: {}", g.adapter());
+            eprintln!("gpu bench adapter: {}", g.renderer().adapter());
             Some(g)
         }
         Err(e) => {
@@ -25,7 +27,6 @@ fn bench(c: &mut Criterion) {
             None
         }
     };
-    let gs = GpuSettings::default();
     for size in [256usize, 512] {
         let mut g = c.benchmark_group(format!("vpl_passes_{size}"));
         g.sample_size(10);
@@ -42,21 +43,22 @@ fn bench(c: &mut Criterion) {
             };
             if let Some(gpu) = gpu.as_mut() {
                 g.bench_function(BenchmarkId::new(format!("gpu_interleave{il}"), n), |b| {
-                    b.iter(|| gpu.gather(&scene, &vpls, &s, &gs).expect("gpu gather"))
+                    b.iter(|| gather::run(gpu, &scene, &vpls, &s, &|_| {}).expect("gpu gather"))
                 });
                 // The compute fallback of adapters without FLOAT32_BLENDABLE, forced.
                 if il == 3 && size == 256 {
-                    let forced = GpuSettings {
-                        compute_accumulation: true,
-                        ..gs.clone()
-                    };
+                    gpu.settings.compute_accumulation = true;
                     g.bench_function(BenchmarkId::new("gpu_compute_interleave3", n), |b| {
-                        b.iter(|| gpu.gather(&scene, &vpls, &s, &forced).expect("gpu gather"))
+                        b.iter(|| gather::run(gpu, &scene, &vpls, &s, &|_| {}).expect("gpu gather"))
                     });
+                    gpu.settings.compute_accumulation = false;
                 }
             }
             g.bench_function(BenchmarkId::new(format!("cpu_interleave{il}"), n), |b| {
-                b.iter(|| gather(&scene, &vpls, &s, &|_| {}).expect("cpu gather"))
+                b.iter(|| {
+                    gather::run(&mut LambertianGather, &scene, &vpls, &s, &|_| {})
+                        .expect("cpu gather")
+                })
             });
         }
         g.finish();

@@ -5,7 +5,7 @@
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use radiosity::geometry::Ray;
-use radiosity::{RenderConfig, cornell_box, render::gather};
+use radiosity::{RenderConfig, cornell_box, gather};
 use sampling::scramble::splitmix64;
 use std::hint::black_box;
 
@@ -87,7 +87,7 @@ fn bench_render(c: &mut Criterion) {
         g.throughput(Throughput::Elements(vpls.vpls.len() as u64 * 256 * 256));
         g.bench_with_input(BenchmarkId::new("cornell_paths", paths), &cfg, |b, cfg| {
             b.iter(|| {
-                gather(&scene, &vpls, &cfg.gather, &|_| {})
+                gather::cpu(&scene, &vpls, &cfg.gather, &|_| {})
                     .expect("gather")
                     .shadow_rays
             })

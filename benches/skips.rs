@@ -1,7 +1,8 @@
-//! What each skip of issue 7 saves: the gather with and without it, 96×96, 512 light paths.
+//! What each skip of the renderer saves: the gather with and without it, 96×96, 512 light paths.
 //!
-//! * `lambertian_fast_path`: the Cornell box through [`radiosity::render::gather`] (fast path)
-//!   against [`radiosity::shade::gather_general`] (the glossy/mirror loop) — same image.
+//! * `lambertian_fast_path`: the Cornell box through [`radiosity::gather::LambertianGather`]
+//!   (fast path) against [`radiosity::gather::GeneralGather`] (the glossy/mirror loop) — same
+//!   image.
 //! * `specular_chains`: the glossy box (no mirror) with mirror-chain tracing off (what the
 //!   renderer does) and forced on — same image.
 //! * `cull_facing`: a close-up of the floor, all VPLs against those left by the facing test.
@@ -12,10 +13,11 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use radiosity::cull::{CullSettings, cull};
+use radiosity::gather;
+use radiosity::gather::{GeneralGather, ShadeOptions};
 use radiosity::glam::Vec3;
-use radiosity::render::gather;
-use radiosity::shade::{ShadeOptions, gather_general};
 use radiosity::{Camera, RenderConfig, cornell_box};
+use radiosity::{GatherSettings, Scene, VplSet};
 use std::hint::black_box;
 
 fn cfg() -> RenderConfig {
@@ -27,6 +29,17 @@ fn cfg() -> RenderConfig {
     // The general loop has no interleaving: compare like with like (the same image).
     c.gather.interleave = 1;
     c
+}
+
+/// The general gatherer with `options`.
+fn gather_general(
+    scene: &Scene,
+    vpls: &VplSet,
+    s: &GatherSettings,
+    options: &ShadeOptions,
+) -> radiosity::Result<radiosity::Accumulation> {
+    let mut g = GeneralGather { options: *options };
+    gather::run(&mut g, scene, vpls, s, &|_| {})
 }
 
 fn bench_skips(c: &mut Criterion) {
@@ -43,21 +56,19 @@ fn bench_skips(c: &mut Criterion) {
         specular_chains: true,
     };
     g.bench_function("lambertian_fast_path/on", |b| {
-        b.iter(|| gather(&scene, black_box(&vpls), &cfg.gather, &|_| {}).expect("gather"))
+        b.iter(|| gather::cpu(&scene, black_box(&vpls), &cfg.gather, &|_| {}).expect("gather"))
     });
     g.bench_function("lambertian_fast_path/off", |b| {
-        b.iter(|| {
-            gather_general(&scene, black_box(&vpls), &cfg.gather, &off, &|_| {}).expect("gather")
-        })
+        b.iter(|| gather_general(&scene, black_box(&vpls), &cfg.gather, &off).expect("gather"))
     });
 
     let glossy = radiosity::cornell::cornell_variant("cornell-glossy").expect("variant");
     let gv = radiosity::walk(&glossy, &cfg).expect("walk");
     g.bench_function("specular_chains_skipped/on", |b| {
-        b.iter(|| gather_general(&glossy, black_box(&gv), &cfg.gather, &off, &|_| {}).expect("g"))
+        b.iter(|| gather_general(&glossy, black_box(&gv), &cfg.gather, &off).expect("g"))
     });
     g.bench_function("specular_chains_skipped/off", |b| {
-        b.iter(|| gather_general(&glossy, black_box(&gv), &cfg.gather, &on, &|_| {}).expect("g"))
+        b.iter(|| gather_general(&glossy, black_box(&gv), &cfg.gather, &on).expect("g"))
     });
 
     let mut close = cornell_box().expect("built-in scene");
@@ -79,11 +90,11 @@ fn bench_skips(c: &mut Criterion) {
     g.bench_function("cull_facing/on", |b| {
         b.iter(|| {
             let (c, _) = cull(&close, &cv, &CullSettings::default()).expect("cull");
-            gather(&close, black_box(&c), &cfg.gather, &|_| {}).expect("gather")
+            gather::cpu(&close, black_box(&c), &cfg.gather, &|_| {}).expect("gather")
         })
     });
     g.bench_function("cull_facing/off", |b| {
-        b.iter(|| gather(&close, black_box(&cv), &cfg.gather, &|_| {}).expect("gather"))
+        b.iter(|| gather::cpu(&close, black_box(&cv), &cfg.gather, &|_| {}).expect("gather"))
     });
     let _ = culled;
 
@@ -103,11 +114,11 @@ fn bench_skips(c: &mut Criterion) {
     g.bench_function("cull_threshold/on", |b| {
         b.iter(|| {
             let (c, _) = cull(&scene, &vpls, &ts).expect("cull");
-            gather(&scene, black_box(&c), &cfg.gather, &|_| {}).expect("gather")
+            gather::cpu(&scene, black_box(&c), &cfg.gather, &|_| {}).expect("gather")
         })
     });
     g.bench_function("cull_threshold/off", |b| {
-        b.iter(|| gather(&scene, black_box(&vpls), &cfg.gather, &|_| {}).expect("gather"))
+        b.iter(|| gather::cpu(&scene, black_box(&vpls), &cfg.gather, &|_| {}).expect("gather"))
     });
     g.finish();
 }

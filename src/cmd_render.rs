@@ -1,23 +1,25 @@
-//! `ir render` (Instant Radiosity), `ir reference` (path-traced ground truth) and `ir merge`
-//! (adding partial renders made with `--vpl-range`).
+//! `ir render` (Instant Radiosity) and what the image commands share.
 //!
 //! Every image command writes three files with the same stem: a linear OpenEXR (`.exr`), a
 //! tone-mapped sRGB PNG (`.png`) and a JSON record of the run (`.json`). Settings come from the
-//! command line, else from the scene file's `[render]` table, else the built-in defaults.
+//! command line, else from the scene file's `[render]` table, else the built-in defaults
+//! ([`radiosity::config`] stacks the layers). The gather goes through
+//! [`radiosity::gather`]: the backend picks a gatherer, [`radiosity::gather::fit`] fits the
+//! settings to it, and the record states the settings that ran.
 
 use crate::output::{check_writable, write_atomic};
 use anyhow::{Context, Result, bail};
+use radiosity::config::Clamp;
+use radiosity::gather::{self, Gatherer};
 use radiosity::loader::{RenderDefaults, load_scene};
-use radiosity::reference::{ReferenceSettings, path_trace};
-use radiosity::render::{
-    AntiAliasing, DEFAULT_CLAMP, DEFAULT_INTERLEAVE, DEFAULT_PASSES, GatherSettings, gather,
-};
-use radiosity::{Accumulation, Image, RenderConfig, Scene, WalkSettings};
-use sampling::SequenceKind;
+use radiosity::{Accumulation, Image, RenderConfig, Scene, VplSet, WalkPlan};
 use serde_json::{Value, json};
 use std::ops::Range;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
+
+mod record;
+use record::{CullRecord, RenderRecord, SettingsRecord, TargetRecord, Times};
 
 /// Compute backend of the gathering phase.
 #[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
@@ -35,6 +37,14 @@ impl Backend {
             Backend::Cpu => "cpu",
             Backend::Gpu => "gpu",
         }
+    }
+
+    /// The gatherer of this backend for `scene`.
+    fn gatherer(self, scene: &Scene) -> Result<Box<dyn Gatherer + Send>> {
+        Ok(match self {
+            Backend::Cpu => gather::cpu_for(scene),
+            Backend::Gpu => Box::new(radiosity::gpu_gather::GpuGather::new(Default::default())?),
+        })
     }
 }
 
@@ -74,9 +84,10 @@ pub struct RenderArgs {
     /// Compute backend.
     #[arg(long, value_enum, default_value = "cpu")]
     pub backend: Backend,
-    /// Number of light paths N (Keller's N; about N/(1−ρ̄) VPLs result) [default: 4096].
-    #[arg(long)]
-    pub vpls: Option<u32>,
+    /// Number of light paths N (Keller's N; about N/(1−ρ̄) VPLs result; `--vpls` is an older
+    /// name) [default: 4096].
+    #[arg(long, visible_alias = "vpls")]
+    pub paths: Option<u32>,
     /// Largest number of bounces (0: direct light only) [default: until fractional absorption ends].
     #[arg(long)]
     pub bounces: Option<u32>,
@@ -97,7 +108,8 @@ pub struct RenderArgs {
     pub passes: Option<u32>,
     /// Interleaved sampling: tile side n (each pixel gathers 1/n² of every pass's VPLs, then a
     /// geometry-aware filter averages the irradiance over its n×n neighbours on the same surface);
-    /// 1 turns it off. Lambertian scenes, both backends [default: 3].
+    /// 1 turns it off. Lambertian scenes, both backends; glossy and mirror scenes render with 1
+    /// (and the record says so) [default: 3].
     #[arg(long)]
     pub interleave: Option<u32>,
     /// Do not add back the light the clamp removes (Kollig–Keller bias compensation is on by default).
@@ -112,18 +124,19 @@ pub struct RenderArgs {
     /// VPL's; the estimated share of the light dropped is reported.
     #[arg(long, value_name = "FRACTION", allow_negative_numbers = true)]
     pub cull_threshold: Option<f64>,
-    /// Keep adding independent batches of `--vpls` light paths (each its own scrambling and
+    /// Keep adding independent batches of `--paths` light paths (each its own scrambling and
     /// sub-pixel offsets) until the relative RMSE estimated from their spread, outside the
     /// luminaire and its 1-px border, is at most this (e.g. 0.02); at least 4 batches. Needs a
     /// randomised sequence. The estimate is of the variance only, not of the bias that the
     /// clamp, the interleaving filter and too few VPLs per interleaved subset leave (see the
-    /// README); --vpls is per batch.
+    /// README); --paths is per batch.
     #[arg(long, value_name = "FRACTION", allow_negative_numbers = true)]
     pub target_rmse: Option<f64>,
     /// With --target-rmse: stop after this many batches even if the target is not met.
     #[arg(long, default_value_t = 256)]
     pub max_batches: u32,
-    /// Render only VPLs a..b (indices into the walk's VPL list) into a partial file for `ir merge`.
+    /// Render only VPLs a..b (indices into the walk's VPL list; `a..`: to the last one) into a
+    /// partial file for `ir merge`.
     #[arg(long, value_name = "A..B")]
     pub vpl_range: Option<String>,
     /// Output: FILE.exr or FILE.png (both are written, plus FILE.json); FILE.irpart with --vpl-range.
@@ -135,48 +148,14 @@ pub struct RenderArgs {
     pub compare: Option<PathBuf>,
 }
 
-/// `ir reference`: the unbiased path tracer.
-#[derive(clap::Args, Debug)]
-pub struct ReferenceArgs {
-    #[command(flatten)]
-    pub common: CommonArgs,
-    /// Samples per pixel [default: 256].
-    #[arg(long)]
-    pub spp: Option<u32>,
-    /// Largest number of bounces after the camera hit (for comparisons with `render --bounces`) [default: unbounded].
-    #[arg(long)]
-    pub bounces: Option<u32>,
-    /// Output FILE.exr or FILE.png (writes FILE.exr, FILE.png, FILE.json and FILE.var.exr,
-    /// the per-pixel variance of the mean).
-    #[arg(short, long, default_value = "reference.exr")]
-    pub output: PathBuf,
-}
-
-/// `ir merge`: add partial renders.
-#[derive(clap::Args, Debug)]
-pub struct MergeArgs {
-    /// Partial files written by `ir render --vpl-range` (together covering every VPL).
-    #[arg(required = true)]
-    pub inputs: Vec<PathBuf>,
-    /// Output FILE.exr or FILE.png (both written, plus FILE.json).
-    #[arg(short, long, default_value = "merged.exr")]
-    pub output: PathBuf,
-    /// Multiplier applied before tone mapping the PNG.
-    #[arg(long, default_value_t = 1.0, value_parser = crate::limits::positive_f32)]
-    pub exposure: f32,
-    /// Accept a set of parts that does not cover every VPL (the image is then a partial sum).
-    #[arg(long)]
-    pub allow_incomplete: bool,
-}
-
 /// The three output paths of an image command.
-struct Outputs {
-    exr: PathBuf,
-    png: PathBuf,
-    json: PathBuf,
+pub(crate) struct Outputs {
+    pub(crate) exr: PathBuf,
+    pub(crate) png: PathBuf,
+    pub(crate) json: PathBuf,
 }
 
-fn outputs(path: &Path) -> Result<Outputs> {
+pub(crate) fn outputs(path: &Path) -> Result<Outputs> {
     match path
         .extension()
         .and_then(|e| e.to_str())
@@ -197,7 +176,7 @@ fn outputs(path: &Path) -> Result<Outputs> {
     Ok(o)
 }
 
-fn load(spec: &str) -> Result<(Scene, RenderDefaults, String)> {
+pub(crate) fn load(spec: &str) -> Result<(Scene, RenderDefaults, String)> {
     if radiosity::cornell::CORNELL_VARIANTS.contains(&spec) {
         return Ok((
             radiosity::cornell::cornell_variant(spec)?,
@@ -210,7 +189,7 @@ fn load(spec: &str) -> Result<(Scene, RenderDefaults, String)> {
     Ok((s, d, spec.to_string()))
 }
 
-fn pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {
+pub(crate) fn pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {
     crate::limits::check_threads(threads)?;
     let mut b = rayon::ThreadPoolBuilder::new();
     if let Some(t) = threads {
@@ -219,7 +198,7 @@ fn pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {
     Ok(b.build()?)
 }
 
-fn progress_bar(rows: u64, quiet: bool, msg: &'static str) -> indicatif::ProgressBar {
+pub(crate) fn progress_bar(rows: u64, quiet: bool, msg: &'static str) -> indicatif::ProgressBar {
     if quiet {
         return indicatif::ProgressBar::hidden();
     }
@@ -247,20 +226,13 @@ fn target_progress(quiet: bool, ts: &radiosity::target::TargetSettings) -> indic
     pb
 }
 
-fn size(c: &CommonArgs, d: &RenderDefaults) -> (usize, usize) {
-    (
-        c.width.or(d.width).unwrap_or(512) as usize,
-        c.height.or(d.height).unwrap_or(512) as usize,
-    )
-}
-
-fn write_images(o: &Outputs, im: &Image, exposure: f32, record: &Value) -> Result<()> {
+pub(crate) fn write_images(o: &Outputs, im: &Image, exposure: f32, record: &Value) -> Result<()> {
     write_atomic(&o.exr, |w| Ok(radiosity::io::write_exr(im, w)?))?;
     write_atomic(&o.png, |w| Ok(radiosity::io::write_png(im, exposure, w)?))?;
     write_json(&o.json, record)
 }
 
-fn write_json(path: &Path, record: &Value) -> Result<()> {
+pub(crate) fn write_json(path: &Path, record: &Value) -> Result<()> {
     write_atomic(path, |w| {
         serde_json::to_writer_pretty(&mut *w, record)?;
         writeln!(w)?;
@@ -268,7 +240,10 @@ fn write_json(path: &Path, record: &Value) -> Result<()> {
     })
 }
 
-/// Parses `a..b`.
+/// The end of an open VPL range `A..` until the walk says how many VPLs there are.
+const OPEN_END: usize = usize::MAX;
+
+/// Parses `a..b`, or `a..` (to the last VPL of the walk: its end is [`OPEN_END`]).
 fn parse_range(s: &str) -> Result<Range<usize>> {
     let (a, b) = s
         .split_once("..")
@@ -277,88 +252,219 @@ fn parse_range(s: &str) -> Result<Range<usize>> {
         .trim()
         .parse()
         .with_context(|| format!("--vpl-range: bad start '{a}'"))?;
-    let b: usize = b
-        .trim()
-        .parse()
-        .with_context(|| format!("--vpl-range: bad end '{b}'"))?;
+    let b: usize = match b.trim() {
+        "" => OPEN_END,
+        b => b
+            .parse()
+            .with_context(|| format!("--vpl-range: bad end '{b}'"))?,
+    };
     if a > b {
         bail!("--vpl-range {a}..{b} is empty backwards (start > end)");
     }
     Ok(a..b)
 }
 
-fn parse_clamp(s: &str) -> Result<Option<f32>> {
-    if matches!(s, "none" | "off" | "inf") {
+impl CommonArgs {
+    /// The command line's layer of the shared settings.
+    pub(crate) fn layer(&self) -> RenderDefaults {
+        RenderDefaults {
+            width: self.width,
+            height: self.height,
+            seed: self.seed,
+            ..Default::default()
+        }
+    }
+}
+
+impl RenderArgs {
+    /// The command line's layer of render settings (names parsed here, so a bad one is
+    /// reported before the scene is rendered).
+    fn layer(&self) -> Result<RenderDefaults> {
+        let parse_clamp = |s: &str| -> Result<Clamp> {
+            s.parse()
+                .with_context(|| format!("--clamp '{s}' must be a positive number or 'none'"))
+        };
+        Ok(RenderDefaults {
+            paths: self.paths,
+            bounces: self.bounces,
+            sequence: self.sequence.as_deref().map(str::parse).transpose()?,
+            absorption: self.absorption,
+            clamp: self.clamp.as_deref().map(parse_clamp).transpose()?,
+            aa: self.aa.as_deref().map(str::parse).transpose()?,
+            passes: self.passes,
+            interleave: self.interleave,
+            compensation: self.no_compensation.then_some(false),
+            ..self.common.layer()
+        })
+    }
+}
+
+/// Where a render goes: whole images, or a partial file (with its JSON record).
+enum Destination {
+    Images(Outputs),
+    Partial { part: PathBuf, json: PathBuf },
+}
+
+impl Destination {
+    fn new(output: &Path, partial: bool) -> Result<Self> {
+        if !partial {
+            return Ok(Destination::Images(outputs(output)?));
+        }
+        if output.extension().and_then(|e| e.to_str()) != Some("irpart") {
+            bail!("with --vpl-range the output is a partial file: give -o FILE.irpart");
+        }
+        let (part, json) = (
+            output.with_extension("irpart"),
+            output.with_extension("json"),
+        );
+        check_writable(&part)?;
+        check_writable(&json)?;
+        Ok(Destination::Partial { part, json })
+    }
+}
+
+/// One render's walk, culling and gather, repeated per batch with other seeds; keeps the
+/// totals the record reports.
+struct Renderer<'a> {
+    scene: &'a Scene,
+    config: &'a RenderConfig,
+    plan: &'a WalkPlan,
+    pool: &'a rayon::ThreadPool,
+    gatherer: Box<dyn Gatherer + Send>,
+    cull: Option<radiosity::cull::CullSettings>,
+    cull_report: Option<radiosity::cull::CullReport>,
+    t_walk: f64,
+    t_gather: f64,
+    vpl_count: usize,
+    depth_counts: Vec<u64>,
+    /// The VPL range of the last render (an open range resolved).
+    range: Option<Range<usize>>,
+}
+
+impl Renderer<'_> {
+    /// One whole render (walk, culling, gather) with the walk and the gather seeded by `seed`.
+    fn render(&mut self, seed: u64, pb: &indicatif::ProgressBar) -> Result<Accumulation> {
+        let mut config = self.config.clone();
+        config.seed = seed;
+        config.gather.seed = seed;
+        let t1 = Instant::now();
+        let (scene, plan) = (self.scene, self.plan);
+        let mut vpls: VplSet = self
+            .pool
+            .install(|| radiosity::walk_planned(scene, &config, plan))?;
+        if let Some(cs) = &self.cull {
+            let (v, r) = radiosity::cull::cull(scene, &vpls, cs)?;
+            self.cull_report = Some(r);
+            vpls = v;
+        }
+        self.t_walk += t1.elapsed().as_secs_f64();
+        if let Some(r) = &mut config.gather.vpl_range
+            && r.end == OPEN_END
+        {
+            r.end = vpls.vpls.len().max(r.start);
+        }
+        self.range.clone_from(&config.gather.vpl_range);
+        self.vpl_count += vpls.vpls.len();
+        self.depth_counts.clone_from(&vpls.depth_counts);
+        let t2 = Instant::now();
+        let g = self.gatherer.as_mut();
+        let acc = self
+            .pool
+            .install(|| gather::run(g, scene, &vpls, &config.gather, &|n| pb.inc(n)))?;
+        self.t_gather += t2.elapsed().as_secs_f64();
+        Ok(acc)
+    }
+}
+
+/// The error-target settings `--target-rmse` asks for, checked against the rest.
+fn target_settings(
+    a: &RenderArgs,
+    config: &RenderConfig,
+) -> Result<Option<radiosity::target::TargetSettings>> {
+    let Some(t) = a.target_rmse else {
         return Ok(None);
+    };
+    if config.gather.vpl_range.is_some() {
+        bail!("--target-rmse renders whole images: it cannot be combined with --vpl-range");
     }
-    let x: f32 = s
-        .parse()
-        .with_context(|| format!("--clamp '{s}' is neither a number nor 'none'"))?;
-    if x.is_nan() || x <= 0.0 || !x.is_finite() {
-        bail!("--clamp {s} must be a positive number (or 'none')");
+    if !config.sequence.is_randomized() {
+        bail!(
+            "--target-rmse needs a randomised sequence ('{}' gives the same VPLs for every batch): use lms-sobol, owen-sobol, scrambled-halton or random",
+            config.sequence.name()
+        );
     }
-    Ok(Some(x))
+    let ts = radiosity::target::TargetSettings {
+        target: t,
+        max_batches: a.max_batches,
+        min_batches: 4.min(a.max_batches.max(2)),
+    };
+    ts.check()?;
+    Ok(Some(ts))
+}
+
+/// Renders independent batches until the target is met; the mean and the record's part.
+fn render_to_target(
+    r: &mut Renderer,
+    ts: &radiosity::target::TargetSettings,
+    quiet: bool,
+) -> Result<(Accumulation, TargetRecord)> {
+    let (scene, s) = (r.scene, &r.config.gather);
+    let mask = radiosity::metrics::luminaire_mask(scene, s.width, s.height, 1)?;
+    let pb = target_progress(quiet, ts);
+    let hidden = indicatif::ProgressBar::hidden();
+    let seed = r.config.seed;
+    let out = radiosity::target::render_to_target(
+        ts,
+        Some(&mask),
+        // Batch 0 is the plain render with `seed`; the others are further scramblings.
+        |b| {
+            r.render(
+                seed.wrapping_add(b.wrapping_mul(0x9e37_79b9_7f4a_7c15)),
+                &hidden,
+            )
+        },
+        &|b, e| {
+            pb.set_position(u64::from(b));
+            if e.is_finite() {
+                pb.set_message(format!("estimated relative RMSE {:.3}%", 100.0 * e));
+            }
+        },
+    )?;
+    pb.finish_and_clear();
+    if !out.met && !quiet {
+        eprintln!(
+            "ir: warning: --target-rmse {} not met after {} batches (estimate {:.3}%)",
+            ts.target,
+            out.batches,
+            100.0 * out.estimate()
+        );
+    }
+    let record = TargetRecord {
+        target_relative_rmse: ts.target,
+        met: out.met,
+        batches: out.batches,
+        paths_per_batch: r.config.walk.paths,
+        estimated_relative_rmse: out.estimate(),
+        estimates: out.estimates.clone(),
+        vpls_total: r.vpl_count,
+        estimate_covers: "variance between independent batches, outside the luminaire and its 1-px border; not the clamp bias or the interleaving filter's blur",
+    };
+    Ok((out.mean, record))
 }
 
 /// Runs `ir render`.
 pub fn run_render(a: RenderArgs) -> Result<()> {
     let t0 = Instant::now();
     let range = a.vpl_range.as_deref().map(parse_range).transpose()?;
-    let partial_out = a.output.with_extension("irpart");
-    let out = if range.is_some() {
-        if a.output.extension().and_then(|e| e.to_str()) != Some("irpart") {
-            bail!("with --vpl-range the output is a partial file: give -o FILE.irpart");
-        }
-        check_writable(&partial_out)?;
-        check_writable(&a.output.with_extension("json"))?;
-        None
-    } else {
-        Some(outputs(&a.output)?)
-    };
-    let (scene, d, scene_name) = load(&a.common.scene)?;
+    let dest = Destination::new(&a.output, range.is_some())?;
+    let (scene, file, scene_name) = load(&a.common.scene)?;
     let t_scene = t0.elapsed().as_secs_f64();
-    let (width, height) = size(&a.common, &d);
-    let sequence: SequenceKind = match a.sequence.as_deref().or(d.sequence.as_deref()) {
-        Some(s) => s.parse()?,
-        None => radiosity::DEFAULT_SEQUENCE,
-    };
-    let clamp = match &a.clamp {
-        Some(s) => parse_clamp(s)?,
-        None => Some(d.clamp.unwrap_or(DEFAULT_CLAMP)),
-    };
-    let aa: AntiAliasing =
-        a.aa.as_deref()
-            .or(d.aa.as_deref())
-            .unwrap_or("hammersley")
-            .parse()?;
-    let seed = a.common.seed.or(d.seed).unwrap_or(0);
-    let config = RenderConfig {
-        walk: WalkSettings {
-            paths: a.vpls.or(d.vpls).unwrap_or(radiosity::DEFAULT_PATHS),
-            max_bounces: a.bounces.or(d.bounces),
-            absorption: a.absorption,
-        },
-        sequence,
-        seed,
-        gather: GatherSettings {
-            width,
-            height,
-            passes: a.passes.or(d.passes).unwrap_or(DEFAULT_PASSES),
-            aa,
-            clamp,
-            seed,
-            vpl_range: range.clone(),
-            // Kollig–Keller compensation is CPU-only (the GPU gather refuses it).
-            compensate: !a.no_compensation && a.backend == Backend::Cpu,
-            interleave: a.interleave.unwrap_or(DEFAULT_INTERLEAVE),
-        },
-    };
+    let mut config = a.layer()?.over(&file).config();
+    config.gather.vpl_range = range.clone();
+    let (width, height) = (config.gather.width, config.gather.height);
     radiosity::camera::check_resolution(width, height)?;
-    let rho = radiosity::vpl::resolve_absorption(&scene, &config.walk)?;
-    let total_vpls: u64 =
-        radiosity::vpl::depth_counts(config.walk.paths, rho, config.walk.max_bounces)
-            .iter()
-            .sum();
+    let plan = WalkPlan::new(&scene, &config.walk)?;
+    let total_vpls = plan.max_vpls();
     crate::limits::check_memory(
         radiosity::memory::gather_bytes(width, height, total_vpls),
         &format!("a {width}×{height} render of {total_vpls} VPLs"),
@@ -367,216 +473,131 @@ pub fn run_render(a: RenderArgs) -> Result<()> {
         Some(p) => Some(load_reference(p, width, height)?),
         None => None,
     };
-    let target = match a.target_rmse {
-        Some(t) => {
-            if range.is_some() {
-                bail!("--target-rmse renders whole images: it cannot be combined with --vpl-range");
-            }
-            if !sequence.is_randomized() {
-                bail!(
-                    "--target-rmse needs a randomised sequence ('{}' gives the same VPLs for every batch): use lms-sobol, owen-sobol, scrambled-halton or random",
-                    sequence.name()
-                );
-            }
-            let ts = radiosity::target::TargetSettings {
-                target: t,
-                max_batches: a.max_batches,
-                min_batches: 4.min(a.max_batches.max(2)),
-            };
-            ts.check()?;
-            Some(ts)
-        }
-        None => None,
-    };
+    let target = target_settings(&a, &config)?;
     let pool = pool(a.common.threads)?;
-    let threads = pool.current_num_threads();
-    if a.backend == Backend::Gpu && (scene.has_glossy() || scene.has_mirror()) {
-        bail!(
-            "the GPU backend renders Lambertian scenes only; use --backend cpu for glossy or mirror materials"
-        );
+    let gatherer = a.backend.gatherer(&scene)?;
+    let adapter = gatherer.device();
+    if let Some(d) = &adapter {
+        eprintln!("ir: GPU adapter: {d}");
     }
-    let mut gpu = match a.backend {
-        Backend::Cpu => None,
-        Backend::Gpu => {
-            if !a.no_compensation && !a.common.quiet {
-                eprintln!("ir: the GPU backend has no bias compensation; rendering without it");
-            }
-            let gpu = radiosity::gpu::GpuRenderer::new()?;
-            eprintln!("ir: GPU adapter: {}", gpu.adapter());
-            Some(gpu)
+    let fitted = gather::fit(gatherer.as_ref(), &scene, &config.gather)?;
+    if !a.common.quiet {
+        for note in &fitted.notes {
+            eprintln!("ir: {note}");
         }
+    }
+    config.gather = fitted.settings;
+    let settings = SettingsRecord {
+        scene: scene_name,
+        backend: a.backend.name(),
+        gatherer: gatherer.name(),
+        adapter,
+        width,
+        height,
+        paths: config.walk.paths,
+        bounces: config.walk.max_bounces,
+        absorption: plan.absorption,
+        sequence: config.sequence.name(),
+        clamp: config.gather.clamp,
+        aa: config.gather.aa.name(),
+        passes: config.gather.passes,
+        interleave: config.gather.interleave,
+        compensation: config.gather.compensate,
+        seed: config.seed,
     };
-    let adapter = gpu.as_ref().map(|g| g.adapter().to_string());
-    // One whole render (walk, culling, gather) with the walk and the gather seeded by `seed`.
-    let (mut t_walk, mut t_gather) = (0.0f64, 0.0f64);
-    let mut cull_report = None;
-    let mut vpl_count = 0usize;
-    let mut depth_counts = Vec::new();
-    let mut absorption = 0.0f32;
-    let mut render_once = |seed: u64, pb: &indicatif::ProgressBar| -> Result<Accumulation> {
-        let mut config = config.clone();
-        config.seed = seed;
-        config.gather.seed = seed;
-        let t1 = Instant::now();
-        let vpls = pool.install(|| radiosity::walk(&scene, &config))?;
-        let vpls = if a.cull || a.cull_threshold.is_some() {
-            let cs = radiosity::cull::CullSettings {
-                facing: a.cull,
-                threshold: a.cull_threshold,
-                secondary: config.gather.compensate || scene.has_mirror(),
-                clamp,
-                ..Default::default()
-            };
-            let (v, r) = radiosity::cull::cull(&scene, &vpls, &cs)?;
-            cull_report = Some(r);
-            v
-        } else {
-            vpls
-        };
-        t_walk += t1.elapsed().as_secs_f64();
-        vpl_count += vpls.vpls.len();
-        depth_counts.clone_from(&vpls.depth_counts);
-        absorption = vpls.absorption;
-        let t2 = Instant::now();
-        let acc = match gpu.as_mut() {
-            None => pool.install(|| gather(&scene, &vpls, &config.gather, &|n| pb.inc(n)))?,
-            Some(gpu) => {
-                let acc = gpu.gather(
-                    &scene,
-                    &vpls,
-                    &config.gather,
-                    &radiosity::gpu::GpuSettings::default(),
-                )?;
-                pb.inc(config.gather.height as u64);
-                acc
-            }
-        };
-        t_gather += t2.elapsed().as_secs_f64();
-        Ok(acc)
+    let cull = (a.cull || a.cull_threshold.is_some()).then(|| radiosity::cull::CullSettings {
+        facing: a.cull,
+        threshold: a.cull_threshold,
+        secondary: config.gather.compensate || scene.has_mirror(),
+        clamp: config.gather.clamp,
+        ..Default::default()
+    });
+    let mut r = Renderer {
+        scene: &scene,
+        config: &config,
+        plan: &plan,
+        pool: &pool,
+        gatherer,
+        cull,
+        cull_report: None,
+        t_walk: 0.0,
+        t_gather: 0.0,
+        vpl_count: 0,
+        depth_counts: Vec::new(),
+        range: None,
     };
-    let mut target_record = None;
-    let acc = match &target {
+    let (acc, target_record) = match &target {
         None => {
             let pb = progress_bar(height as u64, a.common.quiet, "gathering");
-            let acc = render_once(seed, &pb)?;
+            let acc = r.render(config.seed, &pb)?;
             pb.finish_and_clear();
-            acc
+            (acc, None)
         }
         Some(ts) => {
-            let mask = radiosity::metrics::luminaire_mask(&scene, width, height, 1)?;
-            let pb = target_progress(a.common.quiet, ts);
-            let hidden = indicatif::ProgressBar::hidden();
-            let out = radiosity::target::render_to_target(
-                ts,
-                Some(&mask),
-                // Batch 0 is the plain render with `seed`; the others are further scramblings.
-                |b| {
-                    render_once(
-                        seed.wrapping_add(b.wrapping_mul(0x9e37_79b9_7f4a_7c15)),
-                        &hidden,
-                    )
-                },
-                &|b, e| {
-                    pb.set_position(u64::from(b));
-                    if e.is_finite() {
-                        pb.set_message(format!("estimated relative RMSE {:.3}%", 100.0 * e));
-                    }
-                },
-            )?;
-            pb.finish_and_clear();
-            if !out.met && !a.common.quiet {
-                eprintln!(
-                    "ir: warning: --target-rmse {} not met after {} batches (estimate {:.3}%)",
-                    ts.target,
-                    out.batches,
-                    100.0 * out.estimate()
-                );
-            }
-            target_record = Some(json!({
-                "target_relative_rmse": ts.target,
-                "met": out.met,
-                "batches": out.batches,
-                "paths_per_batch": config.walk.paths,
-                "estimated_relative_rmse": out.estimate(),
-                "estimates": out.estimates,
-                "vpls_total": vpl_count,
-                "estimate_covers": "variance between independent batches, outside the luminaire and its 1-px border; not the clamp bias or the interleaving filter's blur",
-            }));
-            out.mean
+            let (acc, t) = render_to_target(&mut r, ts, a.common.quiet)?;
+            (acc, Some(t))
         }
     };
-    let settings = json!({
-        "scene": scene_name,
-        "backend": a.backend.name(),
-        "adapter": adapter,
-        "width": width,
-        "height": height,
-        "paths": config.walk.paths,
-        "bounces": config.walk.max_bounces,
-        "absorption": absorption,
-        "sequence": sequence.name(),
-        "clamp": clamp,
-        "aa": aa.name(),
-        "passes": config.gather.passes,
-        "interleave": config.gather.interleave,
-        "compensation": config.gather.compensate,
-        "seed": seed,
-    });
-    let mut record = json!({
-        "command": "render",
-        "settings": settings,
-        "vpl_count": vpl_count,
-        "depth_counts": depth_counts,
-        "vpl_range": range.as_ref().map(|r| [r.start, r.end]),
-        "threads": threads,
-        "time_s": { "scene": t_scene, "walk": t_walk, "gather": t_gather, "total": t0.elapsed().as_secs_f64() },
-        "clamped_energy_fraction": acc.clamped_fraction(),
-        "compensated_energy_fraction": acc.compensated_fraction(),
-        "shadow_rays": acc.shadow_rays,
-        "ns_per_vpl_pixel": t_gather * 1e9 * threads as f64 / (vpl_count.max(1) as f64 * (width * height) as f64),
-    });
-    if let Some(t) = target_record {
-        record["target"] = t;
-    }
-    if let Some(r) = &cull_report {
-        record["cull"] = json!({
-            "input_vpls": r.input,
-            "zero_power": r.zero_power,
-            "facing_away": r.facing_away,
-            "below_threshold": r.below_threshold,
-            "receivers": r.receivers,
-            "facing_skipped": r.facing_skipped,
-            "threshold_energy_fraction_estimate": r.threshold_energy_fraction,
-        });
-    }
-    if let Some(out) = out {
-        let image = acc.image();
-        if let Some((r, var)) = &reference {
-            record["compare"] = compare(&scene, &image, r, var.as_ref())?;
+    let threads = pool.current_num_threads();
+    let mut record = RenderRecord {
+        command: "render",
+        settings: &settings,
+        vpl_count: r.vpl_count,
+        depth_counts: &r.depth_counts,
+        vpl_range: r.range.as_ref().map(|r| [r.start, r.end]),
+        threads,
+        time_s: Times {
+            scene: t_scene,
+            walk: r.t_walk,
+            gather: r.t_gather,
+            total: t0.elapsed().as_secs_f64(),
+        },
+        clamped_energy_fraction: acc.clamped_fraction(),
+        compensated_energy_fraction: acc.compensated_fraction(),
+        shadow_rays: acc.shadow_rays,
+        ns_per_vpl_pixel: r.t_gather * 1e9 * threads as f64
+            / (r.vpl_count.max(1) as f64 * (width * height) as f64),
+        target: target_record,
+        cull: r.cull_report.as_ref().map(CullRecord::from),
+        compare: None,
+    };
+    let out = match dest {
+        Destination::Images(out) => out,
+        Destination::Partial { part, json } => {
+            let settings = serde_json::to_value(&settings)?;
+            write_atomic(&part, |w| {
+                Ok(radiosity::io::write_partial(&acc, &settings, w)?)
+            })?;
+            return write_json(&json, &serde_json::to_value(&record)?);
         }
-        write_images(&out, &image, a.common.exposure, &record)?;
-        if !a.common.quiet {
-            eprintln!(
-                "ir: {} VPLs from {} paths{}, walk {:.3} s, gather {:.2} s, clamp removed {:.2}% of the VPL light; wrote {}",
-                vpl_count,
-                config.walk.paths,
-                record["target"]["batches"]
-                    .as_u64()
-                    .map_or(String::new(), |b| format!(" × {b} batches")),
-                t_walk,
-                t_gather,
-                100.0 * acc.clamped_fraction(),
-                out.exr.display()
-            );
-            if let Some(c) = record.get("compare") {
-                eprintln!("ir: vs reference: {c}");
-            }
+    };
+    let image = acc.image();
+    if let Some((r, var)) = &reference {
+        record.compare = Some(compare(&scene, &image, r, var.as_ref())?);
+    }
+    write_images(
+        &out,
+        &image,
+        a.common.exposure,
+        &serde_json::to_value(&record)?,
+    )?;
+    if !a.common.quiet {
+        eprintln!(
+            "ir: {} VPLs from {} paths{}, walk {:.3} s, gather {:.2} s, clamp removed {:.2}% of the VPL light; wrote {}",
+            record.vpl_count,
+            config.walk.paths,
+            record
+                .target
+                .as_ref()
+                .map_or(String::new(), |t| format!(" × {} batches", t.batches)),
+            record.time_s.walk,
+            record.time_s.gather,
+            100.0 * acc.clamped_fraction(),
+            out.exr.display()
+        );
+        if let Some(c) = &record.compare {
+            eprintln!("ir: vs reference: {c}");
         }
-    } else {
-        write_atomic(&partial_out, |w| {
-            Ok(radiosity::io::write_partial(&acc, &settings, w)?)
-        })?;
-        write_json(&a.output.with_extension("json"), &record)?;
     }
     Ok(())
 }
@@ -616,106 +637,49 @@ fn compare(scene: &Scene, im: &Image, r: &Image, var: Option<&Image>) -> Result<
     Ok(v)
 }
 
-/// Runs `ir reference`.
-pub fn run_reference(a: ReferenceArgs) -> Result<()> {
-    let t0 = Instant::now();
-    let out = outputs(&a.output)?;
-    let var_path = a.output.with_extension("var.exr");
-    check_writable(&var_path)?;
-    let (scene, d, scene_name) = load(&a.common.scene)?;
-    let (width, height) = size(&a.common, &d);
-    let s = ReferenceSettings {
-        width,
-        height,
-        spp: a.spp.or(d.spp).unwrap_or(256),
-        seed: a.common.seed.or(d.seed).unwrap_or(0),
-        max_bounces: a.bounces,
-    };
-    radiosity::camera::check_resolution(width, height)?;
-    crate::limits::check_memory(
-        radiosity::memory::reference_bytes(width, height),
-        &format!("a {width}×{height} reference"),
-    )?;
-    let pool = pool(a.common.threads)?;
-    let pb = progress_bar(height as u64, a.common.quiet, "path tracing");
-    let t1 = Instant::now();
-    let r = pool.install(|| path_trace(&scene, &s, &|n| pb.inc(n)))?;
-    let t_trace = t1.elapsed().as_secs_f64();
-    pb.finish_and_clear();
-    let mask = radiosity::metrics::luminaire_mask(&scene, width, height, 1)?;
-    let noise = {
-        let (mut v, mut n) = (0.0f64, 0.0f64);
-        for (i, &inside) in mask.iter().enumerate() {
-            if inside {
-                let s = r.variance.pixels[i].as_dvec3();
-                v += s.x + s.y + s.z;
-                n += r.mean.pixels[i].as_dvec3().length_squared();
-            }
-        }
-        // No lit pixel outside the luminaire (a tiny image): the relative noise is undefined.
-        if n > 0.0 { Some((v / n).sqrt()) } else { None }
-    };
-    let record = json!({
-        "command": "reference",
-        "settings": { "scene": scene_name, "width": width, "height": height, "spp": s.spp, "seed": s.seed, "bounces": s.max_bounces,
-                      "estimator": "path tracing, NEE + cosine sampling, Russian roulette after 3 bounces" },
-        "threads": pool.current_num_threads(),
-        "time_s": { "trace": t_trace, "total": t0.elapsed().as_secs_f64() },
-        "relative_noise_outside_luminaire": noise,
-    });
-    write_atomic(&var_path, |w| Ok(radiosity::io::write_exr(&r.variance, w)?))?;
-    write_images(&out, &r.mean, a.common.exposure, &record)?;
-    if !a.common.quiet {
-        eprintln!(
-            "ir: {} spp in {t_trace:.1} s, relative noise {}; wrote {}",
-            s.spp,
-            noise.map_or("n/a".to_string(), |x| format!("{:.3}%", 100.0 * x)),
-            out.exr.display()
-        );
-    }
-    Ok(())
-}
+#[cfg(test)]
+mod tests {
+    use clap::CommandFactory;
 
-/// Runs `ir merge`.
-pub fn run_merge(a: MergeArgs) -> Result<()> {
-    let out = outputs(&a.output)?;
-    let mut parts = Vec::new();
-    let mut meta: Option<Value> = None;
-    for p in &a.inputs {
-        let f = std::fs::File::open(p).with_context(|| format!("cannot open '{}'", p.display()))?;
-        let (acc, m) = radiosity::io::read_partial(&mut std::io::BufReader::new(f))
-            .with_context(|| format!("'{}'", p.display()))?;
-        match &meta {
-            None => meta = Some(m),
-            Some(first) if *first != m => {
-                bail!(
-                    "'{}' was rendered with other settings ({m}) than '{}' ({first})",
-                    p.display(),
-                    a.inputs[0].display()
-                )
-            }
-            Some(_) => {}
+    /// The `[default: …]` each flag's help states is the default the render runs with.
+    #[test]
+    fn help_states_the_defaults_that_run() {
+        let d = radiosity::RenderConfig::default();
+        let cli = crate::Cli::command();
+        let render = cli.find_subcommand("render").expect("render");
+        let help = |flag: &str| -> String {
+            let arg = render
+                .get_arguments()
+                .find(|a| a.get_long() == Some(flag))
+                .unwrap_or_else(|| panic!("--{flag}"));
+            arg.get_long_help()
+                .or(arg.get_help())
+                .map(|h| h.to_string())
+                .unwrap_or_default()
+        };
+        let expect = [
+            ("paths", d.walk.paths.to_string()),
+            ("passes", d.gather.passes.to_string()),
+            ("interleave", d.gather.interleave.to_string()),
+            ("width", d.gather.width.to_string()),
+            ("height", d.gather.height.to_string()),
+            ("seed", d.seed.to_string()),
+            ("sequence", d.sequence.name().to_string()),
+            ("aa", d.gather.aa.name().to_string()),
+            (
+                "clamp",
+                format!("{}", d.gather.clamp.expect("a default clamp")),
+            ),
+        ];
+        for (flag, value) in expect {
+            let h = help(flag);
+            assert!(h.contains(&format!("[default: {value}]")), "--{flag}: {h}");
         }
-        parts.push(acc);
+        // The old name of --paths still parses.
+        let a = crate::Cli::try_parse_from(["ir", "render", "--vpls", "12"]).expect("--vpls");
+        match a.command {
+            crate::Command::Render(r) => assert_eq!(r.paths, Some(12)),
+            _ => panic!("not render"),
+        }
     }
-    let merged = Accumulation::merge(&parts)?;
-    if !merged.is_complete() && !a.allow_incomplete {
-        bail!(
-            "the parts cover VPLs {:?} of 0..{}; add the missing ranges or pass --allow-incomplete",
-            merged.vpl_ranges,
-            merged.total_vpls
-        );
-    }
-    let record = json!({
-        "command": "merge",
-        "inputs": a.inputs.iter().map(|p| p.display().to_string()).collect::<Vec<_>>(),
-        "settings": meta,
-        "vpl_ranges": merged.vpl_ranges.iter().map(|r| [r.start, r.end]).collect::<Vec<_>>(),
-        "total_vpls": merged.total_vpls,
-        "complete": merged.is_complete(),
-        "clamped_energy_fraction": merged.clamped_fraction(),
-        "compensated_energy_fraction": merged.compensated_fraction(),
-        "shadow_rays": merged.shadow_rays,
-    });
-    write_images(&out, &merged.image(), a.exposure, &record)
 }

@@ -7,6 +7,7 @@ use clap::{Parser, Subcommand};
 pub mod cmd_converge;
 pub mod cmd_discrepancy;
 pub mod cmd_points;
+pub mod cmd_reference;
 pub mod cmd_render;
 mod limits;
 mod output;
@@ -32,9 +33,9 @@ pub enum Command {
     /// Render a scene with Instant Radiosity (default: the built-in Cornell box).
     Render(cmd_render::RenderArgs),
     /// Render an unbiased path-traced reference of a scene.
-    Reference(cmd_render::ReferenceArgs),
+    Reference(cmd_reference::ReferenceArgs),
     /// Merge partial renders made with `--vpl-range` into one image.
-    Merge(cmd_render::MergeArgs),
+    Merge(cmd_reference::MergeArgs),
     /// Measure convergence rates (error against N and against run time) and plot them.
     Converge(cmd_converge::Args),
 }
@@ -45,8 +46,8 @@ pub fn run(command: Command) -> anyhow::Result<()> {
         Command::Points(a) => cmd_points::run(a),
         Command::Discrepancy(a) => cmd_discrepancy::run(a),
         Command::Render(a) => cmd_render::run_render(a),
-        Command::Reference(a) => cmd_render::run_reference(a),
-        Command::Merge(a) => cmd_render::run_merge(a),
+        Command::Reference(a) => cmd_reference::run_reference(a),
+        Command::Merge(a) => cmd_reference::run_merge(a),
         Command::Converge(a) => cmd_converge::run(a),
     }
 }

@@ -40,7 +40,7 @@ fn render_writes_exr_png_and_a_json_record() {
     assert!(out.exists() && dir.join("box.png").exists() && dir.join("box.json").exists());
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("box.json")).unwrap()).unwrap();
-    // The record names the VPL count and the seed, as the issue asks.
+    // The record names the VPL count and the seed.
     let text = json.to_string();
     assert!(text.contains("seed") && text.contains("vpl"), "{text}");
     // No temporary files are left beside the outputs.

@@ -214,8 +214,8 @@ impl Brdf {
         match self.specular {
             Specular::Glossy { reflectance, .. } => {
                 let (d, s) = (
-                    crate::scene::mean3(self.diffuse),
-                    crate::scene::mean3(reflectance),
+                    crate::geometry::mean3(self.diffuse),
+                    crate::geometry::mean3(reflectance),
                 );
                 if d + s > 0.0 { s / (d + s) } else { 0.0 }
             }

@@ -328,12 +328,53 @@ impl Bvh {
 
     /// The nearest hit with `0 < t < tmax`, if any.
     pub fn closest_hit(&self, ray: &Ray, tmax: f32) -> Option<Hit> {
-        if self.tris.is_empty() {
-            return None;
-        }
         let pre = RayPre::new(ray);
         let mut best: Option<(f32, u32, f32, f32)> = None;
-        let mut tbest = tmax;
+        self.traverse(&pre, tmax, |i, tbest| {
+            match pre.triangle(&self.tris[i], tbest) {
+                Some((t, b1, b2)) => {
+                    best = Some((t, i as u32, b1, b2));
+                    Some(t)
+                }
+                None => Some(tbest),
+            }
+        });
+        best.map(|(t, i, b1, b2)| Hit {
+            t,
+            triangle: self.ids[i as usize],
+            b1,
+            b2,
+        })
+    }
+
+    /// Whether any triangle is hit with `0 < t < tmax` (stops at the first one found).
+    pub fn occluded(&self, ray: &Ray, tmax: f32) -> bool {
+        let pre = RayPre::new(ray);
+        let mut hit = false;
+        self.traverse(&pre, tmax, |i, t| {
+            if pre.triangle(&self.tris[i], t).is_some() {
+                hit = true;
+                None
+            } else {
+                Some(t)
+            }
+        });
+        hit
+    }
+
+    /// The one traversal loop: depth first, nearer child first, culling boxes beyond the
+    /// current bound. `leaf(i, tmax)` tests the triangle in slot `i` against the bound and
+    /// returns the new bound (smaller after a hit, for the closest hit), or `None` to stop.
+    #[inline(always)]
+    fn traverse(
+        &self,
+        pre: &RayPre,
+        mut tmax: f32,
+        mut leaf: impl FnMut(usize, f32) -> Option<f32>,
+    ) {
+        if self.tris.is_empty() {
+            return;
+        }
         let mut stack = [0u32; STACK];
         let mut sp = 0usize;
         let mut node = 0u32;
@@ -342,20 +383,20 @@ impl Bvh {
             if nd.count > 0 {
                 let first = nd.first as usize;
                 for i in first..first + nd.count as usize {
-                    if let Some((t, b1, b2)) = pre.triangle(&self.tris[i], tbest) {
-                        tbest = t;
-                        best = Some((t, i as u32, b1, b2));
+                    match leaf(i, tmax) {
+                        Some(t) => tmax = t,
+                        None => return,
                     }
                 }
             } else {
                 let l = nd.first;
                 let ln = &self.nodes[l as usize];
                 let rn = &self.nodes[l as usize + 1];
-                let tl = pre.slab(ln.bounds_min, ln.bounds_max, tbest);
-                let tr = pre.slab(rn.bounds_min, rn.bounds_max, tbest);
+                let tl = pre.slab(ln.bounds_min, ln.bounds_max, tmax);
+                let tr = pre.slab(rn.bounds_min, rn.bounds_max, tmax);
                 match (tl, tr) {
                     (Some(a), Some(b)) => {
-                        // Nearer child first: its hits shrink tbest and cull the other.
+                        // Nearer child first: its hits shrink tmax and cull the other.
                         let (near, far) = if a <= b { (l, l + 1) } else { (l + 1, l) };
                         stack[sp] = far;
                         sp += 1;
@@ -374,63 +415,7 @@ impl Bvh {
                 }
             }
             if sp == 0 {
-                break;
-            }
-            sp -= 1;
-            node = stack[sp];
-        }
-        best.map(|(t, i, b1, b2)| Hit {
-            t,
-            triangle: self.ids[i as usize],
-            b1,
-            b2,
-        })
-    }
-
-    /// Whether any triangle is hit with `0 < t < tmax` (stops at the first one found).
-    pub fn occluded(&self, ray: &Ray, tmax: f32) -> bool {
-        if self.tris.is_empty() {
-            return false;
-        }
-        let pre = RayPre::new(ray);
-        let mut stack = [0u32; STACK];
-        let mut sp = 0usize;
-        let mut node = 0u32;
-        loop {
-            let nd = &self.nodes[node as usize];
-            if nd.count > 0 {
-                let first = nd.first as usize;
-                for i in first..first + nd.count as usize {
-                    if pre.triangle(&self.tris[i], tmax).is_some() {
-                        return true;
-                    }
-                }
-            } else {
-                let l = nd.first;
-                let ln = &self.nodes[l as usize];
-                let rn = &self.nodes[l as usize + 1];
-                let hl = pre.slab(ln.bounds_min, ln.bounds_max, tmax).is_some();
-                let hr = pre.slab(rn.bounds_min, rn.bounds_max, tmax).is_some();
-                match (hl, hr) {
-                    (true, true) => {
-                        stack[sp] = l + 1;
-                        sp += 1;
-                        node = l;
-                        continue;
-                    }
-                    (true, false) => {
-                        node = l;
-                        continue;
-                    }
-                    (false, true) => {
-                        node = l + 1;
-                        continue;
-                    }
-                    (false, false) => {}
-                }
-            }
-            if sp == 0 {
-                return false;
+                return;
             }
             sp -= 1;
             node = stack[sp];

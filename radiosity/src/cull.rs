@@ -21,11 +21,12 @@
 
 use crate::brdf::{Specular, phong_lobe};
 use crate::error::{Error, Result};
+use crate::geometry::mean3;
 use crate::geometry::{Frame, Ray, offset_origin};
-use crate::render::hash3;
-use crate::scene::{Scene, mean3};
+use crate::hash::{hash3, unit2};
+use crate::scene::Scene;
 use crate::vpl::{Vpl, VplSet};
-use glam::{Vec2, Vec3};
+use glam::Vec3;
 use std::f32::consts::PI;
 
 /// Largest number of receiver triangles the facing test checks each VPL against; with more
@@ -55,7 +56,7 @@ impl Default for CullSettings {
             threshold: None,
             probes: 32,
             secondary: true,
-            clamp: Some(crate::render::DEFAULT_CLAMP),
+            clamp: Some(crate::gather::DEFAULT_CLAMP),
         }
     }
 }
@@ -194,7 +195,7 @@ fn probe(scene: &Scene, s: &CullSettings) -> Result<Vec<ProbeHit>> {
         for col in 0..res {
             let ray = frame.ray(col as f32 + 0.5, row as f32 + 0.5);
             let mut weight = Vec3::ONE;
-            let Some((hit, ray)) = crate::shade::follow_mirrors(scene, ray, &mut weight) else {
+            let Some((hit, ray)) = crate::mirror::follow_mirrors(scene, ray, &mut weight) else {
                 continue;
             };
             let brdf = scene.material(hit.material).brdf();
@@ -207,16 +208,12 @@ fn probe(scene: &Scene, s: &CullSettings) -> Result<Vec<ProbeHit>> {
             };
             out.push((p, (hit.triangle, hit.front_face), true));
             if s.secondary {
-                let h = hash3(0x0070_726f_6265, (row * res + col) as u64, 0);
-                let u = Vec2::new(
-                    (h >> 40) as f32 / (1u64 << 24) as f32,
-                    ((h >> 16) & 0xff_ffff) as f32 / (1u64 << 24) as f32,
-                );
+                let u = unit2(hash3(0x0070_726f_6265, (row * res + col) as u64, 0));
                 let dir = Frame::from_normal(hit.normal)
                     .to_world(sampling::warp::cosine_hemisphere_f32(u));
                 let r = Ray::new(offset_origin(hit.position, hit.normal, dir, eps), dir);
                 let mut w2 = Vec3::ONE;
-                if let Some((y, r)) = crate::shade::follow_mirrors(scene, r, &mut w2) {
+                if let Some((y, r)) = crate::mirror::follow_mirrors(scene, r, &mut w2) {
                     let q = Probe {
                         position: y.position,
                         normal: y.normal,

@@ -67,6 +67,15 @@ pub enum Error {
         /// What is wrong.
         reason: String,
     },
+    /// A gatherer cannot do what the scene or the settings ask (see
+    /// [`crate::gather::Capabilities`]).
+    #[error("the {gatherer} gatherer cannot do this render: {reason}")]
+    Unsupported {
+        /// The gatherer's name.
+        gatherer: &'static str,
+        /// What it lacks, and what to do instead.
+        reason: String,
+    },
     /// A file could not be read or written.
     #[error("{}: {source}", path.display())]
     Io {

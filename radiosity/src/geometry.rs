@@ -148,3 +148,17 @@ pub fn offset_origin(p: Vec3, n: Vec3, towards: Vec3, eps: f32) -> Vec3 {
         p - n * eps
     }
 }
+
+/// Mean of the three components (the channel mean of a colour).
+pub(crate) fn mean3(v: Vec3) -> f32 {
+    (v.x + v.y + v.z) / 3.0
+}
+
+/// What the integrators need of a triangle besides its vertices.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct TriInfo {
+    pub(crate) normal: Vec3,
+    pub(crate) area: f32,
+    pub(crate) material: u32,
+    pub(crate) mesh: u32,
+}

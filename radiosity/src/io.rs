@@ -5,8 +5,8 @@
 //! only when complete).
 
 use crate::error::{Error, Result};
+use crate::gather::Accumulation;
 use crate::image::Image;
-use crate::render::Accumulation;
 use glam::{DVec3, Vec3};
 use image::{ExtendedColorType, ImageEncoder};
 use serde::{Deserialize, Serialize};

@@ -6,9 +6,10 @@
 //!   OBJ + MTL files and a small TOML/JSON scene file ([`loader`]).
 //! * Phase 1, [`vpl`]: Keller's quasi-random walk with fractional absorption, driven by any
 //!   [`sampling::Sequence`].
-//! * Phase 2, [`render`]: gathering the virtual point lights with shadow rays, a clamped
-//!   geometry term and jittered-Hammersley anti-aliasing passes; partial renders by VPL range
-//!   merge exactly.
+//! * Phase 2, [`gather`]: gathering the virtual point lights behind one interface
+//!   ([`gather::Gatherer`]: Lambertian and general CPU gatherers, a wgpu one), with a clamped
+//!   geometry term, bias compensation, interleaving and jittered-Hammersley anti-aliasing
+//!   passes; partial renders by VPL range merge exactly. [`render::render`] runs both phases.
 //! * [`reference`]: an independent path tracer (next-event estimation, cosine sampling,
 //!   Russian roulette) for ground truth, and [`metrics`] to compare images.
 //!
@@ -34,48 +35,50 @@
 pub mod brdf;
 pub mod bvh;
 pub mod camera;
+pub mod config;
 pub mod convergence;
 pub mod cornell;
 pub mod cull;
 mod error;
+pub mod gather;
 pub mod geometry;
 pub mod gpu;
+pub mod gpu_gather;
+mod hash;
 pub mod image;
 pub mod io;
 pub mod light;
 pub mod loader;
+pub mod material;
 pub mod memory;
 pub mod metrics;
+pub mod mirror;
 mod occluders;
 pub mod reference;
 pub mod render;
 pub mod scene;
-pub mod shade;
 pub mod target;
 pub mod vpl;
 
 pub use camera::Camera;
 pub use cornell::cornell_box;
 pub use error::{Error, Result};
+pub use gather::{Accumulation, AntiAliasing, GatherSettings};
 pub use image::Image;
-pub use render::{Accumulation, AntiAliasing, GatherSettings};
 pub use scene::{Material, MaterialId, Scene, SceneBuilder};
-pub use vpl::{Vpl, VplSet, WalkSettings};
+pub use vpl::{Vpl, VplSet, WalkPlan, WalkSettings};
 
 /// The vector types of the API (so that dependants use the same glam version).
 pub use glam;
 
 use sampling::{SequenceKind, SequenceOptions, build_sequence};
 
-/// Default number of light paths `N`. With the Cornell box's `ρ̄ ≈ 0.58` that is ≈ 7 900 VPLs.
-/// With 3×3 interleaving, each pixel gathers ≈ 880 of them and its filter window all of them;
-/// measured at 512², that is 2.0 % relative RMSE from the path-traced reference.
+/// Default number of light paths `N` (with the Cornell box's `ρ̄ ≈ 0.58`, about 7 900 VPLs;
+/// measured in `docs/measurements.md`).
 pub const DEFAULT_PATHS: u32 = 4096;
-/// Default walk sequence: Sobol with random linear scrambling and a digital shift. Measured
-/// against the path-traced reference (64×64 Cornell box, 4096 paths) it was the most accurate of
-/// halton, scrambled-halton, owen-halton, faure-halton, sobol, owen-sobol, lms-sobol and random;
-/// plain and digit-permuted Halton were 2–3× worse, their high dimensions (the deep bounces)
-/// being correlated over the low indices that fractional absorption sends that deep.
+/// Default walk sequence: Sobol with random linear scrambling and a digital shift, the most
+/// accurate of the sequences measured against the path-traced reference
+/// (`docs/measurements.md`).
 pub const DEFAULT_SEQUENCE: SequenceKind = SequenceKind::LmsSobol;
 
 /// Everything an Instant Radiosity render needs besides the scene.
@@ -107,17 +110,20 @@ impl Default for RenderConfig {
 
 /// Builds the walk's sequence (with as many dimensions as the walk needs) and runs Phase 1.
 pub fn walk(scene: &Scene, config: &RenderConfig) -> Result<VplSet> {
-    let rho = vpl::resolve_absorption(scene, &config.walk)?;
-    let counts = vpl::depth_counts(config.walk.paths, rho, config.walk.max_bounces);
-    let dims = vpl::walk_dims(&counts);
+    walk_planned(scene, config, &WalkPlan::new(scene, &config.walk)?)
+}
+
+/// [`walk`] with the plan already worked out (it must be `WalkPlan::new(scene, &config.walk)`;
+/// a caller that checked the plan, e.g. for memory, walks without planning again).
+pub fn walk_planned(scene: &Scene, config: &RenderConfig, plan: &WalkPlan) -> Result<VplSet> {
     // Skip point 0: for the unscrambled sequences it is the origin, which starts path 0 exactly
     // on a luminaire vertex and sends it along the luminaire's edge lines, where it can slip
     // between faces that meet there (a measure-zero start that a sequence hits by design).
     let opts = SequenceOptions {
         seed: config.seed,
         skip: 1,
-        count: Some(u64::from(config.walk.paths) + 1),
+        count: Some(plan.paths() + 1),
     };
-    let seq = build_sequence(config.sequence, dims, &opts)?;
-    vpl::generate_vpls(scene, seq.as_ref(), &config.walk)
+    let seq = build_sequence(config.sequence, plan.dims(), &opts)?;
+    vpl::generate_vpls(scene, seq.as_ref(), plan)
 }

@@ -1,6 +1,7 @@
 //! Area lights: every emissive triangle, chosen in proportion to its power.
 
-use crate::scene::{Material, TriInfo, mean3};
+use crate::geometry::{TriInfo, mean3};
+use crate::material::Material;
 use glam::{Vec2, Vec3};
 use std::f32::consts::PI;
 

@@ -23,10 +23,13 @@
 //! [render]                     # optional; command-line flags override these
 //! width = 256
 //! height = 256
-//! vpls = 1024
+//! paths = 1024                 # light paths N (older name: vpls)
+//! interleave = 1               # any field of RenderDefaults: sequence, clamp ("none"), aa,
+//! absorption = 0.6             # passes, compensation, bounces, seed, spp
 //! ```
 
 use crate::camera::Camera;
+pub use crate::config::RenderDefaults;
 use crate::error::{Error, Result};
 use crate::scene::{Material, Scene, SceneBuilder};
 use glam::Vec3;
@@ -168,32 +171,6 @@ pub struct CameraSpec {
 
 fn default_up() -> [f32; 3] {
     [0.0, 1.0, 0.0]
-}
-
-/// Render settings a scene file may carry; `None` means "the command's default".
-#[derive(Clone, Debug, Default, Deserialize, PartialEq)]
-#[serde(deny_unknown_fields)]
-pub struct RenderDefaults {
-    /// Image width.
-    pub width: Option<u32>,
-    /// Image height.
-    pub height: Option<u32>,
-    /// Number of light paths.
-    pub vpls: Option<u32>,
-    /// Largest number of bounces.
-    pub bounces: Option<u32>,
-    /// Sequence name.
-    pub sequence: Option<String>,
-    /// Geometry-term clamp (`1/D²` units).
-    pub clamp: Option<f32>,
-    /// Anti-aliasing name.
-    pub aa: Option<String>,
-    /// Number of passes.
-    pub passes: Option<u32>,
-    /// Seed.
-    pub seed: Option<u64>,
-    /// Samples per pixel of `ir reference`.
-    pub spp: Option<u32>,
 }
 
 impl CameraSpec {

@@ -15,8 +15,8 @@
 use crate::camera::check_resolution;
 use crate::error::{Error, Result};
 use crate::geometry::{Frame, Ray, offset_origin};
+use crate::hash::hash3;
 use crate::image::Image;
-use crate::render::hash3;
 use crate::scene::Scene;
 use glam::{DVec3, Vec2, Vec3};
 use rand::rngs::SmallRng;
@@ -163,7 +163,7 @@ pub fn radiance(scene: &Scene, mut ray: Ray, max_bounces: Option<u32>, rng: &mut
             beta *= weight;
             if specular {
                 mirror_run += 1;
-                if mirror_run > crate::shade::MAX_MIRROR_CHAIN {
+                if mirror_run > crate::mirror::MAX_MIRROR_CHAIN {
                     break;
                 }
             } else {

@@ -4,113 +4,11 @@
 use crate::bvh::{Bvh, Hit};
 use crate::camera::Camera;
 use crate::error::{Error, Result};
-use crate::geometry::{Aabb, Ray};
+use crate::geometry::{Aabb, Ray, TriInfo, mean3};
 use crate::light::LightSampler;
+pub use crate::material::Material;
 use crate::occluders::Occluders;
 use glam::Vec3;
-
-/// A material: diffuse reflectance, an optional glossy lobe or ideal mirror
-/// ([`crate::brdf::Specular`]) and (for luminaires) emitted radiance.
-///
-/// Reflectors are two-sided; emission is one-sided, leaving the front face (the side of
-/// `(v1 − v0) × (v2 − v0)`), as in the Cornell box data.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Material {
-    /// Name, for error messages.
-    pub name: String,
-    /// Diffuse reflectance per linear-sRGB channel, each in `[0, 1)`.
-    pub reflectance: Vec3,
-    /// Emitted radiance per channel (zero for reflectors).
-    pub emission: Vec3,
-    /// Specular part (none: Lambertian). `reflectance + specular` must stay below 1.
-    pub specular: crate::brdf::Specular,
-}
-
-impl Material {
-    /// A pure reflector.
-    pub fn diffuse(name: impl Into<String>, reflectance: Vec3) -> Self {
-        Self {
-            name: name.into(),
-            reflectance,
-            emission: Vec3::ZERO,
-            specular: crate::brdf::Specular::None,
-        }
-    }
-
-    /// A glossy reflector: diffuse `reflectance` plus a normalised Phong lobe of reflectance
-    /// `specular` and roughness `β ∈ (0, 1]` (exponent `2/β² − 2`). Fails for a bad roughness;
-    /// the energy bound `ρd + ρs < 1` is checked when the scene is built.
-    pub fn glossy(
-        name: impl Into<String>,
-        reflectance: Vec3,
-        specular: Vec3,
-        roughness: f32,
-    ) -> Result<Self> {
-        Ok(Self {
-            specular: crate::brdf::Specular::glossy_roughness(specular, roughness)?,
-            ..Self::diffuse(name, reflectance)
-        })
-    }
-
-    /// An ideal mirror reflecting the fraction `reflectance` (no diffuse part).
-    pub fn mirror(name: impl Into<String>, reflectance: Vec3) -> Self {
-        Self {
-            specular: crate::brdf::Specular::Mirror { reflectance },
-            ..Self::diffuse(name, Vec3::ZERO)
-        }
-    }
-
-    /// The material's BRDF.
-    #[inline]
-    pub fn brdf(&self) -> crate::brdf::Brdf {
-        crate::brdf::Brdf {
-            diffuse: self.reflectance,
-            specular: self.specular,
-        }
-    }
-
-    /// A luminaire that emits `emission` (radiance) and reflects `reflectance`.
-    pub fn emissive(name: impl Into<String>, reflectance: Vec3, emission: Vec3) -> Self {
-        Self {
-            name: name.into(),
-            reflectance,
-            emission,
-            specular: crate::brdf::Specular::None,
-        }
-    }
-
-    /// Whether the material emits in any channel.
-    pub fn is_emissive(&self) -> bool {
-        self.emission.max_element() > 0.0
-    }
-
-    fn validate(&self) -> Result<()> {
-        let bad = |reason: String| {
-            Err(Error::InvalidMaterial {
-                name: self.name.clone(),
-                reason,
-            })
-        };
-        let r = self.reflectance;
-        if !r.is_finite() || r.min_element() < 0.0 || r.max_element() >= 1.0 {
-            // ρ = 1 would make the light-transport series diverge in a closed scene.
-            return bad(format!(
-                "reflectance {r:?} must lie in [0, 1) in every channel"
-            ));
-        }
-        let e = self.emission;
-        if !e.is_finite() || e.min_element() < 0.0 {
-            return bad(format!("emission {e:?} must be finite and non-negative"));
-        }
-        if let Err(reason) = self.brdf().check() {
-            return bad(reason);
-        }
-        if self.brdf().is_mirror() && self.is_emissive() {
-            return bad("an ideal mirror cannot emit (give the luminaire its own material)".into());
-        }
-        Ok(())
-    }
-}
 
 /// Index of a material inside its [`SceneBuilder`] / [`Scene`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -303,19 +201,6 @@ impl SceneBuilder {
             total_area,
         })
     }
-}
-
-/// Mean of the three channels.
-pub(crate) fn mean3(v: Vec3) -> f32 {
-    (v.x + v.y + v.z) / 3.0
-}
-
-#[derive(Clone, Copy, Debug)]
-pub(crate) struct TriInfo {
-    pub(crate) normal: Vec3,
-    pub(crate) area: f32,
-    pub(crate) material: u32,
-    pub(crate) mesh: u32,
 }
 
 /// A validated scene with its acceleration structure and light sampler.

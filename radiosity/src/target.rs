@@ -20,8 +20,8 @@
 //! less summed over an image).
 
 use crate::error::{Error, Result};
+use crate::gather::Accumulation;
 use crate::image::Image;
-use crate::render::Accumulation;
 use glam::DVec3;
 
 /// When to stop adding batches.

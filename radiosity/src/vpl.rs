@@ -9,7 +9,7 @@
 //! Glossy surfaces sample their BRDF ([`crate::brdf::Brdf::sample`], from the same two
 //! coordinates) and their VPLs keep the incoming flux and direction; ideal mirrors leave no VPL:
 //! the path is reflected on (its flux times the mirror's reflectance) without using a coordinate
-//! or a depth, up to [`crate::shade::MAX_MIRROR_CHAIN`] mirrors in a row (Keller's treatment).
+//! or a depth, up to [`crate::mirror::MAX_MIRROR_CHAIN`] mirrors in a row (Keller's treatment).
 //!
 //! *Fractional absorption* (Keller 1997, §3): instead of Russian roulette, of `N` paths exactly
 //! `N_j = ⌊N·ρ̄^j⌋` reach bounce `j` — the paths with the lowest indices, so every depth uses a
@@ -101,7 +101,10 @@ impl VplSet {
     pub fn power_by_depth(&self) -> Vec<Vec3> {
         let mut out = vec![Vec3::ZERO; self.depth_counts.len()];
         for v in &self.vpls {
-            out[v.depth as usize] += v.power;
+            // A depth without a count (only in a hand-built set) has no slot to add to.
+            if let Some(o) = out.get_mut(v.depth as usize) {
+                *o += v.power;
+            }
         }
         out
     }
@@ -138,7 +141,7 @@ pub fn walk_dims(depth_counts: &[u64]) -> usize {
 pub fn resolve_absorption(scene: &Scene, s: &WalkSettings) -> Result<f32> {
     if s.paths == 0 {
         return Err(Error::InvalidSetting {
-            name: "vpls",
+            name: "paths",
             reason: "the number of light paths must be at least 1".into(),
         });
     }
@@ -154,26 +157,69 @@ pub fn resolve_absorption(scene: &Scene, s: &WalkSettings) -> Result<f32> {
     Ok(rho)
 }
 
+/// The walk's plan, worked out once per render from the scene and the walk settings: Keller's
+/// `ρ̄` and the per-depth path counts `N_j` (hence the sequence's dimensions and the number of
+/// VPLs at most). The memory check, the walk and the studies all read it.
+///
+/// ```
+/// use radiosity::vpl::{WalkPlan, WalkSettings};
+/// let scene = radiosity::cornell_box().unwrap();
+/// let plan = WalkPlan::new(&scene, &WalkSettings { paths: 100, absorption: Some(0.5), ..Default::default() }).unwrap();
+/// assert_eq!(plan.depth_counts, [100, 50, 25, 12, 6, 3, 1]);
+/// assert_eq!((plan.dims(), plan.max_vpls()), (14, 197));
+/// ```
+#[derive(Clone, Debug, PartialEq)]
+pub struct WalkPlan {
+    /// The `ρ̄` used (the setting, else the scene's mean reflectance).
+    pub absorption: f32,
+    /// `N_j` for `j = 0, 1, …` ([`depth_counts`]).
+    pub depth_counts: Vec<u64>,
+}
+
+impl WalkPlan {
+    /// Checks the walk settings against the scene and plans the walk.
+    pub fn new(scene: &Scene, s: &WalkSettings) -> Result<Self> {
+        let absorption = resolve_absorption(scene, s)?;
+        Ok(Self {
+            absorption,
+            depth_counts: depth_counts(s.paths, absorption, s.max_bounces),
+        })
+    }
+
+    /// Number of sequence dimensions the walk needs ([`walk_dims`]).
+    pub fn dims(&self) -> usize {
+        walk_dims(&self.depth_counts)
+    }
+
+    /// Number of light paths `N` (`N_0`).
+    pub fn paths(&self) -> u64 {
+        self.depth_counts.first().copied().unwrap_or(0)
+    }
+
+    /// The number of VPLs if no path escapes, `Σ_j N_j` (an upper bound).
+    pub fn max_vpls(&self) -> u64 {
+        self.depth_counts.iter().sum()
+    }
+}
+
 /// Runs the quasi-random walk with the points of `seq` (which needs at least
 /// [`walk_dims`] dimensions) and returns the VPLs.
 ///
 /// ```
-/// use radiosity::vpl::{generate_vpls, WalkSettings, depth_counts, walk_dims, resolve_absorption};
+/// use radiosity::vpl::{generate_vpls, WalkPlan, WalkSettings};
 /// let scene = radiosity::cornell_box().unwrap();
-/// let s = WalkSettings { paths: 64, ..Default::default() };
-/// let rho = resolve_absorption(&scene, &s).unwrap();
-/// let dims = walk_dims(&depth_counts(64, rho, None));
-/// let seq = sampling::Halton::new(dims).unwrap();
-/// let set = generate_vpls(&scene, &seq, &s).unwrap();
+/// let plan = WalkPlan::new(&scene, &WalkSettings { paths: 64, ..Default::default() }).unwrap();
+/// let seq = sampling::Halton::new(plan.dims()).unwrap();
+/// let set = generate_vpls(&scene, &seq, &plan).unwrap();
 /// // Every path leaves a VPL on the light; the first bounce power can only be smaller.
 /// let p = set.power_by_depth();
 /// assert!(((p[0] - scene.lights().power()) / scene.lights().power()).abs().max_element() < 1e-5);
 /// assert!(p[1].x < p[0].x);
 /// ```
-pub fn generate_vpls(scene: &Scene, seq: &dyn Sequence, settings: &WalkSettings) -> Result<VplSet> {
-    let absorption = resolve_absorption(scene, settings)?;
-    let counts = depth_counts(settings.paths, absorption, settings.max_bounces);
-    let dims = walk_dims(&counts);
+pub fn generate_vpls(scene: &Scene, seq: &dyn Sequence, plan: &WalkPlan) -> Result<VplSet> {
+    let absorption = plan.absorption;
+    let counts = &plan.depth_counts;
+    let dims = plan.dims();
     if seq.dims() < dims {
         return Err(Error::InvalidSetting {
             name: "sequence",
@@ -186,20 +232,18 @@ pub fn generate_vpls(scene: &Scene, seq: &dyn Sequence, settings: &WalkSettings)
     let eps = scene.ray_epsilon();
     let lights = scene.lights();
     let mirrors = scene.has_mirror();
-    let total: u64 = counts.iter().sum();
+    let total = plan.max_vpls();
+    let paths = plan.paths();
     let mut vpls = Vec::new();
     // A typed error rather than an aborting allocation failure for absurd path counts.
     usize::try_from(total)
         .ok()
         .and_then(|n| vpls.try_reserve_exact(n).ok())
         .ok_or_else(|| Error::InvalidSetting {
-            name: "vpls",
-            reason: format!(
-                "the walk's {total} VPLs ({} paths) do not fit in memory",
-                settings.paths
-            ),
+            name: "paths",
+            reason: format!("the walk's {total} VPLs ({paths} paths) do not fit in memory"),
         })?;
-    for i in 0..u64::from(settings.paths) {
+    for i in 0..paths {
         // Depth of path i: the deepest j with i < N_j (the counts decrease, so a prefix).
         let depth = counts.iter().take_while(|&&n| i < n).count() - 1;
         let ls = lights.sample(Vec2::new(seq.sample_f32(i, 0), seq.sample_f32(i, 1)));
@@ -237,7 +281,7 @@ pub fn generate_vpls(scene: &Scene, seq: &dyn Sequence, settings: &WalkSettings)
             };
             let ray = Ray::new(offset_origin(pos, normal, dir, eps), dir);
             let hit = if mirrors {
-                crate::shade::follow_mirrors(scene, ray, &mut beta).map(|(h, r)| (h, r.dir))
+                crate::mirror::follow_mirrors(scene, ray, &mut beta).map(|(h, r)| (h, r.dir))
             } else {
                 scene.intersect(&ray, f32::INFINITY).map(|h| (h, dir))
             };
@@ -274,7 +318,7 @@ pub fn generate_vpls(scene: &Scene, seq: &dyn Sequence, settings: &WalkSettings)
     }
     Ok(VplSet {
         vpls,
-        depth_counts: counts,
+        depth_counts: counts.clone(),
         absorption,
     })
 }

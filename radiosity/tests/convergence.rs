@@ -4,12 +4,12 @@
 //!
 //! Measured (16×16, reference 4096 spp): unclamped 0.40 / 0.21 / 0.12 at N = 256 / 1024 / 8192.
 //! The unclamped estimator's 1/r² spikes make its error fall slowly (its variance is infinite
-//! near concave edges), so the "below 2 %" is *not* reached unclamped at a test-sized N;
+//! near concave edges), so a "below 2 %" target is *not* reached unclamped at a test-sized N;
 //! the bound asserted is the measured one with margin.
 
+use radiosity::gather;
 use radiosity::metrics::{luminaire_mask, relative_rmse_debiased};
 use radiosity::reference::{ReferenceSettings, path_trace};
-use radiosity::render::gather;
 use radiosity::{AntiAliasing, GatherSettings, RenderConfig, WalkSettings, cornell_box};
 use sampling::SequenceKind;
 
@@ -57,7 +57,9 @@ fn unclamped_ir_converges_to_the_path_traced_reference() {
             },
         };
         let vpls = radiosity::walk(&scene, &cfg).unwrap();
-        let im = gather(&scene, &vpls, &cfg.gather, &|_| {}).unwrap().image();
+        let im = gather::cpu(&scene, &vpls, &cfg.gather, &|_| {})
+            .unwrap()
+            .image();
         let (e, raw, noise) =
             relative_rmse_debiased(&im, &reference.mean, &reference.variance, Some(&mask)).unwrap();
         eprintln!(

@@ -4,8 +4,8 @@
 
 mod common;
 
+use radiosity::gather;
 use radiosity::reference::{ReferenceSettings, path_trace};
-use radiosity::render::gather;
 use radiosity::{AntiAliasing, GatherSettings, RenderConfig, WalkSettings};
 use sampling::SequenceKind;
 
@@ -90,7 +90,7 @@ fn instant_radiosity_furnace_with(interleave: u32) {
         },
     };
     let vpls = radiosity::walk(&scene, &cfg).unwrap();
-    let acc = gather(&scene, &vpls, &cfg.gather, &|_| {}).unwrap();
+    let acc = gather::cpu(&scene, &vpls, &cfg.gather, &|_| {}).unwrap();
     let im = acc.image();
     // With fractional absorption the walk stops after depth J (the last N_j ≥ 1), so the
     // expectation is the truncated series Le·Σ_{k=0}^{J+1} ρ^k (emission + J+1 orders of VPL light).

@@ -5,10 +5,10 @@
 //! `.ci/run`), and they assert a Vulkan adapter. Only where no adapter exists at all do they
 //! skip, saying so on stderr.
 
+use radiosity::gather;
 use radiosity::gpu::{
     ACCUMULATE_SHADER, GpuRenderer, GpuSettings, SHADE_SHADER, SHADOW_SHADER, wgpu,
 };
-use radiosity::render::gather;
 use radiosity::{Accumulation, Error, GatherSettings, RenderConfig, Scene, VplSet, cornell_box};
 
 /// The renderer, or `None` (with a visible message) where no adapter exists at all.
@@ -139,7 +139,7 @@ fn agrees_with_cpu(gpu: &mut GpuRenderer, il: u32) {
         .gather(&scene, &vpls, &s, &GpuSettings::default())
         .unwrap();
     let t_gpu = t.elapsed().as_secs_f64();
-    let c = gather(&scene, &vpls, &s, &|_| {}).unwrap();
+    let c = gather::cpu(&scene, &vpls, &s, &|_| {}).unwrap();
     let (gi, ci) = (g.image(), c.image());
     assert!(gi.is_finite(), "NaN or infinite pixels in the GPU image");
     assert_eq!(g.vpl_ranges, c.vpl_ranges);

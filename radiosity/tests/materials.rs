@@ -4,10 +4,10 @@
 use radiosity::brdf::Specular;
 use radiosity::cornell::cornell_variant;
 use radiosity::cull::{CullSettings, cull};
+use radiosity::gather;
+use radiosity::gather::{GeneralGather, ShadeOptions};
 use radiosity::glam::Vec3;
 use radiosity::reference::{ReferenceImage, ReferenceSettings, path_trace};
-use radiosity::render::gather;
-use radiosity::shade::{ShadeOptions, gather_general};
 use radiosity::{AntiAliasing, Error, GatherSettings, Image, RenderConfig, Scene, WalkSettings};
 use sampling::SequenceKind;
 
@@ -26,7 +26,7 @@ fn config(paths: u32, size: usize, passes: u32, seed: u64, compensate: bool) -> 
             height: size,
             passes,
             aa: AntiAliasing::Hammersley,
-            clamp: Some(radiosity::render::DEFAULT_CLAMP),
+            clamp: Some(radiosity::gather::DEFAULT_CLAMP),
             seed,
             vpl_range: None,
             compensate,
@@ -162,10 +162,10 @@ fn uncompensated_bias_is_the_clamped_energy_the_render_reports() {
         for seed in 0..k {
             let cfg = config(1536, size, 8, 300 + seed, false);
             let vpls = radiosity::walk(&scene, &cfg).unwrap();
-            let clamped = gather(&scene, &vpls, &cfg.gather, &|_| {}).unwrap();
+            let clamped = gather::cpu(&scene, &vpls, &cfg.gather, &|_| {}).unwrap();
             let mut open = cfg.gather.clone();
             open.clamp = None;
-            let unclamped = gather(&scene, &vpls, &open, &|_| {}).unwrap();
+            let unclamped = gather::cpu(&scene, &vpls, &open, &|_| {}).unwrap();
             assert_eq!(clamped.compensated_energy, 0.0);
             assert_eq!(unclamped.clamped_energy, 0.0);
             // (1) Σ over all pixels of (unclamped − clamped) light = the reported clamped energy.
@@ -244,18 +244,28 @@ fn mirror_box_agrees_with_path_tracer() {
     }
 }
 
+/// The general (glossy/mirror) CPU gatherer with `options`, on any scene.
+fn general(
+    scene: &Scene,
+    vpls: &radiosity::VplSet,
+    s: &GatherSettings,
+    options: ShadeOptions,
+) -> radiosity::Accumulation {
+    gather::run(&mut GeneralGather { options }, scene, vpls, s, &|_| {}).unwrap()
+}
+
 #[test]
 fn general_gather_reproduces_the_lambertian_fast_path() {
     let scene = radiosity::cornell_box().unwrap();
     let cfg = config(256, 12, 4, 1, true);
     let vpls = radiosity::walk(&scene, &cfg).unwrap();
-    let fast = gather(&scene, &vpls, &cfg.gather, &|_| {}).unwrap().image();
+    let fast = gather::cpu(&scene, &vpls, &cfg.gather, &|_| {})
+        .unwrap()
+        .image();
     let opts = ShadeOptions {
         specular_chains: false,
     };
-    let general = gather_general(&scene, &vpls, &cfg.gather, &opts, &|_| {})
-        .unwrap()
-        .image();
+    let general = general(&scene, &vpls, &cfg.gather, opts).image();
     for (a, b) in fast.pixels.iter().zip(&general.pixels) {
         assert!(
             (*a - *b).abs().max_element() <= 1e-4 * a.max_element().max(1e-3),
@@ -263,16 +273,14 @@ fn general_gather_reproduces_the_lambertian_fast_path() {
         );
     }
     // Mirror chains on a scene without mirrors change nothing.
-    let chained = gather_general(
+    let chained = general(
         &scene,
         &vpls,
         &cfg.gather,
-        &ShadeOptions {
+        ShadeOptions {
             specular_chains: true,
         },
-        &|_| {},
     )
-    .unwrap()
     .image();
     assert_eq!(chained.pixels, general.pixels);
 }
@@ -445,8 +453,8 @@ fn culling_facing_away_vpls_changes_nothing_they_could_light() {
     let (culled, report) = cull(&scene, &vpls, &s).unwrap();
     assert!(report.facing_away > 0, "{report:?}");
     assert_eq!(report.kept(), culled.vpls.len());
-    let full = gather(&scene, &vpls, &cfg.gather, &|_| {}).unwrap();
-    let part = gather(&scene, &culled, &cfg.gather, &|_| {}).unwrap();
+    let full = gather::cpu(&scene, &vpls, &cfg.gather, &|_| {}).unwrap();
+    let part = gather::cpu(&scene, &culled, &cfg.gather, &|_| {}).unwrap();
     // Without compensation the culled VPLs contributed exactly nothing.
     assert_eq!(full.image().pixels, part.image().pixels);
     assert!(part.shadow_rays <= full.shadow_rays);
@@ -457,7 +465,7 @@ fn threshold_culling_reports_the_energy_it_drops() {
     let scene = radiosity::cornell_box().unwrap();
     let cfg = config(512, 16, 4, 2, false);
     let vpls = radiosity::walk(&scene, &cfg).unwrap();
-    let full = gather(&scene, &vpls, &cfg.gather, &|_| {}).unwrap();
+    let full = gather::cpu(&scene, &vpls, &cfg.gather, &|_| {}).unwrap();
     let mut prev = (0usize, 0.0f64);
     for t in [0.05, 0.2, 0.5] {
         let s = CullSettings {
@@ -468,7 +476,7 @@ fn threshold_culling_reports_the_energy_it_drops() {
         let (culled, r) = cull(&scene, &vpls, &s).unwrap();
         assert!(r.below_threshold >= prev.0 && r.threshold_energy_fraction >= prev.1);
         prev = (r.below_threshold, r.threshold_energy_fraction);
-        let part = gather(&scene, &culled, &cfg.gather, &|_| {}).unwrap();
+        let part = gather::cpu(&scene, &culled, &cfg.gather, &|_| {}).unwrap();
         let lost = 1.0 - part.kept_energy / full.kept_energy;
         eprintln!(
             "threshold {t}: culled {} of {} VPLs, reported {:.4}, measured {:.4}",

@@ -2,8 +2,8 @@
 
 mod common;
 
+use radiosity::gather;
 use radiosity::glam::Vec3;
-use radiosity::render::gather;
 use radiosity::vpl::{Vpl, VplSet};
 use radiosity::{
     AntiAliasing, Camera, Error, GatherSettings, Material, RenderConfig, SceneBuilder,
@@ -57,7 +57,7 @@ fn vpls_on_edges_and_corners_give_finite_pixels() {
             compensate: false,
             interleave: 1,
         };
-        let im = gather(&scene, &set, &s, &|_| {}).unwrap().image();
+        let im = gather::cpu(&scene, &set, &s, &|_| {}).unwrap().image();
         assert!(im.is_finite(), "{aa:?}");
         let s = GatherSettings {
             clamp: Some(30.0),
@@ -65,7 +65,7 @@ fn vpls_on_edges_and_corners_give_finite_pixels() {
             ..s
         };
         assert!(
-            gather(&scene, &set, &s, &|_| {})
+            gather::cpu(&scene, &set, &s, &|_| {})
                 .unwrap()
                 .image()
                 .is_finite()
@@ -92,7 +92,7 @@ fn renders_are_deterministic_and_partial_renders_merge_exactly() {
         cfg.gather.passes = 4;
         assert!(cfg.gather.compensate);
         let vpls = radiosity::walk(&scene, &cfg).unwrap();
-        let full = gather(&scene, &vpls, &cfg.gather, &|_| {}).unwrap();
+        let full = gather::cpu(&scene, &vpls, &cfg.gather, &|_| {}).unwrap();
         assert!(
             full.compensated_energy > 0.0,
             "{name}: compensation never ran"
@@ -101,7 +101,7 @@ fn renders_are_deterministic_and_partial_renders_merge_exactly() {
             .num_threads(1)
             .build()
             .unwrap();
-        let again = one.install(|| gather(&scene, &vpls, &cfg.gather, &|_| {}).unwrap());
+        let again = one.install(|| gather::cpu(&scene, &vpls, &cfg.gather, &|_| {}).unwrap());
         assert_eq!(
             full.image(),
             again.image(),
@@ -113,7 +113,7 @@ fn renders_are_deterministic_and_partial_renders_merge_exactly() {
             .map(|r| {
                 let mut g = cfg.gather.clone();
                 g.vpl_range = Some(r);
-                gather(&scene, &vpls, &g, &|_| {}).unwrap()
+                gather::cpu(&scene, &vpls, &g, &|_| {}).unwrap()
             })
             .collect();
         let merged = radiosity::Accumulation::merge(&parts).unwrap();
@@ -269,7 +269,7 @@ fn absurd_settings_are_refused() {
         };
         assert!(
             matches!(
-                gather(&scene, &vpls, &s, &|_| {}),
+                gather::cpu(&scene, &vpls, &s, &|_| {}),
                 Err(Error::InvalidSetting { .. })
             ),
             "{w}×{h}"
@@ -281,14 +281,14 @@ fn absurd_settings_are_refused() {
         vpl_range: Some(0..1000),
         ..GatherSettings::default()
     };
-    assert!(gather(&scene, &vpls, &s, &|_| {}).is_err());
+    assert!(gather::cpu(&scene, &vpls, &s, &|_| {}).is_err());
     let s = GatherSettings {
         width: 4,
         height: 4,
         passes: 0,
         ..GatherSettings::default()
     };
-    assert!(gather(&scene, &vpls, &s, &|_| {}).is_err());
+    assert!(gather::cpu(&scene, &vpls, &s, &|_| {}).is_err());
     assert!(
         radiosity::walk(
             &scene,
@@ -302,4 +302,42 @@ fn absurd_settings_are_refused() {
         )
         .is_err()
     );
+}
+
+#[test]
+fn a_hand_built_vpl_set_with_an_unrecorded_depth_is_a_typed_error_for_every_gatherer() {
+    // Depth 2, but the set records counts for depths 0 and 1 only: no gatherer may index
+    // past the counts (the general gatherer once did, and panicked).
+    let vpl = |depth: u32| Vpl {
+        position: Vec3::new(278.0, 300.0, 279.0),
+        normal: -Vec3::Y,
+        incoming: Vec3::Y,
+        power: Vec3::splat(1e3),
+        incident: Vec3::splat(1e3),
+        material: 0,
+        path: 0,
+        depth,
+    };
+    let set = VplSet {
+        vpls: vec![vpl(0), vpl(1), vpl(2)],
+        depth_counts: vec![1, 1],
+        absorption: 0.5,
+    };
+    let s = GatherSettings {
+        width: 4,
+        height: 4,
+        passes: 2,
+        interleave: 1,
+        ..GatherSettings::default()
+    };
+    for name in ["cornell", "cornell-glossy", "cornell-mirror"] {
+        let scene = radiosity::cornell::cornell_variant(name).unwrap();
+        let e = gather::cpu(&scene, &set, &s, &|_| {}).unwrap_err();
+        assert!(
+            matches!(e, Error::InvalidSetting { name: "vpls", .. })
+                && e.to_string().contains("depth 2"),
+            "{name}: {e}"
+        );
+    }
+    assert_eq!(set.power_by_depth().len(), 2);
 }

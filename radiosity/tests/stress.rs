@@ -3,8 +3,8 @@
 //! 8192×8192 images. Run with `--nocapture` to see the measured figures
 //! (docs/robustness.md lists them).
 
+use radiosity::gather;
 use radiosity::glam::Vec3;
-use radiosity::render::gather;
 use radiosity::vpl::{Vpl, VplSet};
 use radiosity::{
     Accumulation, AntiAliasing, Camera, Error, GatherSettings, Image, Material, MaterialId,
@@ -99,14 +99,14 @@ fn a_million_vpls_accumulate_without_drift() {
     };
     let s = settings(4, 4, 1);
     let t = std::time::Instant::now();
-    let one = gather(&scene, &set, &s, &|_| {}).unwrap().image();
+    let one = gather::cpu(&scene, &set, &s, &|_| {}).unwrap().image();
     let parts: Vec<Accumulation> = (0..n)
         .map(|k| {
             let s = GatherSettings {
                 vpl_range: Some(k * n..(k + 1) * n),
                 ..s.clone()
             };
-            gather(&scene, &set, &s, &|_| {}).unwrap()
+            gather::cpu(&scene, &set, &s, &|_| {}).unwrap()
         })
         .collect();
     let merged = Accumulation::merge(&parts).unwrap().image();
@@ -159,7 +159,7 @@ fn vpls_on_top_of_the_shaded_point_stay_finite_and_bounded() {
         vpls,
         absorption: 0.5,
     };
-    let unclamped = gather(&scene, &set, &settings(w, h, 1), &|_| {})
+    let unclamped = gather::cpu(&scene, &set, &settings(w, h, 1), &|_| {})
         .unwrap()
         .image();
     assert!(unclamped.is_finite());
@@ -168,7 +168,7 @@ fn vpls_on_top_of_the_shaded_point_stay_finite_and_bounded() {
         clamp: Some(clamp),
         ..settings(w, h, 1)
     };
-    let clamped = gather(&scene, &set, &s, &|_| {}).unwrap().image();
+    let clamped = gather::cpu(&scene, &set, &s, &|_| {}).unwrap().image();
     assert!(clamped.is_finite());
     // Each VPL adds at most ρ/π² · power · bound (bound = clamp / D²); the emission seen directly
     // adds at most the largest radiance.
@@ -363,7 +363,7 @@ fn grazing_camera_rays_and_grazing_vpls_give_no_acne() {
         absorption: 0.5,
     };
     let (w, h) = (16, 16);
-    let image = gather(&scene, &set, &settings(w, h, 1), &|_| {})
+    let image = gather::cpu(&scene, &set, &settings(w, h, 1), &|_| {})
         .unwrap()
         .image();
     assert!(image.is_finite());
@@ -397,8 +397,10 @@ fn one_pixel_images_render_and_see_the_centre_ray() {
     cfg.walk.paths = 64;
     cfg.gather = settings(1, 1, 4);
     let vpls = radiosity::walk(&scene, &cfg).unwrap();
-    let one = gather(&scene, &vpls, &cfg.gather, &|_| {}).unwrap().image();
-    let nine = gather(&scene, &vpls, &settings(3, 3, 4), &|_| {})
+    let one = gather::cpu(&scene, &vpls, &cfg.gather, &|_| {})
+        .unwrap()
+        .image();
+    let nine = gather::cpu(&scene, &vpls, &settings(3, 3, 4), &|_| {})
         .unwrap()
         .image();
     assert!(one.is_finite() && one.get(0, 0).min_element() > 0.0);

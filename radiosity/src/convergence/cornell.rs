@@ -91,10 +91,7 @@ fn nominal_vpls(scene: &Scene, paths: u32) -> Result<u64> {
         paths,
         ..WalkSettings::default()
     };
-    let rho = crate::vpl::resolve_absorption(scene, &walk)?;
-    Ok(crate::vpl::depth_counts(paths, rho, walk.max_bounces)
-        .iter()
-        .sum())
+    Ok(crate::vpl::WalkPlan::new(scene, &walk)?.max_vpls())
 }
 
 /// Relative RMSE of `x` against the reference, over all pixels and over `mask`.
@@ -340,7 +337,7 @@ impl TimeStudy {
         }
     }
 
-    /// The full study of the issue: 256×256, IR with 16 … 16384 paths, the path tracer at
+    /// The full study: 256×256, IR with 16 … 16384 paths, the path tracer at
     /// 1 … 1024 spp, an 8192-spp reference (about 1 % relative noise, which the error
     /// subtracts; computed once, then cached).
     pub fn full() -> Self {
@@ -432,18 +429,14 @@ impl TimeStudy {
             )?;
         }
         if !self.gpu_paths.is_empty() {
-            let mut gpu = crate::gpu::GpuRenderer::new()?;
+            let mut gpu = crate::gpu_gather::GpuGather::new(Default::default())?;
             for &paths in &self.gpu_paths {
-                let mut cfg = config(paths);
-                cfg.gather.compensate = false;
+                let cfg = config(paths);
+                // The defaults, less what the GPU gatherer does not have (compensation).
+                let fitted = crate::gather::fit(&gpu, scene, &cfg.gather)?;
                 let t = Instant::now();
                 let vpls = crate::walk(scene, &cfg)?;
-                let acc = gpu.gather(
-                    scene,
-                    &vpls,
-                    &cfg.gather,
-                    &crate::gpu::GpuSettings::default(),
-                )?;
+                let acc = crate::gather::run(&mut gpu, scene, &vpls, &fitted.settings, &|_| {})?;
                 let image = acc.image();
                 push(
                     "ir-gpu",

@@ -1,0 +1,329 @@
+//! The CPU gatherer for scenes beyond Lambertian: glossy BRDFs at both ends of every VPL
+//! connection and ideal-mirror chains. [`crate::gather::cpu_for`] picks it only for a scene with
+//! a glossy or a mirror material; Lambertian scenes keep [`super::LambertianGather`] (which
+//! gives the same image, up to float rounding: `tests/materials.rs` checks it).
+//!
+//! Per camera ray and pass:
+//! * the ray follows mirror reflections (throughput × the mirror's reflectance, at most
+//!   [`crate::mirror::MAX_MIRROR_CHAIN`] in a row) to the first diffuse or glossy hit `x`;
+//! * every VPL `v` of the pass's slice contributes `f_x(ω_v, ω_o) · I_v · min(G, bound) · V`,
+//!   with `I_v = power/π + incident · f_s,v(ω_in,v, −ω_v)`: the VPL's own glossy lobe evaluated
+//!   towards `x` ("delayed last BRDF evaluation");
+//! * the light the clamp removed is added back by Kollig–Keller compensation, as in the
+//!   Lambertian gatherer but with BRDF-sampled rays and `f·cos/pdf` weights;
+//! * with mirrors in the scene, one BRDF-sampled ray per hit and pass estimates the light
+//!   arriving *via mirrors* (which no straight shadow ray to a VPL can carry): if it hits a
+//!   mirror, the chain is followed to `y` and `f cos/pdf · L_y` is added, `L_y` being the pass's
+//!   VPL radiance at `y` towards the chain plus `Le/M`. This is what shows the luminaire and
+//!   its caustics in and through a mirror. Light that needs two such mirror detours (x ← mirror
+//!   ← y ← mirror ← z) is not counted.
+//!
+//! It does not interleave: its [`Capabilities`] say so, and [`super::fit`] runs it with
+//! `interleave = 1`.
+
+use super::compensation::compensate_brdf;
+use super::offsets::SubPixel;
+use super::point::{ShadeVpl, shade_point};
+use super::{Accumulation, Capabilities, GatherSettings, Gatherer, Job, Materials, Progress};
+use crate::brdf::{Brdf, Specular};
+use crate::camera::CameraFrame;
+use crate::error::Result;
+use crate::gather::accumulation::RowStats;
+use crate::geometry::mean3;
+use crate::geometry::{Ray, offset_origin};
+use crate::hash::keyed_unit2;
+use crate::mirror::follow_mirrors;
+use crate::scene::{Scene, SurfaceHit};
+use glam::{DVec3, Vec3};
+use rayon::prelude::*;
+
+/// Salt of the via-mirror rays' hash (ASCII "mirrors!").
+const MIRROR_SALT: u64 = 0x6d69_7272_6f72_7321;
+
+/// Which parts of the general shading loop run (each is skipped where the scene does not
+/// need it; the bench switches them to measure what a skip saves).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ShadeOptions {
+    /// Follow camera rays through mirrors and trace the via-mirror ray at each hit.
+    pub specular_chains: bool,
+}
+
+impl ShadeOptions {
+    /// What `scene` needs: specular chains only if it has a mirror.
+    pub fn for_scene(scene: &Scene) -> Self {
+        Self {
+            specular_chains: scene.has_mirror(),
+        }
+    }
+}
+
+/// The CPU gatherer for any material (glossy lobes, mirror chains; see the module).
+///
+/// ```
+/// use radiosity::gather::{self, GeneralGather};
+/// use radiosity::{RenderConfig, WalkSettings, walk};
+/// let scene = radiosity::cornell::cornell_variant("cornell-mirror")?;
+/// let mut cfg = RenderConfig { walk: WalkSettings { paths: 32, ..Default::default() }, ..Default::default() };
+/// cfg.gather.width = 8;
+/// cfg.gather.height = 8;
+/// cfg.gather.passes = 4;
+/// cfg.gather.interleave = 1; // this gatherer does not interleave
+/// let vpls = walk(&scene, &cfg)?;
+/// let acc = gather::run(&mut GeneralGather::for_scene(&scene), &scene, &vpls, &cfg.gather, &|_| {})?;
+/// assert!(acc.image().is_finite());
+/// # Ok::<(), radiosity::Error>(())
+/// ```
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct GeneralGather {
+    /// Which parts of the shading loop run.
+    pub options: ShadeOptions,
+}
+
+impl GeneralGather {
+    /// The gatherer with the parts `scene` needs.
+    pub fn for_scene(scene: &Scene) -> Self {
+        Self {
+            options: ShadeOptions::for_scene(scene),
+        }
+    }
+}
+
+impl Gatherer for GeneralGather {
+    fn name(&self) -> &'static str {
+        "cpu-general"
+    }
+
+    fn capabilities(&self) -> Capabilities {
+        Capabilities {
+            materials: Materials::All,
+            compensation: true,
+            interleave: false,
+            stratified: true,
+        }
+    }
+
+    fn gather(&mut self, job: &Job, progress: Progress) -> Result<Accumulation> {
+        let slices = Slices::new(job);
+        let s = job.settings;
+        let diag = job.scene.bounds().diagonal();
+        let ctx = Shading {
+            scene: job.scene,
+            s,
+            frame: job.scene.camera().frame(s.width, s.height)?,
+            jitter: SubPixel::new(s)?,
+            slices: &slices,
+            bound: s.clamp.map_or(f32::INFINITY, |c| c / (diag * diag)),
+            eps: job.scene.ray_epsilon(),
+            chains: self.options.specular_chains,
+            passes: s.passes as usize,
+        };
+        let w = s.width;
+        let mut vpl_sum = vec![DVec3::ZERO; w * s.height];
+        let mut emitted_sum = vec![DVec3::ZERO; w * s.height];
+        let stats: Vec<RowStats> = vpl_sum
+            .par_chunks_mut(w)
+            .zip(emitted_sum.par_chunks_mut(w))
+            .enumerate()
+            .map(|(row, (vrow, erow))| {
+                let mut st = (0.0f64, 0.0f64, 0.0f64, 0u64);
+                for col in 0..w {
+                    (vrow[col], erow[col]) = ctx.pixel(row, col, &mut st);
+                }
+                progress(1);
+                st
+            })
+            .collect();
+        Ok(Accumulation::from_rows(
+            s,
+            job.range.clone(),
+            job.vpls.vpls.len(),
+            vpl_sum,
+            emitted_sum,
+            &stats,
+        ))
+    }
+}
+
+/// The VPLs of the range, per pass, as the loop reads them, and which passes' emission terms
+/// this part of a VPL-range split adds.
+struct Slices {
+    slices: Vec<Vec<ShadeVpl>>,
+    /// The emission terms of compensation and of the via-mirror rays are not sums over VPLs:
+    /// one part of a VPL-range split adds them per pass, the part holding the pass's first
+    /// shaded VPL, or the part at 0 for a pass without any.
+    owns_emission: Vec<bool>,
+}
+
+impl Slices {
+    fn new(job: &Job) -> Self {
+        let (scene, vpls, range) = (job.scene, job.vpls, &job.range);
+        let shaded = |v: &crate::vpl::Vpl| v.power != Vec3::ZERO || v.incident != Vec3::ZERO;
+        let m = job.slicing.passes();
+        let mut slices: Vec<Vec<ShadeVpl>> = vec![Vec::new(); m];
+        let mut owns_emission = vec![range.start == 0; m];
+        for (k, pass) in job.slicing.iter() {
+            if let Some(&first) = pass.iter().find(|&&i| shaded(&vpls.vpls[i as usize])) {
+                owns_emission[k] = range.contains(&(first as usize));
+            }
+            for &i in pass {
+                let v = &vpls.vpls[i as usize];
+                if !range.contains(&(i as usize)) || !shaded(v) {
+                    continue;
+                }
+                let (lobe_reflectance, lobe_exponent) =
+                    match scene.materials().get(v.material as usize) {
+                        Some(mat) => match mat.specular {
+                            Specular::Glossy {
+                                reflectance,
+                                exponent,
+                            } if v.incident != Vec3::ZERO => (reflectance, exponent),
+                            _ => (Vec3::ZERO, 0.0),
+                        },
+                        None => (Vec3::ZERO, 0.0),
+                    };
+                slices[k].push(ShadeVpl {
+                    position: v.position,
+                    normal: v.normal,
+                    power: v.power,
+                    incident: v.incident,
+                    incoming: v.incoming,
+                    lobe_reflectance,
+                    lobe_exponent,
+                });
+            }
+        }
+        Self {
+            slices,
+            owns_emission,
+        }
+    }
+}
+
+/// What every pixel of one gather shares.
+struct Shading<'a> {
+    scene: &'a Scene,
+    s: &'a GatherSettings,
+    frame: CameraFrame,
+    jitter: SubPixel,
+    slices: &'a Slices,
+    bound: f32,
+    eps: f32,
+    chains: bool,
+    passes: usize,
+}
+
+impl Shading<'_> {
+    /// One pixel's VPL and emitted radiance sums over the passes; adds its energy statistics
+    /// to `st`.
+    fn pixel(&self, row: usize, col: usize, st: &mut RowStats) -> (DVec3, DVec3) {
+        let (scene, s, bound, eps, m) = (self.scene, self.s, self.bound, self.eps, self.passes);
+        let pixel = (row * s.width + col) as u64;
+        let mut vacc = DVec3::ZERO;
+        let mut eacc = DVec3::ZERO;
+        let shift = self.jitter.shift(pixel);
+        for (k, slice) in self.slices.slices.iter().enumerate() {
+            let off = self.jitter.offset(pixel, shift, k);
+            let ray = self.frame.ray(col as f32 + off.x, row as f32 + off.y);
+            let mut thr = Vec3::ONE;
+            let found = if self.chains {
+                follow_mirrors(scene, ray, &mut thr)
+            } else {
+                scene.intersect(&ray, f32::INFINITY).map(|h| (h, ray))
+            };
+            let Some((hit, ray)) = found else {
+                continue;
+            };
+            let mat = scene.material(hit.material);
+            if hit.front_face {
+                eacc += (thr * mat.emission).as_dvec3();
+            }
+            let brdf = mat.brdf();
+            if (brdf.diffuse == Vec3::ZERO && !brdf.is_glossy()) || brdf.is_mirror() {
+                continue;
+            }
+            let wo = -ray.dir.normalize();
+            let key = [s.seed, pixel, k as u64];
+            let owns = self.slices.owns_emission[k];
+            if !slice.is_empty() {
+                let (acc, removed, n) = shade_point(scene, &hit, wo, &brdf, slice, bound, eps);
+                st.3 += n;
+                let c = thr * acc;
+                st.0 += f64::from(mean3(c));
+                st.1 += f64::from(mean3(thr * removed));
+                let mut c = c.as_dvec3();
+                if s.compensate && bound.is_finite() {
+                    let (comp, n) =
+                        compensate_brdf(scene, &hit, wo, brdf, slice, bound, eps, m, owns, key);
+                    st.3 += n;
+                    let comp = (thr * comp).as_dvec3();
+                    st.2 += (comp.x + comp.y + comp.z) / 3.0;
+                    c += comp;
+                }
+                vacc += c;
+            }
+            if self.chains {
+                let (l, n) = via_mirror(scene, &hit, wo, &brdf, slice, bound, eps, m, owns, key);
+                st.3 += n;
+                vacc += (thr * l).as_dvec3();
+            }
+        }
+        (vacc, eacc)
+    }
+}
+
+/// Light arriving at the hit via mirrors: one BRDF-sampled ray; if its first hit is a mirror,
+/// the chain is followed to `y` and `f cos/pdf · ρ_chain · L(y)` returned, `L(y)` being the
+/// slice's VPL radiance at `y` towards the chain plus `Le/M`.
+#[allow(clippy::too_many_arguments)]
+fn via_mirror(
+    scene: &Scene,
+    hit: &SurfaceHit,
+    wo: Vec3,
+    brdf: &Brdf,
+    slice: &[ShadeVpl],
+    bound: f32,
+    eps: f32,
+    passes: usize,
+    emission: bool,
+    key: [u64; 3],
+) -> (Vec3, u64) {
+    let Some(smp) = brdf.sample(hit.normal, wo, keyed_unit2(key, 0, MIRROR_SALT)) else {
+        return (Vec3::ZERO, 0);
+    };
+    let ray = Ray::new(
+        offset_origin(hit.position, hit.normal, smp.dir, eps),
+        smp.dir,
+    );
+    let Some(first) = scene.intersect(&ray, f32::INFINITY) else {
+        return (Vec3::ZERO, 0);
+    };
+    let Specular::Mirror { reflectance } = scene.material(first.material).specular else {
+        return (Vec3::ZERO, 1); // straight light: the VPLs carry it
+    };
+    let mut thr = smp.weight * reflectance;
+    let dir = crate::brdf::reflect(-smp.dir, first.normal);
+    let next = Ray::new(offset_origin(first.position, first.normal, dir, eps), dir);
+    let Some((y, last)) = follow_mirrors(scene, next, &mut thr) else {
+        return (Vec3::ZERO, 1);
+    };
+    let my = scene.material(y.material);
+    let mut ly = Vec3::ZERO;
+    if emission && y.front_face {
+        ly += my.emission / passes as f32;
+    }
+    let mut rays = 1;
+    if !slice.is_empty() {
+        let (acc, _, n) = shade_point(
+            scene,
+            &y,
+            -last.dir.normalize(),
+            &my.brdf(),
+            slice,
+            bound,
+            eps,
+        );
+        rays += n;
+        ly += acc;
+    }
+    (thr * ly, rays)
+}

@@ -1,0 +1,255 @@
+//! The CPU gatherer of Lambertian scenes (the fast path): every camera ray's first hit gathers
+//! the light of its pass's VPL slice (shadow ray, Lambertian BRDF, clamped geometry term), and
+//! the luminaire is seen directly. It interleaves ([`super::interleave`]) and compensates the
+//! clamp ([`super::compensation`]).
+
+use super::accumulation::RowStats;
+use super::compensation::compensate_diffuse;
+use super::interleave::{interleave_filter, on_one_plane};
+use super::offsets::SubPixel;
+use super::point::{GatherVpl, gather_point};
+use super::{Accumulation, Capabilities, GatherSettings, Gatherer, Job, Materials, Progress};
+use crate::camera::CameraFrame;
+use crate::error::Result;
+use crate::geometry::mean3;
+use crate::scene::{Scene, SurfaceHit};
+use glam::{DVec3, Vec3};
+use rayon::prelude::*;
+use std::f32::consts::PI;
+
+/// The CPU gatherer of Lambertian scenes.
+///
+/// ```
+/// use radiosity::gather::{self, LambertianGather};
+/// use radiosity::{RenderConfig, WalkSettings, cornell_box, walk};
+/// let scene = cornell_box()?;
+/// let mut cfg = RenderConfig { walk: WalkSettings { paths: 32, ..Default::default() }, ..Default::default() };
+/// cfg.gather.width = 8;
+/// cfg.gather.height = 8;
+/// cfg.gather.passes = 4;
+/// let vpls = walk(&scene, &cfg)?;
+/// let acc = gather::run(&mut LambertianGather, &scene, &vpls, &cfg.gather, &|_| {})?;
+/// assert!(acc.is_complete() && acc.image().is_finite());
+/// # Ok::<(), radiosity::Error>(())
+/// ```
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct LambertianGather;
+
+impl Gatherer for LambertianGather {
+    fn name(&self) -> &'static str {
+        "cpu-lambertian"
+    }
+
+    fn capabilities(&self) -> Capabilities {
+        Capabilities {
+            materials: Materials::Lambertian,
+            compensation: true,
+            interleave: true,
+            stratified: true,
+        }
+    }
+
+    fn gather(&mut self, job: &Job, progress: Progress) -> Result<Accumulation> {
+        gather(job, progress)
+    }
+}
+
+/// Per pass and interleaving subset: the VPLs of the range, and whether this part of a
+/// VPL-range split owns the subset's emission term.
+struct Subsets {
+    slices: Vec<Vec<Vec<GatherVpl>>>,
+    /// The compensation's emission term (a compensation path that lands on the luminaire) is
+    /// not a sum over VPLs: exactly one part of a VPL-range split must add it for each subset,
+    /// or merged parts would count it once per part. The part holding the subset's first VPL
+    /// (in walk order) owns it; a subset without VPLs belongs to the part at 0.
+    owns_emission: Vec<Vec<bool>>,
+}
+
+impl Subsets {
+    /// Every pass's slice split into `n²` subsets: every `n²`-th VPL of the slice in walk
+    /// order, so each subset is itself a stratified sample, its power scaled by `n²`.
+    fn new(job: &Job) -> Self {
+        let il = job.settings.interleave as usize;
+        let subsets = il * il;
+        let m = job.slicing.passes();
+        let range = &job.range;
+        let mut slices: Vec<Vec<Vec<GatherVpl>>> = vec![vec![Vec::new(); subsets]; m];
+        let mut owns_emission = vec![vec![range.start == 0; subsets]; m];
+        for (k, pass) in job.slicing.iter() {
+            for (j, &i) in pass.iter().enumerate() {
+                let i = i as usize;
+                if j < subsets {
+                    owns_emission[k][j] = range.contains(&i);
+                }
+                let v = &job.vpls.vpls[i];
+                if !range.contains(&i) || v.power == Vec3::ZERO {
+                    continue;
+                }
+                slices[k][j % subsets].push(GatherVpl {
+                    position: v.position,
+                    normal: v.normal,
+                    power: v.power * subsets as f32,
+                });
+            }
+        }
+        Self {
+            slices,
+            owns_emission,
+        }
+    }
+}
+
+/// What the interleaving filter needs of one pixel: `Σ_k ρ_k`, and its surface (point,
+/// normal) if all its primary hits lie on one plane.
+type PixelGeometry = (Vec3, Option<(Vec3, Vec3)>);
+
+/// What every pixel of one gather shares.
+struct Shading<'a> {
+    scene: &'a Scene,
+    s: &'a GatherSettings,
+    frame: CameraFrame,
+    jitter: SubPixel,
+    subsets: Subsets,
+    bound: f32,
+    eps: f32,
+    plane_tol: f32,
+    passes: usize,
+}
+
+/// Gathers the VPLs into an image. Deterministic: every pixel is computed independently in a
+/// fixed order, so the result does not depend on the thread count.
+fn gather(job: &Job, progress: Progress) -> Result<Accumulation> {
+    let (scene, s) = (job.scene, job.settings);
+    let diag = scene.bounds().diagonal();
+    let ctx = Shading {
+        scene,
+        s,
+        frame: scene.camera().frame(s.width, s.height)?,
+        jitter: SubPixel::new(s)?,
+        subsets: Subsets::new(job),
+        bound: s.clamp.map_or(f32::INFINITY, |c| c / (diag * diag)),
+        eps: scene.ray_epsilon(),
+        plane_tol: 1e-3 * diag,
+        passes: s.passes as usize,
+    };
+    let il = s.interleave as usize;
+    let w = s.width;
+    let mut vpl_sum = vec![DVec3::ZERO; w * s.height];
+    let mut emitted_sum = vec![DVec3::ZERO; w * s.height];
+    let rows: Vec<(RowStats, Vec<PixelGeometry>)> = vpl_sum
+        .par_chunks_mut(w)
+        .zip(emitted_sum.par_chunks_mut(w))
+        .enumerate()
+        .map(|(row, (vrow, erow))| {
+            let mut geometry = Vec::with_capacity(if il > 1 { w } else { 0 });
+            let mut hits = Vec::with_capacity(ctx.passes);
+            let mut st = (0.0f64, 0.0f64, 0.0f64, 0u64);
+            for col in 0..w {
+                let (v, e, g) = ctx.pixel(row, col, &mut hits, &mut st);
+                (vrow[col], erow[col]) = (v, e);
+                if il > 1 {
+                    geometry.push(g);
+                }
+            }
+            progress(1);
+            (st, geometry)
+        })
+        .collect();
+    let (stats, geometry): (Vec<_>, Vec<Vec<PixelGeometry>>) = rows.into_iter().unzip();
+    if il > 1 {
+        let (albedo, surface): (Vec<Vec3>, Vec<_>) = geometry.into_iter().flatten().unzip();
+        vpl_sum = interleave_filter(&vpl_sum, &albedo, &surface, w, il / 2, ctx.plane_tol);
+    }
+    Ok(Accumulation::from_rows(
+        s,
+        job.range.clone(),
+        job.vpls.vpls.len(),
+        vpl_sum,
+        emitted_sum,
+        &stats,
+    ))
+}
+
+impl Shading<'_> {
+    /// One pixel: its VPL and emitted radiance sums over the passes and what the interleaving
+    /// filter needs of it; adds its energy statistics to `st`. `hits` is scratch space.
+    fn pixel(
+        &self,
+        row: usize,
+        col: usize,
+        hits: &mut Vec<Option<SurfaceHit>>,
+        st: &mut RowStats,
+    ) -> (DVec3, DVec3, PixelGeometry) {
+        let (scene, s, m) = (self.scene, self.s, self.passes);
+        let il = s.interleave as usize;
+        let subsets = il * il;
+        let pixel = (row * s.width + col) as u64;
+        let mut vacc = DVec3::ZERO;
+        let mut eacc = DVec3::ZERO;
+        let shift = self.jitter.shift(pixel);
+        let subset = (row % il) * il + col % il;
+        // Primary hits of every pass first: interleaving only applies to a pixel whose
+        // samples all land on one plane. A pixel crossed by an edge gathers every subset
+        // instead (at full cost; few pixels are), since the filter must not mix the light of
+        // two surfaces.
+        hits.clear();
+        for k in 0..m {
+            let off = self.jitter.offset(pixel, shift, k);
+            let ray = self.frame.ray(col as f32 + off.x, row as f32 + off.y);
+            hits.push(scene.intersect(&ray, f32::INFINITY));
+        }
+        let first = hits.first().copied().flatten();
+        let uniform = il > 1 && on_one_plane(hits, self.plane_tol);
+        let (own, scale) = if il == 1 || uniform {
+            (subset..subset + 1, 1.0)
+        } else {
+            (0..subsets, 1.0 / subsets as f64)
+        };
+        let compensating = s.compensate && self.bound.is_finite();
+        let mut asum = Vec3::ZERO;
+        for (k, (pass, hit)) in self.subsets.slices.iter().zip(hits.iter()).enumerate() {
+            let Some(hit) = hit else { continue };
+            let mat = scene.material(hit.material);
+            if hit.front_face {
+                eacc += mat.emission.as_dvec3();
+            }
+            asum += mat.reflectance;
+            if mat.reflectance == Vec3::ZERO {
+                continue;
+            }
+            let f = mat.reflectance / (PI * PI);
+            let owners = &self.subsets.owns_emission[k][own.clone()];
+            for (slice, &owns) in pass[own.clone()].iter().zip(owners) {
+                if slice.is_empty() && !(compensating && owns) {
+                    continue;
+                }
+                let (acc, removed, nrays) =
+                    gather_point(scene, hit.position, hit.normal, slice, self.bound, self.eps);
+                st.3 += nrays;
+                // Lambertian BRDF ρ/π at x, VPL radiant intensity power·cos/π.
+                let mut c = (acc * f).as_dvec3() * scale;
+                st.0 += (c.x + c.y + c.z) / 3.0;
+                st.1 += f64::from(mean3(removed * f)) * scale;
+                if compensating {
+                    let (comp, nrays) = compensate_diffuse(
+                        scene,
+                        hit,
+                        slice,
+                        self.bound,
+                        self.eps,
+                        m,
+                        owns,
+                        [s.seed, pixel, k as u64],
+                    );
+                    st.3 += nrays;
+                    let comp = comp.as_dvec3() * scale;
+                    st.2 += (comp.x + comp.y + comp.z) / 3.0;
+                    c += comp;
+                }
+                vacc += c;
+            }
+        }
+        let surface = first.filter(|_| uniform).map(|f| (f.position, f.normal));
+        (vacc, eacc, (asum, surface))
+    }
+}

@@ -1,0 +1,130 @@
+//! Sub-pixel offsets of the passes.
+//!
+//! With [`AntiAliasing::Hammersley`] pass `k` shifts the whole image by point `k` of a jittered
+//! Hammersley set of `M` points (Keller's accumulation-buffer jitter); with
+//! [`AntiAliasing::Stratified`] each pixel has its own jittered grid of `M` strata, visited in
+//! a per-pixel rotated order; with [`AntiAliasing::None`] every pass goes through the pixel
+//! centre. Every gatherer takes its offsets from here, so their images agree pass by pass.
+
+use super::{AntiAliasing, GatherSettings};
+use crate::error::Result;
+use crate::hash::{hash3, unit2};
+use glam::Vec2;
+use sampling::Sequence;
+
+/// The whole-image sub-pixel offset of each pass: jittered-Hammersley point k for pass k, the
+/// pixel centre without anti-aliasing, and nothing for stratified sampling (which draws its
+/// offsets per pixel, see [`SubPixel`]).
+pub(crate) fn pass_offsets(s: &GatherSettings) -> Result<Vec<Vec2>> {
+    let m = s.passes as usize;
+    Ok(match s.aa {
+        AntiAliasing::Hammersley => {
+            let jh = sampling::JitteredHammersley::new(m as u64, s.seed)?;
+            (0..m as u64)
+                .map(|k| Vec2::new(jh.sample_f32(k, 0), jh.sample_f32(k, 1)))
+                .collect()
+        }
+        AntiAliasing::None => vec![Vec2::splat(0.5); m],
+        AntiAliasing::Stratified => Vec::new(),
+    })
+}
+
+/// The most square `a × b = m` grid (`a ≤ b`).
+fn strata_grid(m: usize) -> (usize, usize) {
+    let mut a = (m as f64).sqrt() as usize;
+    while a > 1 && !m.is_multiple_of(a) {
+        a -= 1;
+    }
+    let a = a.max(1);
+    (a, m / a)
+}
+
+/// A jittered point in stratum `s` of the `a × b` grid.
+fn stratified_offset((a, b): (usize, usize), s: usize, seed: u64, pixel: u64, k: u64) -> Vec2 {
+    let j = unit2(hash3(seed, pixel, k));
+    Vec2::new(
+        ((s % a) as f32 + j.x) / a as f32,
+        ((s / a) as f32 + j.y) / b as f32,
+    )
+}
+
+/// The sub-pixel offset of every pixel and pass, for a gatherer that traces its own camera
+/// rays.
+pub(crate) struct SubPixel {
+    aa: AntiAliasing,
+    seed: u64,
+    passes: usize,
+    /// Whole-image offsets (empty for stratified sampling).
+    offsets: Vec<Vec2>,
+    grid: (usize, usize),
+}
+
+impl SubPixel {
+    pub(crate) fn new(s: &GatherSettings) -> Result<Self> {
+        let passes = s.passes as usize;
+        Ok(Self {
+            aa: s.aa,
+            seed: s.seed,
+            passes,
+            offsets: pass_offsets(s)?,
+            grid: strata_grid(passes),
+        })
+    }
+
+    /// The rotation of pixel `pixel`'s strata (so neighbouring pixels visit them in
+    /// different orders); only stratified sampling uses it.
+    #[inline]
+    pub(crate) fn shift(&self, pixel: u64) -> usize {
+        (hash3(self.seed, pixel, u64::MAX) % self.passes as u64) as usize
+    }
+
+    /// The offset of pass `k` at `pixel`, whose [`SubPixel::shift`] is `shift`.
+    #[inline]
+    pub(crate) fn offset(&self, pixel: u64, shift: usize, k: usize) -> Vec2 {
+        match self.aa {
+            AntiAliasing::Stratified => stratified_offset(
+                self.grid,
+                (k + shift) % self.passes,
+                self.seed,
+                pixel,
+                k as u64,
+            ),
+            _ => self.offsets[k],
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn strata_grids_are_the_most_square_factorisations() {
+        assert_eq!(strata_grid(1), (1, 1));
+        assert_eq!(strata_grid(64), (8, 8));
+        assert_eq!(strata_grid(12), (3, 4));
+        assert_eq!(strata_grid(7), (1, 7));
+    }
+
+    #[test]
+    fn stratified_offsets_fill_their_strata() {
+        let s = GatherSettings {
+            passes: 12,
+            aa: AntiAliasing::Stratified,
+            ..Default::default()
+        };
+        let sp = SubPixel::new(&s).unwrap();
+        let (a, b) = strata_grid(12);
+        let mut seen = vec![false; 12];
+        for k in 0..12 {
+            let o = sp.offset(5, sp.shift(5), k);
+            assert!(
+                (0.0..1.0).contains(&o.x) && (0.0..1.0).contains(&o.y),
+                "{o}"
+            );
+            let cell = (o.y * b as f32) as usize * a + (o.x * a as f32) as usize;
+            assert!(!seen[cell], "stratum {cell} twice");
+            seen[cell] = true;
+        }
+    }
+}

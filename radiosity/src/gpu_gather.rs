@@ -1,0 +1,74 @@
+//! The GPU gatherer: [`crate::gpu::GpuRenderer`] (shadow-mapped hemicubes, additive passes)
+//! behind the [`Gatherer`] interface. Lambertian scenes, whole-image sub-pixel offsets,
+//! interleaving; no bias compensation.
+//!
+//! It lives beside the `gpu` module rather than in `gather`, because the GPU code itself
+//! builds on `gather` (its settings, accumulation and pass slicing): `gather` knows no
+//! gatherer that depends on it.
+
+use crate::error::Result;
+use crate::gather::{Accumulation, Capabilities, Gatherer, Job, Materials, Progress};
+use crate::gpu::{GpuRenderer, GpuSettings};
+
+/// The GPU gatherer: a wgpu device and the GPU-only settings.
+///
+/// ```no_run
+/// use radiosity::gather;
+/// use radiosity::gpu_gather::GpuGather;
+/// use radiosity::{RenderConfig, cornell_box, walk};
+/// let scene = cornell_box()?;
+/// let mut cfg = RenderConfig::default();
+/// cfg.gather.compensate = false; // not on the GPU
+/// let vpls = walk(&scene, &cfg)?;
+/// let mut gpu = GpuGather::new(Default::default())?;
+/// let acc = gather::run(&mut gpu, &scene, &vpls, &cfg.gather, &|_| {})?;
+/// assert!(acc.image().is_finite());
+/// # Ok::<(), radiosity::Error>(())
+/// ```
+pub struct GpuGather {
+    renderer: GpuRenderer,
+    /// The settings only the GPU gather has (shadow maps, draw sizes, folding).
+    pub settings: GpuSettings,
+}
+
+impl GpuGather {
+    /// Opens the GPU (a real one, else lavapipe, else GL).
+    pub fn new(settings: GpuSettings) -> Result<Self> {
+        Ok(Self {
+            renderer: GpuRenderer::new()?,
+            settings,
+        })
+    }
+
+    /// The renderer (for its adapter and its own checks).
+    pub fn renderer(&self) -> &GpuRenderer {
+        &self.renderer
+    }
+}
+
+impl Gatherer for GpuGather {
+    fn name(&self) -> &'static str {
+        "gpu"
+    }
+
+    fn capabilities(&self) -> Capabilities {
+        Capabilities {
+            materials: Materials::Lambertian,
+            compensation: false,
+            interleave: true,
+            stratified: false,
+        }
+    }
+
+    fn device(&self) -> Option<String> {
+        Some(self.renderer.adapter().to_string())
+    }
+
+    fn gather(&mut self, job: &Job, progress: Progress) -> Result<Accumulation> {
+        let acc = self
+            .renderer
+            .gather(job.scene, job.vpls, job.settings, &self.settings)?;
+        progress(job.settings.height as u64);
+        Ok(acc)
+    }
+}

@@ -1,0 +1,151 @@
+//! `ir reference` (path-traced ground truth) and `ir merge` (adding partial renders made with
+//! `ir render --vpl-range`).
+
+use crate::cmd_render::{CommonArgs, load, outputs, pool, progress_bar, write_images};
+use crate::output::{check_writable, write_atomic};
+use anyhow::{Context, Result, bail};
+use radiosity::Accumulation;
+use radiosity::loader::RenderDefaults;
+use radiosity::reference::{ReferenceSettings, path_trace};
+use serde_json::{Value, json};
+use std::path::PathBuf;
+use std::time::Instant;
+
+/// `ir reference`: the unbiased path tracer.
+#[derive(clap::Args, Debug)]
+pub struct ReferenceArgs {
+    #[command(flatten)]
+    pub common: CommonArgs,
+    /// Samples per pixel [default: 256].
+    #[arg(long)]
+    pub spp: Option<u32>,
+    /// Largest number of bounces after the camera hit (for comparisons with `render --bounces`) [default: unbounded].
+    #[arg(long)]
+    pub bounces: Option<u32>,
+    /// Output FILE.exr or FILE.png (writes FILE.exr, FILE.png, FILE.json and FILE.var.exr,
+    /// the per-pixel variance of the mean).
+    #[arg(short, long, default_value = "reference.exr")]
+    pub output: PathBuf,
+}
+
+/// `ir merge`: add partial renders.
+#[derive(clap::Args, Debug)]
+pub struct MergeArgs {
+    /// Partial files written by `ir render --vpl-range` (together covering every VPL).
+    #[arg(required = true)]
+    pub inputs: Vec<PathBuf>,
+    /// Output FILE.exr or FILE.png (both written, plus FILE.json).
+    #[arg(short, long, default_value = "merged.exr")]
+    pub output: PathBuf,
+    /// Multiplier applied before tone mapping the PNG.
+    #[arg(long, default_value_t = 1.0, value_parser = crate::limits::positive_f32)]
+    pub exposure: f32,
+    /// Accept a set of parts that does not cover every VPL (the image is then a partial sum).
+    #[arg(long)]
+    pub allow_incomplete: bool,
+}
+
+/// Runs `ir reference`.
+pub fn run_reference(a: ReferenceArgs) -> Result<()> {
+    let t0 = Instant::now();
+    let out = outputs(&a.output)?;
+    let var_path = a.output.with_extension("var.exr");
+    check_writable(&var_path)?;
+    let (scene, file, scene_name) = load(&a.common.scene)?;
+    let given = RenderDefaults {
+        spp: a.spp,
+        ..a.common.layer()
+    };
+    let s = ReferenceSettings {
+        max_bounces: a.bounces,
+        ..given.over(&file).reference()
+    };
+    let (width, height) = (s.width, s.height);
+    radiosity::camera::check_resolution(width, height)?;
+    crate::limits::check_memory(
+        radiosity::memory::reference_bytes(width, height),
+        &format!("a {width}×{height} reference"),
+    )?;
+    let pool = pool(a.common.threads)?;
+    let pb = progress_bar(height as u64, a.common.quiet, "path tracing");
+    let t1 = Instant::now();
+    let r = pool.install(|| path_trace(&scene, &s, &|n| pb.inc(n)))?;
+    let t_trace = t1.elapsed().as_secs_f64();
+    pb.finish_and_clear();
+    let mask = radiosity::metrics::luminaire_mask(&scene, width, height, 1)?;
+    let noise = {
+        let (mut v, mut n) = (0.0f64, 0.0f64);
+        for (i, &inside) in mask.iter().enumerate() {
+            if inside {
+                let s = r.variance.pixels[i].as_dvec3();
+                v += s.x + s.y + s.z;
+                n += r.mean.pixels[i].as_dvec3().length_squared();
+            }
+        }
+        // No lit pixel outside the luminaire (a tiny image): the relative noise is undefined.
+        if n > 0.0 { Some((v / n).sqrt()) } else { None }
+    };
+    let record = json!({
+        "command": "reference",
+        "settings": { "scene": scene_name, "width": width, "height": height, "spp": s.spp, "seed": s.seed, "bounces": s.max_bounces,
+                      "estimator": "path tracing, NEE + cosine sampling, Russian roulette after 3 bounces" },
+        "threads": pool.current_num_threads(),
+        "time_s": { "trace": t_trace, "total": t0.elapsed().as_secs_f64() },
+        "relative_noise_outside_luminaire": noise,
+    });
+    write_atomic(&var_path, |w| Ok(radiosity::io::write_exr(&r.variance, w)?))?;
+    write_images(&out, &r.mean, a.common.exposure, &record)?;
+    if !a.common.quiet {
+        eprintln!(
+            "ir: {} spp in {t_trace:.1} s, relative noise {}; wrote {}",
+            s.spp,
+            noise.map_or("n/a".to_string(), |x| format!("{:.3}%", 100.0 * x)),
+            out.exr.display()
+        );
+    }
+    Ok(())
+}
+
+/// Runs `ir merge`.
+pub fn run_merge(a: MergeArgs) -> Result<()> {
+    let out = outputs(&a.output)?;
+    let mut parts = Vec::new();
+    let mut meta: Option<Value> = None;
+    for p in &a.inputs {
+        let f = std::fs::File::open(p).with_context(|| format!("cannot open '{}'", p.display()))?;
+        let (acc, m) = radiosity::io::read_partial(&mut std::io::BufReader::new(f))
+            .with_context(|| format!("'{}'", p.display()))?;
+        match &meta {
+            None => meta = Some(m),
+            Some(first) if *first != m => {
+                bail!(
+                    "'{}' was rendered with other settings ({m}) than '{}' ({first})",
+                    p.display(),
+                    a.inputs[0].display()
+                )
+            }
+            Some(_) => {}
+        }
+        parts.push(acc);
+    }
+    let merged = Accumulation::merge(&parts)?;
+    if !merged.is_complete() && !a.allow_incomplete {
+        bail!(
+            "the parts cover VPLs {:?} of 0..{}; add the missing ranges or pass --allow-incomplete",
+            merged.vpl_ranges,
+            merged.total_vpls
+        );
+    }
+    let record = json!({
+        "command": "merge",
+        "inputs": a.inputs.iter().map(|p| p.display().to_string()).collect::<Vec<_>>(),
+        "settings": meta,
+        "vpl_ranges": merged.vpl_ranges.iter().map(|r| [r.start, r.end]).collect::<Vec<_>>(),
+        "total_vpls": merged.total_vpls,
+        "complete": merged.is_complete(),
+        "clamped_energy_fraction": merged.clamped_fraction(),
+        "compensated_energy_fraction": merged.compensated_fraction(),
+        "shadow_rays": merged.shadow_rays,
+    });
+    write_images(&out, &merged.image(), a.exposure, &record)
+}
