@@ -245,7 +245,7 @@ fn mirror_box_agrees_with_path_tracer() {
 }
 
 /// The general (glossy/mirror) CPU gatherer with `options`, on any scene.
-fn general(
+fn gather_general(
     scene: &Scene,
     vpls: &radiosity::VplSet,
     s: &GatherSettings,
@@ -265,7 +265,7 @@ fn general_gather_reproduces_the_lambertian_fast_path() {
     let opts = ShadeOptions {
         specular_chains: false,
     };
-    let general = general(&scene, &vpls, &cfg.gather, opts).image();
+    let general = gather_general(&scene, &vpls, &cfg.gather, opts).image();
     for (a, b) in fast.pixels.iter().zip(&general.pixels) {
         assert!(
             (*a - *b).abs().max_element() <= 1e-4 * a.max_element().max(1e-3),
@@ -273,7 +273,7 @@ fn general_gather_reproduces_the_lambertian_fast_path() {
         );
     }
     // Mirror chains on a scene without mirrors change nothing.
-    let chained = general(
+    let chained = gather_general(
         &scene,
         &vpls,
         &cfg.gather,
