@@ -639,7 +639,7 @@ fn compare(scene: &Scene, im: &Image, r: &Image, var: Option<&Image>) -> Result<
 
 #[cfg(test)]
 mod tests {
-    use clap::CommandFactory;
+    use clap::{CommandFactory, Parser};
 
     /// The `[default: …]` each flag's help states is the default the render runs with.
     #[test]

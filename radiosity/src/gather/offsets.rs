@@ -115,7 +115,7 @@ mod tests {
         };
         let sp = SubPixel::new(&s).unwrap();
         let (a, b) = strata_grid(12);
-        let mut seen = vec![false; 12];
+        let mut seen = [false; 12];
         for k in 0..12 {
             let o = sp.offset(5, sp.shift(5), k);
             assert!(
