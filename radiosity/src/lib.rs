@@ -10,7 +10,7 @@
 //!   ([`gather::Gatherer`]: Lambertian and general CPU gatherers, a wgpu one), with a clamped
 //!   geometry term, bias compensation, interleaving and jittered-Hammersley anti-aliasing
 //!   passes; partial renders by VPL range merge exactly. [`render::render`] runs both phases.
-//! * [`reference`]: an independent path tracer (next-event estimation, cosine sampling,
+//! * [`reference`](mod@reference): an independent path tracer (next-event estimation, cosine sampling,
 //!   Russian roulette) for ground truth, and [`metrics`] to compare images.
 //!
 //! ```

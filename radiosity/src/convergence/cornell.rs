@@ -2,7 +2,7 @@
 //! sequences) and study 4 (error against wall time, Instant Radiosity against the path tracer).
 //!
 //! Both compare against a path-traced reference computed once at a high sample count and cached
-//! ([`reference`]). The error is the relative RMSE with the reference's own noise taken out
+//! ([`reference()`]). The error is the relative RMSE with the reference's own noise taken out
 //! ([`crate::metrics::relative_rmse_debiased`]), reported twice: over all pixels (case
 //! `all`) and without the luminaire and its one-pixel border (case `masked`), whose
 //! anti-aliased edge otherwise dominates.

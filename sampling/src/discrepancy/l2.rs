@@ -25,7 +25,7 @@
 //! `"CD"` and `l2_star` with scipy's `"L2-star"`.
 //!
 //! **Precision.** The three terms are of size `c^d` while `D²` is `O(1/N)` or smaller, so
-//! the sums are accumulated in double-double ([`super::sum`]) and the constant `c^d` and
+//! the sums are accumulated in double-double (`discrepancy::sum`) and the constant `c^d` and
 //! the final combination are evaluated in double-double too; what remains is the rounding
 //! of the individual products, a relative error of about `d·ε` per term.
 //!
