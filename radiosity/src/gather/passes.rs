@@ -40,9 +40,11 @@ pub fn pass_of(path: u32, depth_count: u64, passes: u32) -> u32 {
 /// assert_eq!(slicing.passes(), 4);
 /// // The slices partition the VPL set.
 /// assert_eq!(slicing.counts().sum::<usize>(), vpls.vpls.len());
-/// // 64 depth-0 paths over 4 passes: pass 1 starts with path 16's light vertex.
-/// let first = slicing.pass(1)[0] as usize;
-/// assert_eq!((vpls.vpls[first].path, vpls.vpls[first].depth), (16, 0));
+/// // 64 depth-0 paths over 4 passes: pass 1 holds the light vertices of paths 16..32 (and,
+/// // from each deeper depth, its own quarter of that depth's paths).
+/// let lights: Vec<u32> = slicing.pass(1).iter().map(|&i| vpls.vpls[i as usize])
+///     .filter(|v| v.depth == 0).map(|v| v.path).collect();
+/// assert_eq!(lights, (16..32).collect::<Vec<u32>>());
 /// # Ok::<(), radiosity::Error>(())
 /// ```
 #[derive(Clone, Debug, PartialEq, Eq)]
