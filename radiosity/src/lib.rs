@@ -43,6 +43,7 @@ pub mod gpu;
 pub mod image;
 pub mod io;
 pub mod light;
+pub mod lighttree;
 pub mod loader;
 pub mod memory;
 pub mod metrics;

@@ -1,0 +1,261 @@
+//! Conservative bounds over a cluster of lights: bounding boxes, orientation cones, and the
+//! cluster error bound of Walter et al. (2005, §4.1) — material × clamped geometry term ×
+//! cluster intensity — which no light of the cluster can exceed at a given receiver.
+//!
+//! The cosine bounds use the paper's box trick: to bound the angle between an axis `a` and the
+//! directions from a point towards a box, rotate the box into a frame whose z axis is `a`
+//! (its rotated bounding box is `|R|·half-extent` around `R·centre`) and bound `z/|v|` over it.
+
+use crate::brdf::{Specular, reflect};
+use crate::lighttree::light::Receiver;
+use glam::Vec3;
+use std::f32::consts::PI;
+
+/// Absolute slack added to every cosine bound: the exact contribution is computed in f32 with
+/// another sequence of roundings (a few ulps), and a Phong exponent `n` multiplies a cosine's
+/// relative error by `n`.
+const COS_SLACK: f32 = 4e-6;
+/// Relative slack of the final bound, for the roundings of the products.
+const BOUND_SLACK: f32 = 1.0 + 1e-4;
+
+/// An axis-aligned bounding box.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Aabb {
+    /// Smallest corner.
+    pub min: Vec3,
+    /// Largest corner.
+    pub max: Vec3,
+}
+
+impl Aabb {
+    /// The box of one point.
+    pub fn point(p: Vec3) -> Self {
+        Self { min: p, max: p }
+    }
+
+    /// The smallest box holding both.
+    pub fn union(&self, o: &Self) -> Self {
+        Self {
+            min: self.min.min(o.min),
+            max: self.max.max(o.max),
+        }
+    }
+
+    /// Whether `p` lies inside (boundary included).
+    pub fn contains(&self, p: Vec3) -> bool {
+        p.cmpge(self.min).all() && p.cmple(self.max).all()
+    }
+
+    /// Squared distance from `p` to the box (zero inside).
+    #[inline]
+    pub fn distance_squared(&self, p: Vec3) -> f32 {
+        let d = (self.min - p).max(p - self.max).max(Vec3::ZERO);
+        d.length_squared()
+    }
+
+    /// The centre.
+    pub fn centre(&self) -> Vec3 {
+        (self.min + self.max) * 0.5
+    }
+
+    /// Squared half diagonal.
+    pub fn half_diagonal_squared(&self) -> f32 {
+        ((self.max - self.min) * 0.5).length_squared()
+    }
+}
+
+/// The angle between two unit vectors, accurate near 0 and π (unlike `acos` of the dot).
+#[inline]
+pub fn angle_between(a: Vec3, b: Vec3) -> f32 {
+    a.cross(b).length().atan2(a.dot(b))
+}
+
+/// A cone of directions: every direction within `angle` radians of the unit `axis`. The
+/// half-angle is kept as an angle, not a cosine: a cosine rounds small angles to 0.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Cone {
+    /// Unit axis.
+    pub axis: Vec3,
+    /// Half-angle in radians (`≥ π`: the whole sphere).
+    pub angle: f32,
+}
+
+impl Cone {
+    /// The cone of one direction.
+    pub fn direction(axis: Vec3) -> Self {
+        Self { axis, angle: 0.0 }
+    }
+
+    /// Whether the unit direction `d` lies inside, up to `tol` radians.
+    pub fn contains(&self, d: Vec3, tol: f32) -> bool {
+        self.angle >= PI || angle_between(self.axis, d) <= self.angle + tol
+    }
+
+    /// The smallest cone holding both (the classic two-cone union, as pbrt-v4's
+    /// `DirectionCone::Union`), widened by `slack` radians so that rounding never leaves a
+    /// direction outside.
+    pub fn union(&self, o: &Self, slack: f32) -> Self {
+        let (ta, tb) = (self.angle, o.angle);
+        if ta >= PI || tb >= PI {
+            return Self {
+                axis: self.axis,
+                angle: PI,
+            };
+        }
+        let td = angle_between(self.axis, o.axis);
+        if td + tb <= ta {
+            return Self {
+                axis: self.axis,
+                angle: (ta + slack).min(PI),
+            };
+        }
+        if td + ta <= tb {
+            return Self {
+                axis: o.axis,
+                angle: (tb + slack).min(PI),
+            };
+        }
+        let t = 0.5 * (ta + td + tb);
+        if t + slack >= PI {
+            return Self {
+                axis: self.axis,
+                angle: PI,
+            };
+        }
+        // Rotate self.axis towards o.axis by t − ta, in their common plane.
+        let w = o.axis - self.axis * self.axis.dot(o.axis);
+        let axis = if w.length_squared() > 1e-12 {
+            let (s, c) = (t - ta).sin_cos();
+            (self.axis * c + w.normalize() * s).normalize()
+        } else {
+            self.axis
+        };
+        // The half-angle actually needed around the rounded axis.
+        let need = (angle_between(axis, self.axis) + ta).max(angle_between(axis, o.axis) + tb);
+        Self {
+            axis,
+            angle: (need.max(t) + slack).min(PI),
+        }
+    }
+}
+
+/// An upper bound on `a·v/|v|` over the vectors `v` of the box `[lo, hi]`, in `[−1, 1]` (1 when
+/// the box holds the origin: no direction is excluded).
+#[inline]
+pub fn max_cos_to_box(a: Vec3, lo: Vec3, hi: Vec3) -> f32 {
+    let (t, b) = a.any_orthonormal_pair();
+    let c = (lo + hi) * 0.5;
+    let h = (hi - lo) * 0.5;
+    let rc = Vec3::new(t.dot(c), b.dot(c), a.dot(c));
+    let rh = Vec3::new(t.abs().dot(h), b.abs().dot(h), a.abs().dot(h)) * (1.0 + 4.0 * f32::EPSILON)
+        + rc.abs() * (4.0 * f32::EPSILON);
+    let (rlo, rhi) = (rc - rh, rc + rh);
+    let zmax = rhi.z;
+    let min_sq = |l: f32, h: f32| {
+        if l <= 0.0 && h >= 0.0 {
+            0.0
+        } else {
+            (l * l).min(h * h)
+        }
+    };
+    let max_sq = |l: f32, h: f32| (l * l).max(h * h);
+    let cos = if zmax > 0.0 {
+        let s = min_sq(rlo.x, rhi.x) + min_sq(rlo.y, rhi.y);
+        zmax / (s + zmax * zmax).sqrt()
+    } else {
+        let s = max_sq(rlo.x, rhi.x) + max_sq(rlo.y, rhi.y);
+        let d = (s + zmax * zmax).sqrt();
+        if d > 0.0 { zmax / d } else { 1.0 }
+    };
+    if cos.is_nan() {
+        1.0
+    } else {
+        (cos + COS_SLACK).min(1.0)
+    }
+}
+
+/// Upper bound on `cos θ_y = n_y·(x − y)/|x − y|` over the lights `y` in `bx` whose normals lie
+/// in `cone` (the angle to the directions towards `x`, less the cone's half-angle), at least 0.
+#[inline]
+pub fn cone_cos_bound(cone: &Cone, bx: &Aabb, x: Vec3) -> f32 {
+    if cone.angle >= PI {
+        return 1.0;
+    }
+    let cd = max_cos_to_box(cone.axis, x - bx.max, x - bx.min);
+    let (sc, cc) = cone.angle.sin_cos();
+    if cd >= cc {
+        return 1.0;
+    }
+    // cos(θ_d − θ_c) with θ_d > θ_c.
+    let sd = (1.0 - cd * cd).max(0.0).sqrt();
+    (cd * cc + sd * sc + COS_SLACK).clamp(0.0, 1.0)
+}
+
+/// The receiver's part of a cluster bound: an upper bound on `f_x(ω_i, ω_o)` (per channel) and
+/// on `cos θ_x`, over the directions `ω_i` from the receiver towards the box.
+#[inline]
+pub fn receiver_bound(rx: &Receiver, bx: &Aabb) -> (Vec3, f32) {
+    let (lo, hi) = (bx.min - rx.position, bx.max - rx.position);
+    let cos_x = max_cos_to_box(rx.normal, lo, hi).max(0.0);
+    if cos_x <= 0.0 || rx.normal.dot(rx.wo) <= 0.0 {
+        return (Vec3::ZERO, 0.0);
+    }
+    let mut f = rx.brdf.diffuse * (1.0 / PI);
+    if let Specular::Glossy {
+        reflectance,
+        exponent,
+    } = rx.brdf.specular
+    {
+        // cos α = reflect(ω_o)·ω_i, bounded over the box like any cosine.
+        let r = reflect(rx.wo, rx.normal);
+        let ca = max_cos_to_box(r, lo, hi);
+        if ca > 0.0 {
+            f += reflectance * ((exponent + 2.0) / (2.0 * PI) * ca.powf(exponent));
+        }
+    }
+    (f, cos_x)
+}
+
+/// Walter et al.'s cluster error bound at `rx`: per channel, no light `y` of the cluster (box
+/// `bx`, normals in `cone`, intensity bounds summing to `intensity`) contributes more, and
+/// neither does their sum: `f_max ⊙ intensity · min(cos_x,max · cos_y,max / d_min², clamp)`.
+#[inline]
+pub fn cluster_bound(rx: &Receiver, bx: &Aabb, cone: &Cone, intensity: Vec3, clamp: f32) -> Vec3 {
+    let (f, cos_x) = receiver_bound(rx, bx);
+    if cos_x <= 0.0 || f == Vec3::ZERO {
+        return Vec3::ZERO;
+    }
+    let cos_y = cone_cos_bound(cone, bx, rx.position);
+    if cos_y <= 0.0 {
+        return Vec3::ZERO;
+    }
+    let d2 = bx.distance_squared(rx.position);
+    let g = if d2 > 0.0 {
+        (cos_x * cos_y / d2).min(clamp)
+    } else {
+        clamp
+    };
+    f * intensity * (g * BOUND_SLACK)
+}
+
+/// Yuksel's importance of a cluster for stochastic selection: the bound's material and cosine
+/// factors over a *typical* rather than the smallest distance, `max(d_centre², r²)` (`r`: half
+/// diagonal), so that clusters holding the receiver do not all weigh the clamp. Zero only
+/// where [`cluster_bound`] is zero, so sampling by it stays unbiased.
+#[inline]
+pub fn importance(rx: &Receiver, bx: &Aabb, cone: &Cone, intensity: Vec3, clamp: f32) -> f64 {
+    let (f, cos_x) = receiver_bound(rx, bx);
+    if cos_x <= 0.0 || f == Vec3::ZERO {
+        return 0.0;
+    }
+    let cos_y = cone_cos_bound(cone, bx, rx.position);
+    if cos_y <= 0.0 {
+        return 0.0;
+    }
+    let d2 = f64::from(bx.centre().distance_squared(rx.position))
+        .max(f64::from(bx.half_diagonal_squared()))
+        .max(1e-30);
+    let g = (f64::from(cos_x) * f64::from(cos_y) / d2).min(f64::from(clamp));
+    let fi = f * intensity;
+    f64::from(fi.x + fi.y + fi.z) * g
+}
