@@ -45,7 +45,7 @@ impl LightTree {
             let ia = self.node_importance(a, rx, clamp);
             let ib = self.node_importance(b, rx, clamp);
             let sum = ia + ib;
-            if !(sum > 0.0) {
+            if sum.is_nan() || sum <= 0.0 {
                 return None;
             }
             let pa = ia / sum;
