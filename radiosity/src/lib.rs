@@ -48,6 +48,7 @@ mod hash;
 pub mod image;
 pub mod io;
 pub mod light;
+pub mod lighttree;
 pub mod loader;
 pub mod material;
 pub mod memory;
