@@ -20,7 +20,7 @@ fn scene_lightcut_errors(name: &str, paths: u32, grid: usize, error: f32) -> Sce
         .collect();
     let tree = LightTree::build(&lights, 1).unwrap();
     let diag = scene.bounds().diagonal();
-    let clamp = radiosity::render::DEFAULT_CLAMP / (diag * diag);
+    let clamp = radiosity::gather::DEFAULT_CLAMP / (diag * diag);
     let eps = scene.ray_epsilon();
     let frame = scene.camera().frame(grid, grid).unwrap();
     let s = CutSettings::new(error, 100_000).unwrap();
