@@ -51,6 +51,16 @@ fn peak_rss_mib() -> Option<f64> {
     Some(l.split_whitespace().nth(1)?.parse::<f64>().ok()? / 1024.0)
 }
 
+/// CPU seconds (user + system) this process has used so far (Linux `/proc/self/stat`, at the
+/// usual 100 ticks per second), to tell the build's work from the machine's load.
+fn cpu_seconds() -> Option<f64> {
+    let s = std::fs::read_to_string("/proc/self/stat").ok()?;
+    let rest = s.rsplit_once(')')?.1;
+    let f: Vec<&str> = rest.split_whitespace().collect();
+    let ticks: f64 = f.get(11)?.parse::<f64>().ok()? + f.get(12)?.parse::<f64>().ok()?;
+    Some(ticks / 100.0)
+}
+
 fn bench_build(c: &mut Criterion) {
     let max: usize = std::env::var("LIGHTTREE_MAX")
         .ok()
@@ -63,7 +73,14 @@ fn bench_build(c: &mut Criterion) {
             continue;
         }
         let lights = box_lights(n, 1);
+        let (t0, c0) = (std::time::Instant::now(), cpu_seconds());
         let tree = LightTree::build(&lights, 0).expect("build");
+        let (wall, cpu) = (t0.elapsed().as_secs_f64(), cpu_seconds());
+        eprintln!(
+            "{n} lights: one build {wall:.3} s wall, {:.2} s CPU on {} threads",
+            cpu.zip(c0).map_or(f64::NAN, |(a, b)| a - b),
+            rayon::current_num_threads()
+        );
         eprintln!(
             "{n} lights: tree {:.1} MiB, build peak besides the input {:.1} MiB, input {:.1} MiB, process peak RSS {:.0} MiB",
             tree.bytes() as f64 / (1 << 20) as f64,

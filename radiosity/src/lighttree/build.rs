@@ -193,8 +193,8 @@ impl LightTree {
             + CONE_SLACK;
         let mut nodes = vec![Node::default(); lights.len() - 1];
         let ctx = BuildContext {
-            lights,
             leaves: &leaves,
+            leaf_angle,
             codes: &codes,
             seed,
         };
@@ -302,8 +302,8 @@ impl LightTree {
 
 /// The read-only state of a build.
 struct BuildContext<'a> {
-    lights: &'a [Light],
     leaves: &'a [Leaf],
+    leaf_angle: f32,
     codes: &'a [u64],
     seed: u64,
 }
@@ -311,9 +311,14 @@ struct BuildContext<'a> {
 impl BuildContext<'_> {
     fn leaf_summary(&self, i: usize) -> Summary {
         let leaf = &self.leaves[i];
+        // The decoded normal widened by the largest quantisation error holds the true normal,
+        // and reading it here avoids a random access into the unsorted lights.
         Summary {
             bounds: Aabb::point(leaf.position),
-            cone: Cone::direction(self.lights[leaf.id as usize].normal.normalize()),
+            cone: Cone {
+                axis: oct_decode(leaf.normal),
+                angle: self.leaf_angle,
+            },
             intensity: leaf.intensity,
             rep: i as u32,
         }
