@@ -65,9 +65,13 @@ impl Gatherer for GpuGather {
     }
 
     fn gather(&mut self, job: &Job, progress: Progress) -> Result<Accumulation> {
-        let acc = self
-            .renderer
-            .gather(job.scene, job.vpls, job.settings, &self.settings)?;
+        let acc = self.renderer.gather_sliced(
+            job.scene,
+            job.vpls,
+            job.settings,
+            &self.settings,
+            job.slicing,
+        )?;
         progress(job.settings.height as u64);
         Ok(acc)
     }

@@ -7,7 +7,6 @@ use crate::scene::Scene;
 use crate::vpl::VplSet;
 
 pub use crate::gather::{Accumulation, AntiAliasing, GatherSettings, cpu as gather, pass_of};
-pub(crate) use crate::gather::{InterleaveGeometry, pass_offsets, validate};
 
 /// Builds the walk's sequence, runs Phase 1 and gathers on the CPU (for tests, benches and
 /// the studies).

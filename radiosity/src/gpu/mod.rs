@@ -1,8 +1,8 @@
 //! Phase 2 on the GPU (wgpu): Keller's "hardware renders an image with shadows for each
 //! particle used as point light source, composited in the accumulation buffer".
 //!
-//! [`GpuRenderer::gather`] produces the same [`Accumulation`](crate::Accumulation) as [`crate::render::gather`] for
-//! the same VPL set and settings: the same VPL slices per pass ([`crate::render::pass_of`]),
+//! [`GpuRenderer::gather`] produces the same [`Accumulation`](crate::Accumulation) as [`crate::gather::cpu`] for
+//! the same VPL set and settings: the same VPL slices per pass ([`crate::gather::PassSlicing`]),
 //! the same jittered-Hammersley sub-pixel offset per pass (applied as a translation of the
 //! projection), the same clamped geometry term `min((cx/r²)(cy/r²), clamp/D²)` and Lambertian
 //! BRDF, and the luminaire's emission where the camera sees its front face. Only the

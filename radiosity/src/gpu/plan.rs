@@ -4,8 +4,7 @@
 
 use super::GpuSettings;
 use crate::error::{Error, Result};
-use crate::render::pass_of;
-use crate::vpl::VplSet;
+use crate::gather::PassSlicing;
 use glam::Vec4;
 use std::ops::Range;
 
@@ -22,42 +21,22 @@ pub(super) struct PassVpl {
     pub(super) position: u32,
 }
 
-/// The VPLs of `range` that each of the `passes` jittered-Hammersley passes draws, in path
-/// order: VPL `v` of depth `j` goes to pass `pass_of(v.path, N_j, passes)`, as on the CPU.
-///
-/// [`Error::InvalidSetting`] for no passes, or for a VPL whose depth the walk's depth counts
-/// do not cover.
-pub(super) fn pass_slices(
-    vpls: &VplSet,
-    passes: u32,
-    range: Range<usize>,
-) -> Result<Vec<Vec<PassVpl>>> {
-    if passes == 0 {
-        return Err(Error::InvalidSetting {
-            name: "passes",
-            reason: "must be at least 1".into(),
-        });
-    }
-    let m = passes as usize;
-    let mut slices = vec![Vec::new(); m];
-    let mut seen = vec![0u32; m];
-    for (index, v) in vpls.vpls.iter().enumerate() {
-        let count = vpls
-            .depth_counts
-            .get(v.depth as usize)
-            .copied()
-            .ok_or_else(|| Error::InvalidSetting {
-                name: "vpls",
-                reason: format!("a VPL has depth {} beyond the walk's depth counts", v.depth),
-            })?;
-        let k = (pass_of(v.path, count, passes) as usize).min(m - 1);
-        let position = seen[k];
-        seen[k] = position.wrapping_add(1);
-        if range.contains(&index) {
-            slices[k].push(PassVpl { index, position });
-        }
-    }
-    Ok(slices)
+/// The VPLs of `range` that each pass of `slicing` draws, in walk order, with their
+/// positions in the whole pass (the CPU gathers' [`PassSlicing`], restricted to the range).
+pub(super) fn pass_slices(slicing: &PassSlicing, range: Range<usize>) -> Vec<Vec<PassVpl>> {
+    slicing
+        .iter()
+        .map(|(_, pass)| {
+            pass.iter()
+                .enumerate()
+                .filter(|&(_, &i)| range.contains(&(i as usize)))
+                .map(|(position, &i)| PassVpl {
+                    index: i as usize,
+                    position: position as u32,
+                })
+                .collect()
+        })
+        .collect()
 }
 
 /// A group of VPLs of one pass: one hemicube render pass, one camera render pass.
@@ -211,7 +190,8 @@ impl Atlas {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::vpl::Vpl;
+    use crate::gather::pass_of;
+    use crate::vpl::{Vpl, VplSet};
     use glam::Vec3;
     use proptest::prelude::*;
 
@@ -433,7 +413,7 @@ mod tests {
             absorption: 0.5,
         };
         let passes = 4;
-        let all = pass_slices(&set, passes, 0..12).unwrap();
+        let all = pass_slices(&PassSlicing::new(&set, passes).unwrap(), 0..12);
         assert_eq!(all.len(), 4);
         let mut seen = [0usize; 12];
         for (k, slice) in all.iter().enumerate() {
@@ -452,37 +432,24 @@ mod tests {
         let idx: Vec<usize> = all[0].iter().map(|p| p.index).collect();
         assert_eq!(idx, [0, 1, 8]);
         // A range keeps the positions the whole walk gives.
-        let part = pass_slices(&set, passes, 1..9).unwrap();
+        let part = pass_slices(&PassSlicing::new(&set, passes).unwrap(), 1..9);
         assert_eq!(part[0], [all[0][1], all[0][2]]);
         assert!(part.iter().flatten().all(|p| (1..9).contains(&p.index)));
         assert_eq!(part.iter().map(Vec::len).sum::<usize>(), 8);
         // More passes than paths: the empty passes stay (they still add the emission).
-        let many = pass_slices(&set, 16, 0..12).unwrap();
+        let many = pass_slices(&PassSlicing::new(&set, 16).unwrap(), 0..12);
         assert_eq!(many.len(), 16);
         assert_eq!(many.iter().map(Vec::len).sum::<usize>(), 12);
     }
 
     #[test]
-    fn slices_refuse_bad_depths_and_no_passes() {
+    fn an_empty_range_keeps_every_pass() {
         let set = VplSet {
-            vpls: vec![vpl(0, 0), vpl(0, 3)],
+            vpls: vec![vpl(0, 0), vpl(0, 1)],
             depth_counts: vec![1, 1],
             absorption: 0.5,
         };
-        assert!(matches!(
-            pass_slices(&set, 2, 0..2),
-            Err(Error::InvalidSetting { name: "vpls", .. })
-        ));
-        // The depth is checked outside the gathered range too (the positions need it).
-        assert!(pass_slices(&set, 2, 0..1).is_err());
-        let ok = VplSet {
-            depth_counts: vec![1, 1, 1, 1],
-            ..set
-        };
-        assert!(pass_slices(&ok, 0, 0..2).is_err());
-        assert_eq!(
-            pass_slices(&ok, 2, 0..0).unwrap(),
-            vec![Vec::<PassVpl>::new(); 2]
-        );
+        let slicing = PassSlicing::new(&set, 2).unwrap();
+        assert_eq!(pass_slices(&slicing, 0..0), vec![Vec::<PassVpl>::new(); 2]);
     }
 }

@@ -8,7 +8,10 @@ use super::readback::{FoldLayout, Readback, Sums};
 use super::resources::{Inputs, Resources};
 use super::upload::{self, Params};
 use crate::error::{Error, Result};
-use crate::render::{Accumulation, AntiAliasing, GatherSettings, InterleaveGeometry};
+use crate::gather::{
+    Accumulation, AntiAliasing, GatherSettings, InterleaveGeometry, PassSlicing, pass_offsets,
+    validate,
+};
 use crate::scene::Scene;
 use crate::vpl::VplSet;
 use std::fmt;
@@ -82,7 +85,7 @@ impl GpuRenderer {
         &self.ctx.info
     }
 
-    /// Gathers the VPLs into an [`Accumulation`], like [`crate::render::gather`] (which see
+    /// Gathers the VPLs into an [`Accumulation`], like [`crate::gather::cpu`] (which see
     /// for the settings), with shadow maps for visibility. `s.compensate` must be off,
     /// and `s.aa` not [`AntiAliasing::Stratified`].
     pub fn gather(
@@ -92,14 +95,38 @@ impl GpuRenderer {
         s: &GatherSettings,
         g: &GpuSettings,
     ) -> Result<Accumulation> {
-        let range = crate::render::validate(s, vpls)?;
+        let slicing = PassSlicing::new(vpls, s.passes)?;
+        self.gather_sliced(scene, vpls, s, g, &slicing)
+    }
+
+    /// [`GpuRenderer::gather`] with the VPLs already sliced into passes (`slicing` must be
+    /// `PassSlicing::new(vpls, s.passes)`, as [`crate::gather::run`] makes it).
+    pub fn gather_sliced(
+        &mut self,
+        scene: &Scene,
+        vpls: &VplSet,
+        s: &GatherSettings,
+        g: &GpuSettings,
+        slicing: &PassSlicing,
+    ) -> Result<Accumulation> {
+        let range = validate(s, vpls)?;
+        if slicing.passes() != s.passes as usize {
+            return Err(Error::InvalidSetting {
+                name: "passes",
+                reason: format!(
+                    "the pass slicing has {} passes, the settings {}",
+                    slicing.passes(),
+                    s.passes
+                ),
+            });
+        }
         g.validate(self.ctx.max_texture)?;
         check_supported(scene, s)?;
         let shadow = self.pipes.shadow(&self.ctx.device, g.slope_bias);
         let (w, h) = (s.width as u32, s.height as u32);
         let il = s.interleave;
 
-        let slices = pass_slices(vpls, s.passes, range.clone())?;
+        let slices = pass_slices(slicing, range.clone());
         let (gpu_vpls, lens) = upload::gpu_vpls(vpls, &slices, il);
         // The interleaving geometry comes from the CPU's primary rays (the same as the CPU
         // gather's), so that the GPU image is filtered exactly as the CPU image is.
@@ -114,7 +141,7 @@ impl GpuRenderer {
         };
         let plan = DrawPlan::new(&lens, g)?;
         // (Stratified sampling was refused above: its offsets differ per pixel.)
-        let cameras = upload::cameras(scene, &crate::render::pass_offsets(s)?, w, h);
+        let cameras = upload::cameras(scene, &pass_offsets(s)?, w, h);
         let vertices = upload::vertices(scene);
         let atlas = Atlas::new(plan.per_group, g.shadow_size, self.ctx.max_texture)?;
         let params = Params::new(scene, s, g, &atlas);

@@ -3,7 +3,7 @@
 
 use super::GpuSettings;
 use super::plan::{Atlas, PassVpl};
-use crate::render::GatherSettings;
+use crate::gather::GatherSettings;
 use crate::scene::Scene;
 use crate::vpl::VplSet;
 use glam::{Mat4, Vec2, Vec3, Vec4};
