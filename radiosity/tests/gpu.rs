@@ -2,8 +2,9 @@
 //! light leaks at the block bases), f32 drift over 10⁵ accumulated draws, and setting errors.
 //!
 //! The GPU tests need an adapter: in CI that is lavapipe (Mesa's software Vulkan, installed by
-//! `.ci/run`), and they assert a Vulkan adapter. Only where no adapter exists at all do they
-//! skip, saying so on stderr.
+//! `.ci/run`), and they assert a Vulkan adapter. Under CI (`CI=true`) a missing adapter is a
+//! failure, so a broken driver install cannot pass the suite by skipping it; elsewhere, where
+//! no adapter exists at all, they skip, saying so on stderr.
 
 use radiosity::gather;
 use radiosity::gpu::{
@@ -11,7 +12,12 @@ use radiosity::gpu::{
 };
 use radiosity::{Accumulation, Error, GatherSettings, RenderConfig, Scene, VplSet, cornell_box};
 
-/// The renderer, or `None` (with a visible message) where no adapter exists at all.
+/// Whether the suite runs under CI, where skipping the GPU tests is not allowed.
+fn in_ci() -> bool {
+    std::env::var("CI").is_ok_and(|v| v.eq_ignore_ascii_case("true") || v == "1")
+}
+
+/// The renderer, or `None` (with a visible message) where no adapter exists at all, outside CI.
 fn renderer() -> Option<GpuRenderer> {
     match GpuRenderer::new() {
         Ok(r) => {
@@ -25,6 +31,10 @@ fn renderer() -> Option<GpuRenderer> {
             Some(r)
         }
         Err(Error::GpuUnavailable(m)) => {
+            assert!(
+                !in_ci(),
+                "CI=true but no GPU adapter exists ({m}): is lavapipe installed?"
+            );
             eprintln!("SKIPPED: no GPU adapter at all ({m})");
             None
         }
@@ -119,6 +129,49 @@ fn masked_mean(acc: &Accumulation, mask: &[bool]) -> f64 {
     s / f64::from(n.max(1))
 }
 
+/// Relative RMSE of the GPU against the CPU image outside the luminaire, as measured on
+/// lavapipe (README).
+const RMSE_MEASURED: f64 = 0.0067;
+/// `|GPU/CPU − 1|` of the floor at the block bases, as measured on lavapipe (README).
+const BASE_EXCESS_MEASURED: f64 = 0.004;
+/// Relative L1 difference of the directly seen emission: only the luminaire's edge pixels
+/// can differ (rasterised vs ray-cast coverage), deterministically; measured 2.93 % on
+/// lavapipe, bounded with a 20 % margin for another rasteriser.
+const EMIT_MEASURED_BOUND: f64 = 0.035;
+
+/// [`radiosity::metrics::relative_rmse`] and its standard error over the pixels: the RMSE is
+/// `sqrt(Σd²/Σr²)`, so `se ≈ sqrt(n·Var(d²)) / (2·RMSE·Σr²)`.
+fn rmse_with_se(x: &radiosity::Image, r: &radiosity::Image, mask: Option<&[bool]>) -> (f64, f64) {
+    let (mut d2, mut r2) = (Vec::new(), 0.0);
+    for i in 0..x.pixels.len() {
+        if mask.is_some_and(|m| !m[i]) {
+            continue;
+        }
+        d2.push((x.pixels[i] - r.pixels[i]).as_dvec3().length_squared());
+        r2 += r.pixels[i].as_dvec3().length_squared();
+    }
+    let n = d2.len() as f64;
+    let mean = d2.iter().sum::<f64>() / n;
+    let var = d2.iter().map(|e| (e - mean).powi(2)).sum::<f64>() / (n - 1.0);
+    let rmse = (mean * n / r2).sqrt();
+    (rmse, (n * var).sqrt() / (2.0 * rmse * r2))
+}
+
+/// Standard error of `masked_mean(g) / masked_mean(c)` over the masked pixels, from the spread
+/// of the per-pixel differences.
+fn base_ratio_se(g: &Accumulation, c: &Accumulation, mask: &[bool]) -> f64 {
+    let (gi, ci) = (g.image(), c.image());
+    let sum = |p: glam::Vec3| f64::from(p.x + p.y + p.z);
+    let d: Vec<f64> = (0..mask.len())
+        .filter(|i| mask[*i])
+        .map(|i| sum(gi.pixels[i]) - sum(ci.pixels[i]))
+        .collect();
+    let n = d.len() as f64;
+    let mean = d.iter().sum::<f64>() / n;
+    let var = d.iter().map(|e| (e - mean).powi(2)).sum::<f64>() / (n - 1.0);
+    (var / n).sqrt() / masked_mean(c, mask)
+}
+
 #[test]
 fn gpu_cornell_box_agrees_with_cpu() {
     let Some(mut gpu) = renderer() else { return };
@@ -194,18 +247,43 @@ fn agrees_with_cpu(gpu: &mut GpuRenderer, il: u32) {
     // ray caster can disagree for one pass's whole pixel row, which alone is ~3 % of the full
     // image's RMSE. So the criterion is the image outside the luminaire and its one-pixel
     // border (as `ir render --compare` uses), plus the VPL light over the whole image.
-    assert!(
-        rmse_masked < 0.02,
-        "relative RMSE outside the luminaire {rmse_masked} ≥ 2 %"
+    //
+    // The bounds are the measured figures (lavapipe: 0.67 % RMSE, bases 1.004) plus three
+    // standard errors of each statistic over the pixels it is taken from, and a 10 % margin
+    // for another rasteriser's snapping: a systematic shadow-map error (acne, peter-panning,
+    // a leak under the blocks) moves them well past that.
+    let (rmse_m, se_m) = rmse_with_se(&gi, &ci, Some(&mask));
+    let (rmse_v, se_v) = rmse_with_se(&vpl_image(&g), &vpl_image(&c), None);
+    assert!((rmse_m - rmse_masked).abs() < 1e-9 && (rmse_v - rmse_vpl).abs() < 1e-9);
+    let bound_m = 1.1 * RMSE_MEASURED + 3.0 * se_m;
+    let bound_v = 1.1 * RMSE_MEASURED + 3.0 * se_v;
+    let se_base = base_ratio_se(&g, &c, &base);
+    let bound_base = 1.1 * BASE_EXCESS_MEASURED + 3.0 * se_base;
+    eprintln!(
+        "interleave {il}: bounds: RMSE outside the luminaire {:.3}% (se {:.3}%), VPL light \
+         {:.3}% (se {:.3}%), |bases − 1| {:.4} (se {:.4})",
+        100.0 * bound_m,
+        100.0 * se_m,
+        100.0 * bound_v,
+        100.0 * se_v,
+        bound_base,
+        se_base
     );
     assert!(
-        rmse_vpl < 0.02,
-        "relative RMSE of the VPL light {rmse_vpl} ≥ 2 %"
+        rmse_masked < bound_m,
+        "relative RMSE outside the luminaire {rmse_masked} ≥ {bound_m}"
     );
-    assert!(emit_err < 0.05, "emission differs by {emit_err}");
     assert!(
-        (mg / mc - 1.0).abs() < 0.03,
-        "block bases: GPU/CPU = {} (a light leak makes it > 1)",
+        rmse_vpl < bound_v,
+        "relative RMSE of the VPL light {rmse_vpl} ≥ {bound_v}"
+    );
+    assert!(
+        emit_err < EMIT_MEASURED_BOUND,
+        "emission differs by {emit_err}"
+    );
+    assert!(
+        (mg / mc - 1.0).abs() < bound_base,
+        "block bases: GPU/CPU = {} (a light leak makes it > 1), bound 1 ± {bound_base}",
         mg / mc
     );
     assert!(tests.abs() < 1e-3, "shadow tests differ: {tests}");
