@@ -97,6 +97,89 @@ fn partial_renders_merge_into_the_full_render() {
     // Overlapping parts are refused.
     let r = ir(&["merge", s(&a), s(&a), "-o", s(&dir.join("bad.exr"))]);
     assert!(!r.status.success());
+    // A second part rendered with another seed, clamp, interleave or sub-pixel pattern is
+    // refused with one line naming the other settings, and writes nothing.
+    for other in [
+        ["--seed", "9"],
+        ["--clamp", "5"],
+        ["--interleave", "1"],
+        ["--aa", "stratified"],
+    ] {
+        // (Another seed is another walk, with its own VPL count: a short range stays inside it.)
+        let c = dir.join("c.irpart");
+        let r3 = format!("{}..{}", n / 3, n / 3 + 1);
+        let r = ir(&[
+            &["render"][..],
+            &common,
+            &other,
+            &["--vpl-range", &r3, "-o", s(&c)],
+        ]
+        .concat());
+        assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+        let bad = dir.join("bad.exr");
+        let r = ir(&["merge", s(&a), s(&c), "-o", s(&bad)]);
+        let err = String::from_utf8_lossy(&r.stderr);
+        assert!(!r.status.success(), "{other:?}: merged");
+        assert!(
+            err.contains("rendered with other settings"),
+            "{other:?}: {err}"
+        );
+        assert_eq!(err.trim().lines().count(), 1, "{other:?}: {err}");
+        assert!(!bad.exists(), "{other:?}: wrote an image");
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// `ir merge` of exact parts also for the other sub-pixel patterns and without interleaving.
+#[test]
+fn partial_renders_merge_exactly_for_other_patterns_and_no_interleaving() {
+    let dir = scratch("merge-variants");
+    for extra in [
+        ["--aa", "none"],
+        ["--aa", "stratified"],
+        ["--interleave", "1"],
+    ] {
+        let common = [
+            &["--width", "12", "--height", "12", "--vpls", "60", "--quiet"][..],
+            &extra,
+        ]
+        .concat();
+        let full = dir.join("full.exr");
+        let r = ir(&[&["render"][..], &common, &["-o", s(&full)]].concat());
+        assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+        let record: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(dir.join("full.json")).unwrap()).unwrap();
+        let n = record["vpl_count"].as_u64().unwrap();
+        let (a, b, m) = (
+            dir.join("a.irpart"),
+            dir.join("b.irpart"),
+            dir.join("m.exr"),
+        );
+        for (range, out) in [
+            (format!("0..{}", n / 2), &a),
+            (format!("{}..{n}", n / 2), &b),
+        ] {
+            let r = ir(&[
+                &["render"][..],
+                &common,
+                &["--vpl-range", &range, "-o", s(out)],
+            ]
+            .concat());
+            assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+        }
+        let r = ir(&["merge", s(&a), s(&b), "-o", s(&m)]);
+        assert!(
+            r.status.success(),
+            "{extra:?}: {}",
+            String::from_utf8_lossy(&r.stderr)
+        );
+        let (x, y) = (
+            radiosity::io::read_image(&full).unwrap(),
+            radiosity::io::read_image(&m).unwrap(),
+        );
+        let err = radiosity::metrics::relative_rmse(&y, &x, None).unwrap();
+        assert!(err < 1e-6, "{extra:?}: merged differs from full: {err}");
+    }
     std::fs::remove_dir_all(&dir).ok();
 }
 

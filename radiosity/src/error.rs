@@ -107,6 +107,19 @@ pub enum Error {
     /// A partial-render file is malformed, or partial renders do not fit together.
     #[error("partial render: {0}")]
     Partial(String),
+    /// Partial renders that should be merged were rendered with different settings.
+    #[error(
+        "partial render: the parts were rendered with other settings: {field} {first} vs {other}"
+    )]
+    PartsDiffer {
+        /// The setting that differs (`size`, `passes`, `total VPLs`, `aa`, `clamp`, `seed`,
+        /// `interleave`, `compensate`, or `settings` where only some parts record them).
+        field: &'static str,
+        /// Its value in the first part.
+        first: String,
+        /// Its value in the part that differs.
+        other: String,
+    },
     /// Two images that should be compared have different sizes.
     #[error("image sizes differ: {a:?} vs {b:?}")]
     SizeMismatch {

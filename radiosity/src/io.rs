@@ -5,7 +5,7 @@
 //! only when complete).
 
 use crate::error::{Error, Result};
-use crate::gather::Accumulation;
+use crate::gather::{Accumulation, AntiAliasing, PartSettings};
 use crate::image::Image;
 use glam::{DVec3, Vec3};
 use image::{ExtendedColorType, ImageEncoder};
@@ -90,10 +90,51 @@ struct Header {
     shadow_rays: u64,
     /// Whatever the writer wants to check at merge time (scene, settings).
     meta: serde_json::Value,
+    /// The gather settings of the part; absent in files written before they were recorded
+    /// (such parts merge only with each other).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    gather: Option<GatherRecord>,
+}
+
+/// [`PartSettings`] as the header stores it.
+#[derive(Serialize, Deserialize)]
+struct GatherRecord {
+    aa: String,
+    clamp: Option<f32>,
+    seed: u64,
+    interleave: u32,
+    compensate: bool,
+}
+
+impl GatherRecord {
+    fn of(p: &PartSettings) -> Self {
+        Self {
+            aa: p.aa.name().into(),
+            clamp: p.clamp,
+            seed: p.seed,
+            interleave: p.interleave,
+            compensate: p.compensate,
+        }
+    }
+
+    fn settings(&self) -> Result<PartSettings> {
+        let aa: AntiAliasing = self
+            .aa
+            .parse()
+            .map_err(|_| Error::Partial(format!("bad header: unknown aa '{}'", self.aa)))?;
+        Ok(PartSettings {
+            aa,
+            clamp: self.clamp,
+            seed: self.seed,
+            interleave: self.interleave,
+            compensate: self.compensate,
+        })
+    }
 }
 
 /// Writes a partial render: magic `IRPART01`, the header length (u64 LE), a JSON header with
-/// the sizes, ranges and `meta`, then the f64 LE sums (`vpl_sum`, then `emitted_sum`, RGB per pixel).
+/// the sizes, ranges, the gather settings (`gather`, an optional field: files without it still
+/// read, so the format keeps its version) and `meta`, then the f64 LE sums (`vpl_sum`, then `emitted_sum`, RGB per pixel).
 pub fn write_partial(
     acc: &Accumulation,
     meta: &serde_json::Value,
@@ -110,6 +151,7 @@ pub fn write_partial(
         compensated_energy: acc.compensated_energy,
         shadow_rays: acc.shadow_rays,
         meta: meta.clone(),
+        gather: acc.settings.as_ref().map(GatherRecord::of),
     };
     let h = serde_json::to_vec(&header).map_err(|e| Error::Partial(e.to_string()))?;
     let io = |e: std::io::Error| Error::Partial(e.to_string());
@@ -148,6 +190,7 @@ pub fn read_partial(input: &mut dyn Read) -> Result<(Accumulation, serde_json::V
     let h: Header =
         serde_json::from_slice(&h).map_err(|e| Error::Partial(format!("bad header: {e}")))?;
     crate::camera::check_resolution(h.width, h.height)?;
+    let settings = h.gather.as_ref().map(GatherRecord::settings).transpose()?;
     let n = h.width * h.height;
     // Read what is there rather than allocating what the header claims: a short file with a
     // huge (but valid) size in its header must not allocate gigabytes first.
@@ -193,6 +236,7 @@ pub fn read_partial(input: &mut dyn Read) -> Result<(Accumulation, serde_json::V
         clamped_energy: h.clamped_energy,
         compensated_energy: h.compensated_energy,
         shadow_rays: h.shadow_rays,
+        settings,
     };
     Ok((acc, h.meta))
 }

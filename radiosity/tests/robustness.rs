@@ -341,3 +341,112 @@ fn a_hand_built_vpl_set_with_an_unrecorded_depth_is_a_typed_error_for_every_gath
     }
     assert_eq!(set.power_by_depth().len(), 2);
 }
+
+/// The parts of a 16×16 render of the Cornell box over three VPL ranges, with `tweak` applied
+/// to the settings.
+fn parts_with(
+    scene: &radiosity::Scene,
+    vpls: &radiosity::VplSet,
+    tweak: impl Fn(&mut GatherSettings),
+) -> (radiosity::Accumulation, Vec<radiosity::Accumulation>) {
+    let mut g = GatherSettings {
+        width: 16,
+        height: 16,
+        passes: 4,
+        ..Default::default()
+    };
+    tweak(&mut g);
+    let full = gather::cpu(scene, vpls, &g, &|_| {}).unwrap();
+    let n = vpls.vpls.len();
+    let parts = [0..n / 3, n / 3..n / 2, n / 2..n]
+        .into_iter()
+        .map(|r| {
+            let mut p = g.clone();
+            p.vpl_range = Some(r);
+            gather::cpu(scene, vpls, &p, &|_| {}).unwrap()
+        })
+        .collect();
+    (full, parts)
+}
+
+#[test]
+fn merges_are_exact_for_every_sub_pixel_pattern_and_without_interleaving() {
+    let scene = radiosity::cornell_box().unwrap();
+    let mut cfg = RenderConfig::default();
+    cfg.walk.paths = 256;
+    let vpls = radiosity::walk(&scene, &cfg).unwrap();
+    let cases: [(&str, fn(&mut GatherSettings)); 3] = [
+        ("aa none", |g| g.aa = radiosity::AntiAliasing::None),
+        ("aa stratified", |g| {
+            g.aa = radiosity::AntiAliasing::Stratified
+        }),
+        ("interleave 1", |g| g.interleave = 1),
+    ];
+    for (name, tweak) in cases {
+        let (full, parts) = parts_with(&scene, &vpls, tweak);
+        let merged = radiosity::Accumulation::merge(&parts).unwrap();
+        assert!(merged.is_complete(), "{name}");
+        let mut worst = 0.0f32;
+        for (a, b) in merged.image().pixels.iter().zip(&full.image().pixels) {
+            worst = worst.max((*a - *b).abs().max_element() / b.max_element().max(1e-6));
+        }
+        eprintln!("{name}: merged vs full, max relative difference {worst:.2e}");
+        assert!(worst <= 1e-5, "{name}: merged differs from full by {worst}");
+        assert_eq!(merged.settings, full.settings, "{name}");
+    }
+}
+
+#[test]
+fn parts_with_other_settings_are_refused_naming_the_setting() {
+    let scene = radiosity::cornell_box().unwrap();
+    let mut cfg = RenderConfig::default();
+    cfg.walk.paths = 64;
+    let vpls = radiosity::walk(&scene, &cfg).unwrap();
+    let (_, base) = parts_with(&scene, &vpls, |_| {});
+    let cases: [(&str, fn(&mut GatherSettings)); 8] = [
+        ("seed", |g| g.seed = 7),
+        ("clamp", |g| g.clamp = Some(5.0)),
+        ("clamp", |g| g.clamp = None),
+        ("interleave", |g| g.interleave = 1),
+        ("aa", |g| g.aa = radiosity::AntiAliasing::Stratified),
+        ("compensate", |g| g.compensate = false),
+        ("passes", |g| g.passes = 8),
+        ("size", |g| g.width = 17),
+    ];
+    for (field, tweak) in cases {
+        let (_, other) = parts_with(&scene, &vpls, tweak);
+        // Two parts that together cover the VPLs exactly once: only the setting is wrong.
+        let r =
+            radiosity::Accumulation::merge(&[base[0].clone(), base[1].clone(), other[2].clone()]);
+        match r {
+            Err(e @ radiosity::Error::PartsDiffer { field: f, .. }) => {
+                assert_eq!(f, field, "{e}");
+                assert!(e.to_string().contains("other settings"), "{e}");
+            }
+            other => panic!("{field}: expected a refusal, got {other:?}"),
+        }
+    }
+    // The recorded settings survive the partial-render file; a file without them (as written
+    // before they were recorded) still reads, and merges only with parts like it.
+    let mut buf = Vec::new();
+    radiosity::io::write_partial(&base[2], &serde_json::Value::Null, &mut buf).unwrap();
+    let (back, _) = radiosity::io::read_partial(&mut buf.as_slice()).unwrap();
+    assert_eq!(back, base[2]);
+    let mut old = base[2].clone();
+    old.settings = None;
+    let mut buf = Vec::new();
+    radiosity::io::write_partial(&old, &serde_json::Value::Null, &mut buf).unwrap();
+    assert!(!String::from_utf8_lossy(&buf).contains("\"gather\""));
+    let (back, _) = radiosity::io::read_partial(&mut buf.as_slice()).unwrap();
+    assert_eq!(back.settings, None);
+    let mut old0 = base[0].clone();
+    old0.settings = None;
+    assert!(radiosity::Accumulation::merge(&[old0.clone(), back.clone()]).is_ok());
+    assert!(matches!(
+        radiosity::Accumulation::merge(&[base[0].clone(), back]),
+        Err(radiosity::Error::PartsDiffer {
+            field: "settings",
+            ..
+        })
+    ));
+}

@@ -4,11 +4,64 @@
 //! Partial accumulations hold f64 sums, so [`Accumulation::merge`] of the parts of a VPL range
 //! partition reproduces the full render (up to f64 rounding).
 
-use super::GatherSettings;
+use super::{AntiAliasing, GatherSettings};
 use crate::error::{Error, Result};
 use crate::image::Image;
 use glam::DVec3;
 use std::ops::Range;
+
+/// The gather settings that change a part's sums, beyond the size and passes that
+/// [`Accumulation`] holds itself: parts merge only where these agree. (The walk's own settings
+/// are not seen by the gather; the CLI records them with each part.)
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PartSettings {
+    /// Sub-pixel pattern.
+    pub aa: AntiAliasing,
+    /// Geometry-term bound (`None`: no clamp).
+    pub clamp: Option<f32>,
+    /// Seed of the sub-pixel jitter.
+    pub seed: u64,
+    /// Interleaving tile side actually gathered with.
+    pub interleave: u32,
+    /// Whether the bias compensation ran.
+    pub compensate: bool,
+}
+
+impl PartSettings {
+    /// The record of the settings `s` a gather ran with.
+    pub fn of(s: &GatherSettings) -> Self {
+        Self {
+            aa: s.aa,
+            clamp: s.clamp,
+            seed: s.seed,
+            interleave: s.interleave,
+            compensate: s.compensate,
+        }
+    }
+
+    /// The first field in which `self` and `o` differ, with both values.
+    fn differs(&self, o: &Self) -> Option<(&'static str, String, String)> {
+        let opt = |c: Option<f32>| c.map_or("none".to_string(), |c| c.to_string());
+        if self.aa != o.aa {
+            return Some(("aa", self.aa.name().into(), o.aa.name().into()));
+        }
+        if self.clamp.map(f32::to_bits) != o.clamp.map(f32::to_bits) {
+            return Some(("clamp", opt(self.clamp), opt(o.clamp)));
+        }
+        if self.seed != o.seed {
+            return Some(("seed", self.seed.to_string(), o.seed.to_string()));
+        }
+        if self.interleave != o.interleave {
+            let i = |v: u32| v.to_string();
+            return Some(("interleave", i(self.interleave), i(o.interleave)));
+        }
+        if self.compensate != o.compensate {
+            let b = |v: bool| v.to_string();
+            return Some(("compensate", b(self.compensate), b(o.compensate)));
+        }
+        None
+    }
+}
 
 /// The f64 sums of a (possibly partial) render; [`Accumulation::image`] turns them into radiance.
 #[derive(Clone, Debug, PartialEq)]
@@ -35,6 +88,9 @@ pub struct Accumulation {
     pub compensated_energy: f64,
     /// Shadow rays traced.
     pub shadow_rays: u64,
+    /// The settings the part was gathered with (`None`: not recorded, as in partial-render
+    /// files written before they were).
+    pub settings: Option<PartSettings>,
 }
 
 impl Accumulation {
@@ -88,27 +144,17 @@ impl Accumulation {
 
     /// Adds partial renders of the same scene and settings with disjoint VPL ranges. The
     /// directly seen emission, which every part computes identically, is taken once.
+    ///
+    /// Parts that differ in size, passes, VPL count or any recorded [`PartSettings`] field
+    /// (or of which only some record their settings) are refused with
+    /// [`Error::PartsDiffer`] naming the field.
     pub fn merge(parts: &[Accumulation]) -> Result<Accumulation> {
         let first = parts
             .first()
             .ok_or_else(|| Error::Partial("nothing to merge".into()))?;
         let mut out = first.clone();
         for p in &parts[1..] {
-            if (p.width, p.height, p.passes, p.total_vpls)
-                != (first.width, first.height, first.passes, first.total_vpls)
-            {
-                return Err(Error::Partial(format!(
-                    "parts differ: {}×{}, {} passes, {} VPLs vs {}×{}, {} passes, {} VPLs",
-                    p.width,
-                    p.height,
-                    p.passes,
-                    p.total_vpls,
-                    first.width,
-                    first.height,
-                    first.passes,
-                    first.total_vpls
-                )));
-            }
+            check_same(first, p)?;
             if p.emitted_sum != first.emitted_sum {
                 return Err(Error::Partial(
                     "parts were rendered with different cameras or sub-pixel offsets".into(),
@@ -133,6 +179,45 @@ impl Accumulation {
             }
         }
         Ok(out)
+    }
+}
+
+/// Refuses to merge `p` into `first` if any recorded setting differs.
+fn check_same(first: &Accumulation, p: &Accumulation) -> Result<()> {
+    let differ = |field: &'static str, a: String, b: String| {
+        Err(Error::PartsDiffer {
+            field,
+            first: a,
+            other: b,
+        })
+    };
+    let size = |a: &Accumulation| format!("{}×{}", a.width, a.height);
+    if (p.width, p.height) != (first.width, first.height) {
+        return differ("size", size(first), size(p));
+    }
+    if p.passes != first.passes {
+        return differ("passes", first.passes.to_string(), p.passes.to_string());
+    }
+    if p.total_vpls != first.total_vpls {
+        let (a, b) = (first.total_vpls, p.total_vpls);
+        return differ("total VPLs", a.to_string(), b.to_string());
+    }
+    match (&first.settings, &p.settings) {
+        (Some(a), Some(b)) => match a.differs(b) {
+            Some((field, x, y)) => differ(field, x, y),
+            None => Ok(()),
+        },
+        (None, None) => Ok(()),
+        (a, b) => {
+            let rec = |s: &Option<PartSettings>| {
+                if s.is_some() {
+                    "recorded"
+                } else {
+                    "not recorded"
+                }
+            };
+            differ("settings", rec(a).into(), rec(b).into())
+        }
     }
 }
 
@@ -166,6 +251,7 @@ impl Accumulation {
             clamped_energy,
             compensated_energy,
             shadow_rays,
+            settings: Some(PartSettings::of(s)),
         }
     }
 }

@@ -61,7 +61,7 @@ pub mod passes;
 pub(crate) mod point;
 pub mod settings;
 
-pub use accumulation::Accumulation;
+pub use accumulation::{Accumulation, PartSettings};
 pub use general::{GeneralGather, ShadeOptions};
 pub(crate) use interleave::InterleaveGeometry;
 pub use lambertian::LambertianGather;

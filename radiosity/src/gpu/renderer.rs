@@ -154,6 +154,7 @@ impl GpuRenderer {
             clamped_energy: sums.clamped,
             compensated_energy: 0.0,
             shadow_rays: sums.tests.round() as u64,
+            settings: Some(crate::gather::PartSettings::of(s)),
         })
     }
 
