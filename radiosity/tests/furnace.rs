@@ -96,18 +96,89 @@ fn instant_radiosity_furnace_with(interleave: u32) {
     // expectation is the truncated series Le·Σ_{k=0}^{J+1} ρ^k (emission + J+1 orders of VPL light).
     let j = vpls.max_depth() as i32;
     let expect = f64::from(le) * (1.0 - f64::from(rho).powi(j + 2)) / (1.0 - f64::from(rho));
-    // Tolerance: the image mean is an average over i.i.d. light paths; bound its error by
-    // bounding each pixel's per-depth estimator variance Σ_j Var_j/N_j from the VPL contributions.
-    let mean = im.mean().x as f64;
-    let se = per_pixel_standard_error(&scene, &vpls, 3, 3);
-    assert!(se < 0.05, "tolerance too loose: {se}");
-    assert!(
-        (mean - expect).abs() < 5.0 * se,
-        "IR furnace mean {mean} vs {expect} (se {se}, J = {j}, interleave {interleave})"
-    );
-    for p in &im.pixels {
-        assert!(p.is_finite());
+    // Tolerance: each pixel is an average over i.i.d. light paths; its standard error is
+    // the per-depth estimator's sqrt(Σ_j Var_j/N_j), from the VPL contributions at the
+    // pixel's own shading point. With interleaving, a pixel on one plane is the mean of its
+    // neighbours' subset estimates, each scaled by n² and together covering every VPL: to
+    // first order in the neighbours' distance the same estimator, with the same variance —
+    // where all n² subsets are among them. Where the image border or the plane's edge cuts
+    // the neighbourhood to m < n² pixels, the m subsets scaled by n²/m: variance × n²/m.
+    let share = neighbourhood_shares(&scene, interleave);
+    let mut worst = (0.0f64, 0usize);
+    let mut se_max = 0.0f64;
+    let mut se_sum = 0.0f64;
+    for y in 0..8 {
+        for x in 0..8 {
+            let se = per_pixel_standard_error(&scene, &vpls, x, y) * share[y * 8 + x].sqrt();
+            se_max = se_max.max(se);
+            se_sum += se;
+            let p = im.pixels[y * 8 + x];
+            assert!(p.is_finite(), "pixel ({x}, {y}) = {p}");
+            for c in 0..3 {
+                let z = (f64::from(p[c]) - expect).abs() / se;
+                if z > worst.0 {
+                    worst = (z, y * 8 + x);
+                }
+                assert!(
+                    z < 4.0,
+                    "IR furnace pixel ({x}, {y}) channel {c}: {} vs {expect} (se {se}, J = {j}, \
+                     interleave {interleave})",
+                    p[c]
+                );
+            }
+        }
     }
+    eprintln!(
+        "IR furnace, interleave {interleave}: expect {expect:.4}, image mean {:.4}; per pixel \
+         se {:.4} (mean) .. {se_max:.4}, worst |pixel − expect| = {:.2} se at pixel {}",
+        im.mean().x,
+        se_sum / 64.0,
+        worst.0,
+        worst.1
+    );
+    // Not vacuous: every pixel is held to a few per cent of Le/(1−ρ).
+    assert!(
+        4.0 * se_max < 0.05 * expect,
+        "tolerance too loose: se {se_max}"
+    );
+    // The image mean: its error is at most the pixels' (they share the VPLs), so 4 mean se.
+    let mean = im.mean().x as f64;
+    assert!(
+        (mean - expect).abs() < 4.0 * se_sum / 64.0,
+        "IR furnace mean {mean} vs {expect} (J = {j}, interleave {interleave})"
+    );
+}
+
+/// Per pixel of the 8×8 view, `n²/m`: `m` the number of pixels of its `n×n` neighbourhood on
+/// its plane (the filter's rule), `n` the interleaving side (1 everywhere without it).
+fn neighbourhood_shares(scene: &radiosity::Scene, interleave: u32) -> Vec<f64> {
+    let frame = scene.camera().frame(8, 8).unwrap();
+    let hits: Vec<_> = (0..64)
+        .map(|p| {
+            let ray = frame.ray((p % 8) as f32 + 0.5, (p / 8) as f32 + 0.5);
+            scene.intersect(&ray, f32::INFINITY).unwrap()
+        })
+        .collect();
+    let tol = 1e-3 * scene.bounds().diagonal();
+    let r = (interleave / 2) as i64;
+    (0..64)
+        .map(|p| {
+            let (x, y) = ((p % 8) as i64, (p / 8) as i64);
+            let h = hits[p];
+            let mut m = 0;
+            for qy in (y - r).max(0)..=(y + r).min(7) {
+                for qx in (x - r).max(0)..=(x + r).min(7) {
+                    let q = hits[(qy * 8 + qx) as usize];
+                    if h.normal.dot(q.normal) > 0.99
+                        && h.normal.dot(q.position - h.position).abs() <= tol
+                    {
+                        m += 1;
+                    }
+                }
+            }
+            f64::from(interleave * interleave) / f64::from(m)
+        })
+        .collect()
 }
 
 /// Standard error of the VPL estimate at the shading point of pixel (x, y) of the 8×8 view:
@@ -118,7 +189,6 @@ fn per_pixel_standard_error(
     x: usize,
     y: usize,
 ) -> f64 {
-    use radiosity::glam::Vec3;
     let frame = scene.camera().frame(8, 8).unwrap();
     let hit = scene
         .intersect(&frame.ray(x as f32 + 0.5, y as f32 + 0.5), f32::INFINITY)
@@ -146,7 +216,6 @@ fn per_pixel_standard_error(
             let s2 = vals.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1.0);
             var += s2 / n;
         }
-        let _ = Vec3::ZERO;
     }
     var.sqrt()
 }
