@@ -91,22 +91,33 @@ fn renders_are_deterministic_and_partial_renders_merge_exactly() {
         cfg.gather.height = 32;
         cfg.gather.passes = 4;
         assert!(cfg.gather.compensate);
-        let vpls = radiosity::walk(&scene, &cfg).unwrap();
-        let full = gather::cpu(&scene, &vpls, &cfg.gather, &|_| {}).unwrap();
+        // The walk and the gather in explicit pools of 1 and 3 threads (rayon's default is
+        // the machine's core count, which is 1 on a small CI runner: no comparison at all).
+        let pool = |t: usize| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(t)
+                .build()
+                .unwrap()
+        };
+        let run = |t: usize| {
+            pool(t).install(|| {
+                let vpls = radiosity::walk(&scene, &cfg).unwrap();
+                let acc = gather::cpu(&scene, &vpls, &cfg.gather, &|_| {}).unwrap();
+                (vpls, acc)
+            })
+        };
+        let (vpls, full) = run(3);
         assert!(
             full.compensated_energy > 0.0,
             "{name}: compensation never ran"
         );
-        let one = rayon::ThreadPoolBuilder::new()
-            .num_threads(1)
-            .build()
-            .unwrap();
-        let again = one.install(|| gather::cpu(&scene, &vpls, &cfg.gather, &|_| {}).unwrap());
+        let (vpls1, again) = run(1);
         assert_eq!(
-            full.image(),
-            again.image(),
-            "{name}: thread count changed the image"
+            vpls.vpls, vpls1.vpls,
+            "{name}: thread count changed the walk"
         );
+        // Bit for bit: the image and every statistic.
+        assert_eq!(full, again, "{name}: thread count changed the accumulation");
         let n = vpls.vpls.len();
         let parts: Vec<_> = [0..n / 3, n / 3..n / 2, n / 2..n]
             .into_iter()
@@ -449,4 +460,28 @@ fn parts_with_other_settings_are_refused_naming_the_setting() {
             ..
         })
     ));
+}
+
+#[test]
+fn the_path_tracer_does_not_depend_on_the_thread_count() {
+    use radiosity::reference::{ReferenceSettings, path_trace};
+    let scene = cornell_box().unwrap();
+    let s = ReferenceSettings {
+        width: 12,
+        height: 12,
+        spp: 8,
+        seed: 5,
+        max_bounces: None,
+    };
+    let run = |t: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(t)
+            .build()
+            .unwrap()
+            .install(|| path_trace(&scene, &s, &|_| {}).unwrap())
+    };
+    let (a, b) = (run(1), run(3));
+    assert!(a.mean.mean().x > 0.0);
+    assert_eq!(a.mean, b.mean, "thread count changed the mean");
+    assert_eq!(a.variance, b.variance, "thread count changed the variance");
 }
