@@ -147,3 +147,136 @@ pub(crate) fn interleave_filter(
         })
         .collect()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const W: usize = 9;
+    const H: usize = 6;
+    const N: usize = 3;
+
+    /// A 9×6 image of two planes meeting at a crease: columns 0..5 on the floor `y = 0`
+    /// (normal +y), columns 5..9 on the wall `x = 0` (normal +x); column 4 holds pixels whose
+    /// passes hit both (no single plane).
+    fn two_planes() -> (Vec<Option<(Vec3, Vec3)>>, Vec<Vec3>) {
+        let mut surface = Vec::new();
+        let mut albedo = Vec::new();
+        for y in 0..H {
+            for x in 0..W {
+                let (s, a) = match x {
+                    0..4 => (
+                        Some((Vec3::new(x as f32, 0.0, y as f32), Vec3::Y)),
+                        Vec3::new(0.5, 0.4, 0.3),
+                    ),
+                    4 => (None, Vec3::splat(0.6)),
+                    _ => (
+                        Some((Vec3::new(0.0, x as f32, y as f32), Vec3::X)),
+                        Vec3::new(0.2, 0.7, 0.1),
+                    ),
+                };
+                surface.push(s);
+                albedo.push(a);
+            }
+        }
+        (surface, albedo)
+    }
+
+    /// The interleaving subset of pixel `(x, y)`.
+    fn subset(x: usize, y: usize) -> usize {
+        (y % N) * N + x % N
+    }
+
+    #[test]
+    fn the_filter_does_not_mix_planes_and_interior_pixels_see_every_subset() {
+        let (surface, albedo) = two_planes();
+        // Each plane has its own irradiance, split into N² unequal subset sums; a pixel
+        // gathers the n²-scaled sum of its subset. The crease pixels gather every subset.
+        let floor: [f64; 9] = [0.3, 1.1, 0.2, 0.9, 0.5, 0.05, 0.7, 0.15, 1.4];
+        let wall: [f64; 9] = [40.0, 10.0, 70.0, 25.0, 5.0, 90.0, 15.0, 60.0, 30.0];
+        let (e_floor, e_wall) = (floor.iter().sum::<f64>(), wall.iter().sum::<f64>());
+        let mut light = Vec::new();
+        for y in 0..H {
+            for x in 0..W {
+                let a = albedo[y * W + x].as_dvec3();
+                light.push(match x {
+                    0..4 => a * 9.0 * floor[subset(x, y)],
+                    4 => a * (e_floor + e_wall) / 2.0,
+                    _ => a * 9.0 * wall[subset(x, y)],
+                });
+            }
+        }
+        let out = interleave_filter(&light, &albedo, &surface, W, N / 2, 1e-3);
+        for y in 0..H {
+            for x in 0..W {
+                let p = y * W + x;
+                let a = albedo[p].as_dvec3();
+                if surface[p].is_none() {
+                    assert_eq!(out[p], light[p], "a crease pixel keeps its light");
+                    continue;
+                }
+                let (lo, hi, plane) = if x < 4 { (0, 4, &floor) } else { (5, W, &wall) };
+                // Expected: the mean n²-scaled subset sum over the neighbours on the plane.
+                let mut sum = 0.0;
+                let mut m = 0;
+                for qy in y.saturating_sub(1)..(y + 2).min(H) {
+                    for qx in x.saturating_sub(1).max(lo)..(x + 2).min(hi) {
+                        sum += 9.0 * plane[subset(qx, qy)];
+                        m += 1;
+                    }
+                }
+                let want = a * sum / f64::from(m);
+                assert!(
+                    (out[p] - want).abs().max_element() <= 1e-12 * want.max_element(),
+                    "pixel ({x}, {y}): {} vs {want} (light from the other plane?)",
+                    out[p]
+                );
+                // A pixel whose whole 3×3 neighbourhood lies on its plane sees each subset
+                // once: exactly the full sum, whatever the split.
+                let interior = y > 0 && y + 1 < H && x > lo && x + 1 < hi;
+                if interior {
+                    let e = if x < 4 { e_floor } else { e_wall };
+                    assert!(
+                        (out[p] - a * e).abs().max_element() <= 1e-12 * e,
+                        "interior pixel ({x}, {y}): {} vs {}",
+                        out[p],
+                        a * e
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn only_pixels_whose_hits_share_one_plane_gather_a_single_subset() {
+        let hit = |p: Vec3, n: Vec3| {
+            Some(SurfaceHit {
+                position: p,
+                normal: n,
+                front_face: true,
+                t: 1.0,
+                triangle: 0,
+                material: 0,
+            })
+        };
+        let on_floor = [
+            hit(Vec3::ZERO, Vec3::Y),
+            hit(Vec3::new(0.3, 0.0005, 0.2), Vec3::Y),
+        ];
+        assert!(on_one_plane(&on_floor, 1e-3));
+        // Across the crease, above the floor's plane, off into the void: every subset.
+        let crease = [
+            hit(Vec3::ZERO, Vec3::Y),
+            hit(Vec3::new(0.0, 0.3, 0.2), Vec3::X),
+        ];
+        assert!(!on_one_plane(&crease, 1e-3));
+        let step = [
+            hit(Vec3::ZERO, Vec3::Y),
+            hit(Vec3::new(0.3, 0.01, 0.2), Vec3::Y),
+        ];
+        assert!(!on_one_plane(&step, 1e-3));
+        let void = [hit(Vec3::ZERO, Vec3::Y), None];
+        assert!(!on_one_plane(&void, 1e-3));
+        assert!(!on_one_plane(&[None], 1e-3));
+    }
+}
