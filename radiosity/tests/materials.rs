@@ -90,7 +90,7 @@ fn reference_mean_se(r: &ReferenceImage, mask: &[bool]) -> (f64, f64) {
 fn compare_with_reference(name: &str, compensate: bool) -> Vec<(String, f64, f64, f64)> {
     let scene = cornell_variant(name).unwrap();
     let size = 20;
-    let k = 6;
+    let k = 16;
     let mut irs = Vec::new();
     for seed in 0..k {
         let cfg = config(1536, size, 8, 100 + seed, compensate);
@@ -102,7 +102,7 @@ fn compare_with_reference(name: &str, compensate: bool) -> Vec<(String, f64, f64
         &ReferenceSettings {
             width: size,
             height: size,
-            spp: 1024,
+            spp: 4096,
             seed: 9,
             max_bounces: None,
         },
@@ -124,23 +124,32 @@ fn compare_with_reference(name: &str, compensate: bool) -> Vec<(String, f64, f64
     out
 }
 
+/// Whether a relative se is small enough for the comparison to mean something.
+const MAX_RELATIVE_SE: f64 = 0.025;
+
+/// IR against the path tracer where IR has no known bias: within 3σ, no slack.
+fn assert_unbiased(scene: &str, label: &str, ir: f64, pt: f64, se: f64) {
+    let rel = (ir - pt) / pt;
+    eprintln!(
+        "{scene} {label}: IR {ir:.4} PT {pt:.4} (rel {rel:+.4}, se {:.4}, {:+.2}σ)",
+        se / pt,
+        (ir - pt) / se
+    );
+    assert!(
+        se / pt < MAX_RELATIVE_SE,
+        "{scene} {label}: test too weak, relative se {}",
+        se / pt
+    );
+    assert!(
+        (ir - pt).abs() < 3.0 * se,
+        "{scene} {label}: IR {ir} vs PT {pt} ± {se}"
+    );
+}
+
 #[test]
 fn glossy_box_agrees_with_path_tracer() {
     for (label, ir, pt, se) in compare_with_reference("cornell-glossy", true) {
-        let rel = (ir - pt) / pt;
-        eprintln!(
-            "cornell-glossy {label}: IR {ir:.4} PT {pt:.4} (rel {rel:+.4}, se {:.4})",
-            se / pt
-        );
-        assert!(
-            se / pt < 0.04,
-            "{label}: test too weak, relative se {}",
-            se / pt
-        );
-        assert!(
-            (ir - pt).abs() < 4.0 * se + 0.02 * pt,
-            "{label}: IR {ir} vs PT {pt} ± {se}"
-        );
+        assert_unbiased("cornell-glossy", &label, ir, pt, se);
     }
 }
 
@@ -224,22 +233,34 @@ fn uncompensated_bias_is_the_clamped_energy_the_render_reports() {
     }
 }
 
+/// The mirror tall block's known bias: the gather follows one mirror detour, so light that
+/// needs two (seen in the block's faces) is not counted and IR is darker there. Measured
+/// −6.5 % ± 1.4 % (16 walks, 4096 spp); 4.8σ from zero, so not tested as unbiased.
+const MIRROR_TALL_BLOCK_BIAS: f64 = -0.065;
+
 #[test]
 fn mirror_box_agrees_with_path_tracer() {
     for (label, ir, pt, se) in compare_with_reference("cornell-mirror", true) {
+        if label != "tall block" {
+            assert_unbiased("cornell-mirror", &label, ir, pt, se);
+            continue;
+        }
         let rel = (ir - pt) / pt;
         eprintln!(
-            "cornell-mirror {label}: IR {ir:.4} PT {pt:.4} (rel {rel:+.4}, se {:.4})",
+            "cornell-mirror {label}: IR {ir:.4} PT {pt:.4} (rel {rel:+.4}, se {:.4}; known bias \
+             {MIRROR_TALL_BLOCK_BIAS:+.3})",
             se / pt
         );
         assert!(
-            se / pt < 0.04,
-            "{label}: test too weak, relative se {}",
+            se / pt < MAX_RELATIVE_SE,
+            "test too weak, relative se {}",
             se / pt
         );
+        // Within 3σ of the documented bias, and a deficit (missing light only darkens).
         assert!(
-            (ir - pt).abs() < 4.0 * se + 0.02 * pt,
-            "{label}: IR {ir} vs PT {pt} ± {se}"
+            (rel - MIRROR_TALL_BLOCK_BIAS).abs() < 3.0 * se / pt && rel < 3.0 * se / pt,
+            "{label}: IR {ir} vs PT {pt}: {rel:+.4} ± {} vs the known {MIRROR_TALL_BLOCK_BIAS}",
+            se / pt
         );
     }
 }
@@ -320,11 +341,39 @@ fn walk_leaves_no_vpl_on_mirrors_and_glossy_vpls_keep_their_incident_flux() {
     assert!(((p0 - phi) / phi).abs().max_element() < 1e-4);
 }
 
+/// `scene` rebuilt triangle by triangle, with every mesh named `prefix*` given `material`.
+fn with_material(scene: &Scene, prefix: &str, material: radiosity::Material) -> Scene {
+    let mut b = radiosity::SceneBuilder::new();
+    let ids: Vec<_> = scene
+        .materials()
+        .iter()
+        .map(|m| b.material(m.clone()))
+        .collect();
+    let swap = b.material(material);
+    for i in 0..scene.triangle_count() {
+        let name = scene.triangle_mesh_name(i);
+        let m = if name.starts_with(prefix) {
+            swap
+        } else {
+            ids[scene.triangle_material(i) as usize]
+        };
+        b.mesh(name, scene.triangle(i).to_vec(), vec![[0, 1, 2]], m);
+    }
+    b.camera(*scene.camera());
+    b.build().unwrap()
+}
+
 #[test]
 fn path_tracer_sees_the_luminaire_in_the_mirror() {
-    // Looking straight at the mirror block's front face from close by, the reflection shows
-    // the room; a black block shows nothing, so the mirror image must be brighter.
+    // The mirror block shows the reflected room; the same box with a black block shows only
+    // what the pixels' footprints catch around the block, so the mirror's pixels must be
+    // brighter by many standard errors.
     let mirror = cornell_variant("cornell-mirror").unwrap();
+    let black = with_material(
+        &mirror,
+        "tall_block",
+        radiosity::Material::diffuse("black", Vec3::ZERO),
+    );
     let s = ReferenceSettings {
         width: 8,
         height: 8,
@@ -334,9 +383,18 @@ fn path_tracer_sees_the_luminaire_in_the_mirror() {
     };
     let tall = region(&mirror, 8, "tall_block");
     assert!(tall.iter().any(|&b| b));
+    assert_eq!(tall, region(&black, 8, "tall_block"), "same geometry");
     let r = path_trace(&mirror, &s, &|_| {}).unwrap();
-    let m = masked_mean(&r.mean, &tall);
-    assert!(m > 0.0 && m.is_finite());
+    let rb = path_trace(&black, &s, &|_| {}).unwrap();
+    let (m, se) = reference_mean_se(&r, &tall);
+    let (mb, se_b) = reference_mean_se(&rb, &tall);
+    let se = (se * se + se_b * se_b).sqrt();
+    eprintln!("tall block: mirror {m:.4}, black {mb:.4} (se {se:.4})");
+    assert!(m.is_finite() && mb.is_finite());
+    assert!(m - mb > 10.0 * se, "mirror {m} vs black block {mb} ± {se}");
+    // The rest of the box: the black block only removes light.
+    let rest: Vec<bool> = tall.iter().map(|t| !t).collect();
+    assert!(masked_mean(&rb.mean, &rest) <= masked_mean(&r.mean, &rest) + 5.0 * se);
 }
 
 #[test]
