@@ -1,0 +1,144 @@
+//! The default pipeline — interleaved sampling (3×3) with its geometry-aware filter, the
+//! geometry-term clamp at 10/D², Kollig–Keller bias compensation, 64 passes, the default
+//! randomised Sobol walk — against the independent path tracer, surface by surface: the
+//! walls, the floor, the ceiling and each face of the two blocks. Error bars from independent
+//! seeds (IR) and from the per-pixel variance (path tracer).
+
+use radiosity::gather;
+use radiosity::metrics::luminaire_mask;
+use radiosity::reference::{ReferenceImage, ReferenceSettings, path_trace};
+use radiosity::{Image, RenderConfig, Scene, cornell_box};
+
+const SIZE: usize = 32;
+const SEEDS: u64 = 8;
+
+/// Pixels (row-major) whose centre ray first hits a mesh named `prefix*`, outside the
+/// luminaire and its border.
+fn region(scene: &Scene, prefix: &str, keep: &[bool]) -> Vec<bool> {
+    let frame = scene.camera().frame(SIZE, SIZE).unwrap();
+    (0..SIZE * SIZE)
+        .map(|i| {
+            let r = frame.ray((i % SIZE) as f32 + 0.5, (i / SIZE) as f32 + 0.5);
+            keep[i]
+                && scene.intersect(&r, f32::INFINITY).is_some_and(|h| {
+                    scene
+                        .triangle_mesh_name(h.triangle as usize)
+                        .starts_with(prefix)
+                })
+        })
+        .collect()
+}
+
+fn masked_mean(im: &Image, mask: &[bool]) -> f64 {
+    let (mut s, mut n) = (0.0f64, 0usize);
+    for (p, &m) in im.pixels.iter().zip(mask) {
+        if m {
+            s += f64::from(p.x + p.y + p.z) / 3.0;
+            n += 1;
+        }
+    }
+    s / n.max(1) as f64
+}
+
+/// Mean and standard error of the mean of independent values.
+fn mean_se(v: &[f64]) -> (f64, f64) {
+    let n = v.len() as f64;
+    let m = v.iter().sum::<f64>() / n;
+    let var = v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1.0);
+    (m, (var / n).sqrt())
+}
+
+/// The path tracer's channel-mean radiance over `mask` and its standard error.
+fn reference_mean_se(r: &ReferenceImage, mask: &[bool]) -> (f64, f64) {
+    let n = mask.iter().filter(|&&b| b).count() as f64;
+    let var: f64 = r
+        .variance
+        .pixels
+        .iter()
+        .zip(mask)
+        .filter(|(_, m)| **m)
+        .map(|(v, _)| f64::from(v.x + v.y + v.z) / 9.0)
+        .sum::<f64>()
+        / (n * n);
+    (masked_mean(&r.mean, mask), var.sqrt())
+}
+
+#[test]
+fn default_pipeline_agrees_with_the_path_tracer_on_every_surface() {
+    let scene = cornell_box().unwrap();
+    let mut irs = Vec::new();
+    let mut compensated = Vec::new();
+    for seed in 0..SEEDS {
+        let mut cfg = RenderConfig::default();
+        cfg.seed = 1000 + seed;
+        cfg.gather.seed = 1000 + seed;
+        cfg.gather.width = SIZE;
+        cfg.gather.height = SIZE;
+        let (_, acc) = radiosity::render::render(&scene, &cfg).unwrap();
+        assert!(acc.clamped_energy > 0.0 && acc.compensated_energy > 0.0);
+        compensated.push(acc.compensated_fraction());
+        irs.push(acc.image());
+    }
+    let d = radiosity::gather::GatherSettings::default();
+    assert_eq!(
+        (d.interleave, d.clamp, d.compensate, d.passes),
+        (3, Some(10.0), true, 64),
+        "the defaults this test is about"
+    );
+    let r = path_trace(
+        &scene,
+        &ReferenceSettings {
+            width: SIZE,
+            height: SIZE,
+            spp: 2048,
+            seed: 4242,
+            max_bounces: None,
+        },
+        &|_| {},
+    )
+    .unwrap();
+    let keep = luminaire_mask(&scene, SIZE, SIZE, 1).unwrap();
+    let mut surfaces: Vec<String> = ["floor", "ceiling", "back_wall", "left_wall", "right_wall"]
+        .map(String::from)
+        .to_vec();
+    for block in ["short_block", "tall_block"] {
+        surfaces.push(format!("{block}_top"));
+        for k in 1..=4 {
+            surfaces.push(format!("{block}_side_{k}"));
+        }
+    }
+    surfaces.push(String::new()); // the whole image outside the luminaire
+    let mut worst = 0.0f64;
+    for name in &surfaces {
+        let mask = region(&scene, name, &keep);
+        let n = mask.iter().filter(|&&b| b).count();
+        if n == 0 {
+            eprintln!("{name}: not visible at {SIZE}²");
+            continue;
+        }
+        let vals: Vec<f64> = irs.iter().map(|im| masked_mean(im, &mask)).collect();
+        let (ir, se_ir) = mean_se(&vals);
+        let (pt, se_pt) = reference_mean_se(&r, &mask);
+        let se = (se_ir * se_ir + se_pt * se_pt).sqrt();
+        let z = (ir - pt) / se;
+        worst = worst.max(z.abs());
+        let label = if name.is_empty() { "image" } else { name };
+        eprintln!(
+            "{label:>18} ({n:>3} px): IR {ir:.5} ± {se_ir:.5}, PT {pt:.5} ± {se_pt:.5}: \
+             {:+.2} % ({z:+.2}σ)",
+            100.0 * (ir - pt) / pt
+        );
+        assert!(
+            z.abs() < 3.0,
+            "{label}: IR {ir} vs PT {pt}, {z:+.2}σ (σ = {se})"
+        );
+    }
+    let (cm, cse) = mean_se(&compensated);
+    eprintln!("worst |z| = {worst:.2}; compensated / clamped energy {cm:.4} ± {cse:.4}");
+    // The compensation restores the clamped light: its Monte Carlo estimate of it, over the
+    // clamped energy the render reports, is 1 in expectation.
+    assert!(
+        (cm - 1.0).abs() < 3.0 * cse,
+        "compensated / clamped energy {cm} ± {cse}"
+    );
+}
