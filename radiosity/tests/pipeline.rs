@@ -98,16 +98,7 @@ fn default_pipeline_agrees_with_the_path_tracer_on_every_surface() {
     )
     .unwrap();
     let keep = luminaire_mask(&scene, SIZE, SIZE, 1).unwrap();
-    let mut surfaces: Vec<String> = ["floor", "ceiling", "back_wall", "left_wall", "right_wall"]
-        .map(String::from)
-        .to_vec();
-    for block in ["short_block", "tall_block"] {
-        surfaces.push(format!("{block}_top"));
-        for k in 1..=4 {
-            surfaces.push(format!("{block}_side_{k}"));
-        }
-    }
-    surfaces.push(String::new()); // the whole image outside the luminaire
+    let surfaces = surfaces();
     let mut worst = 0.0f64;
     for name in &surfaces {
         let mask = region(&scene, name, &keep);
@@ -141,4 +132,90 @@ fn default_pipeline_agrees_with_the_path_tracer_on_every_surface() {
         (cm - 1.0).abs() < 3.0 * cse,
         "compensated / clamped energy {cm} ± {cse}"
     );
+}
+
+/// The surfaces of the box, and the whole image (empty prefix).
+fn surfaces() -> Vec<String> {
+    let mut s: Vec<String> = ["floor", "ceiling", "back_wall", "left_wall", "right_wall"]
+        .map(String::from)
+        .to_vec();
+    for block in ["short_block", "tall_block"] {
+        s.push(format!("{block}_top"));
+        for k in 1..=4 {
+            s.push(format!("{block}_side_{k}"));
+        }
+    }
+    s.push(String::new());
+    s
+}
+
+/// The known bias of interleaving at this size (default walk, 32²): per surface, measured
+/// (8 seeds) between −0.8 % (tall block front) and +0.65 % ± 0.07 % (right wall), and
+/// +0.23 % ± 0.04 % over the image. Not yet explained: a symmetric filter support and a
+/// subset phase rotating with the pass each move it without removing it. The bounds are
+/// the measured ones with margin, so that a larger bias still fails.
+const KNOWN_SURFACE_BIAS: f64 = 0.011;
+/// See [`KNOWN_SURFACE_BIAS`]: over the whole image.
+const KNOWN_IMAGE_BIAS: f64 = 0.004;
+
+/// Interleaving's filter against gathering every VPL at every pixel, on the same VPLs and
+/// sub-pixel offsets: the paired difference has none of the walk's noise, so a bias of the
+/// subsets or of the filter's blur shows at a fraction of a per cent.
+#[test]
+fn interleaving_bias_stays_within_its_measured_bound_on_every_surface() {
+    let scene = cornell_box().unwrap();
+    let keep = luminaire_mask(&scene, SIZE, SIZE, 1).unwrap();
+    let masks: Vec<(String, Vec<bool>)> = surfaces()
+        .into_iter()
+        .map(|n| {
+            let m = region(&scene, &n, &keep);
+            (n, m)
+        })
+        .filter(|(_, m)| m.iter().filter(|&&b| b).count() >= 3)
+        .collect();
+    let mut diffs = vec![Vec::new(); masks.len()];
+    for seed in 0..SEEDS {
+        let mut cfg = RenderConfig::default();
+        cfg.seed = 2000 + seed;
+        cfg.gather.seed = 2000 + seed;
+        cfg.gather.width = SIZE;
+        cfg.gather.height = SIZE;
+        let vpls = radiosity::walk(&scene, &cfg).unwrap();
+        let il3 = gather::cpu(&scene, &vpls, &cfg.gather, &|_| {})
+            .unwrap()
+            .image();
+        cfg.gather.interleave = 1;
+        let il1 = gather::cpu(&scene, &vpls, &cfg.gather, &|_| {})
+            .unwrap()
+            .image();
+        for (i, (_, m)) in masks.iter().enumerate() {
+            let b = masked_mean(&il1, m);
+            diffs[i].push((masked_mean(&il3, m) - b) / b);
+        }
+    }
+    for (i, (name, m)) in masks.iter().enumerate() {
+        let (d, se) = mean_se(&diffs[i]);
+        let label = if name.is_empty() { "image" } else { name };
+        eprintln!(
+            "{label:>18} ({:>3} px): interleave 3 vs 1 {:+.3} % ± {:.3} % ({:+.2}σ)",
+            m.iter().filter(|&&b| b).count(),
+            100.0 * d,
+            100.0 * se,
+            d / se
+        );
+        let n = m.iter().filter(|&&b| b).count();
+        if n < 50 {
+            continue; // a few pixels, mostly crease pixels that gather every subset
+        }
+        let known = if name.is_empty() {
+            KNOWN_IMAGE_BIAS
+        } else {
+            KNOWN_SURFACE_BIAS
+        };
+        assert!(se < 0.003, "{label}: too noisy to see a bias ({se})");
+        assert!(
+            d.abs() < known + 3.0 * se,
+            "{label}: interleave 3 differs from 1 by {d:+.4} ± {se:.4} (known bias ≤ {known})"
+        );
+    }
 }
