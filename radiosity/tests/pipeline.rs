@@ -69,8 +69,10 @@ fn default_pipeline_agrees_with_the_path_tracer_on_every_surface() {
     let mut irs = Vec::new();
     let mut compensated = Vec::new();
     for seed in 0..SEEDS {
-        let mut cfg = RenderConfig::default();
-        cfg.seed = 1000 + seed;
+        let mut cfg = RenderConfig {
+            seed: 1000 + seed,
+            ..RenderConfig::default()
+        };
         cfg.gather.seed = 1000 + seed;
         cfg.gather.width = SIZE;
         cfg.gather.height = SIZE;
@@ -175,8 +177,10 @@ fn interleaving_bias_stays_within_its_measured_bound_on_every_surface() {
         .collect();
     let mut diffs = vec![Vec::new(); masks.len()];
     for seed in 0..SEEDS {
-        let mut cfg = RenderConfig::default();
-        cfg.seed = 2000 + seed;
+        let mut cfg = RenderConfig {
+            seed: 2000 + seed,
+            ..RenderConfig::default()
+        };
         cfg.gather.seed = 2000 + seed;
         cfg.gather.width = SIZE;
         cfg.gather.height = SIZE;

@@ -353,6 +353,9 @@ fn a_hand_built_vpl_set_with_an_unrecorded_depth_is_a_typed_error_for_every_gath
     assert_eq!(set.power_by_depth().len(), 2);
 }
 
+/// A change to the gather settings.
+type Tweak = fn(&mut GatherSettings);
+
 /// The parts of a 16×16 render of the Cornell box over three VPL ranges, with `tweak` applied
 /// to the settings.
 fn parts_with(
@@ -386,7 +389,7 @@ fn merges_are_exact_for_every_sub_pixel_pattern_and_without_interleaving() {
     let mut cfg = RenderConfig::default();
     cfg.walk.paths = 256;
     let vpls = radiosity::walk(&scene, &cfg).unwrap();
-    let cases: [(&str, fn(&mut GatherSettings)); 3] = [
+    let cases: [(&str, Tweak); 3] = [
         ("aa none", |g| g.aa = radiosity::AntiAliasing::None),
         ("aa stratified", |g| {
             g.aa = radiosity::AntiAliasing::Stratified
@@ -414,7 +417,7 @@ fn parts_with_other_settings_are_refused_naming_the_setting() {
     cfg.walk.paths = 64;
     let vpls = radiosity::walk(&scene, &cfg).unwrap();
     let (_, base) = parts_with(&scene, &vpls, |_| {});
-    let cases: [(&str, fn(&mut GatherSettings)); 8] = [
+    let cases: [(&str, Tweak); 8] = [
         ("seed", |g| g.seed = 7),
         ("clamp", |g| g.clamp = Some(5.0)),
         ("clamp", |g| g.clamp = None),
