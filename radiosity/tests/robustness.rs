@@ -91,22 +91,33 @@ fn renders_are_deterministic_and_partial_renders_merge_exactly() {
         cfg.gather.height = 32;
         cfg.gather.passes = 4;
         assert!(cfg.gather.compensate);
-        let vpls = radiosity::walk(&scene, &cfg).unwrap();
-        let full = gather::cpu(&scene, &vpls, &cfg.gather, &|_| {}).unwrap();
+        // The walk and the gather in explicit pools of 1 and 3 threads (rayon's default is
+        // the machine's core count, which is 1 on a small CI runner: no comparison at all).
+        let pool = |t: usize| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(t)
+                .build()
+                .unwrap()
+        };
+        let run = |t: usize| {
+            pool(t).install(|| {
+                let vpls = radiosity::walk(&scene, &cfg).unwrap();
+                let acc = gather::cpu(&scene, &vpls, &cfg.gather, &|_| {}).unwrap();
+                (vpls, acc)
+            })
+        };
+        let (vpls, full) = run(3);
         assert!(
             full.compensated_energy > 0.0,
             "{name}: compensation never ran"
         );
-        let one = rayon::ThreadPoolBuilder::new()
-            .num_threads(1)
-            .build()
-            .unwrap();
-        let again = one.install(|| gather::cpu(&scene, &vpls, &cfg.gather, &|_| {}).unwrap());
+        let (vpls1, again) = run(1);
         assert_eq!(
-            full.image(),
-            again.image(),
-            "{name}: thread count changed the image"
+            vpls.vpls, vpls1.vpls,
+            "{name}: thread count changed the walk"
         );
+        // Bit for bit: the image and every statistic.
+        assert_eq!(full, again, "{name}: thread count changed the accumulation");
         let n = vpls.vpls.len();
         let parts: Vec<_> = [0..n / 3, n / 3..n / 2, n / 2..n]
             .into_iter()
@@ -340,4 +351,140 @@ fn a_hand_built_vpl_set_with_an_unrecorded_depth_is_a_typed_error_for_every_gath
         );
     }
     assert_eq!(set.power_by_depth().len(), 2);
+}
+
+/// A change to the gather settings.
+type Tweak = fn(&mut GatherSettings);
+
+/// The parts of a 16×16 render of the Cornell box over three VPL ranges, with `tweak` applied
+/// to the settings.
+fn parts_with(
+    scene: &radiosity::Scene,
+    vpls: &radiosity::VplSet,
+    tweak: impl Fn(&mut GatherSettings),
+) -> (radiosity::Accumulation, Vec<radiosity::Accumulation>) {
+    let mut g = GatherSettings {
+        width: 16,
+        height: 16,
+        passes: 4,
+        ..Default::default()
+    };
+    tweak(&mut g);
+    let full = gather::cpu(scene, vpls, &g, &|_| {}).unwrap();
+    let n = vpls.vpls.len();
+    let parts = [0..n / 3, n / 3..n / 2, n / 2..n]
+        .into_iter()
+        .map(|r| {
+            let mut p = g.clone();
+            p.vpl_range = Some(r);
+            gather::cpu(scene, vpls, &p, &|_| {}).unwrap()
+        })
+        .collect();
+    (full, parts)
+}
+
+#[test]
+fn merges_are_exact_for_every_sub_pixel_pattern_and_without_interleaving() {
+    let scene = radiosity::cornell_box().unwrap();
+    let mut cfg = RenderConfig::default();
+    cfg.walk.paths = 256;
+    let vpls = radiosity::walk(&scene, &cfg).unwrap();
+    let cases: [(&str, Tweak); 3] = [
+        ("aa none", |g| g.aa = radiosity::AntiAliasing::None),
+        ("aa stratified", |g| {
+            g.aa = radiosity::AntiAliasing::Stratified
+        }),
+        ("interleave 1", |g| g.interleave = 1),
+    ];
+    for (name, tweak) in cases {
+        let (full, parts) = parts_with(&scene, &vpls, tweak);
+        let merged = radiosity::Accumulation::merge(&parts).unwrap();
+        assert!(merged.is_complete(), "{name}");
+        let mut worst = 0.0f32;
+        for (a, b) in merged.image().pixels.iter().zip(&full.image().pixels) {
+            worst = worst.max((*a - *b).abs().max_element() / b.max_element().max(1e-6));
+        }
+        eprintln!("{name}: merged vs full, max relative difference {worst:.2e}");
+        assert!(worst <= 1e-5, "{name}: merged differs from full by {worst}");
+        assert_eq!(merged.settings, full.settings, "{name}");
+    }
+}
+
+#[test]
+fn parts_with_other_settings_are_refused_naming_the_setting() {
+    let scene = radiosity::cornell_box().unwrap();
+    let mut cfg = RenderConfig::default();
+    cfg.walk.paths = 64;
+    let vpls = radiosity::walk(&scene, &cfg).unwrap();
+    let (_, base) = parts_with(&scene, &vpls, |_| {});
+    let cases: [(&str, Tweak); 8] = [
+        ("seed", |g| g.seed = 7),
+        ("clamp", |g| g.clamp = Some(5.0)),
+        ("clamp", |g| g.clamp = None),
+        ("interleave", |g| g.interleave = 1),
+        ("aa", |g| g.aa = radiosity::AntiAliasing::Stratified),
+        ("compensate", |g| g.compensate = false),
+        ("passes", |g| g.passes = 8),
+        ("size", |g| g.width = 17),
+    ];
+    for (field, tweak) in cases {
+        let (_, other) = parts_with(&scene, &vpls, tweak);
+        // Two parts that together cover the VPLs exactly once: only the setting is wrong.
+        let r =
+            radiosity::Accumulation::merge(&[base[0].clone(), base[1].clone(), other[2].clone()]);
+        match r {
+            Err(e @ radiosity::Error::PartsDiffer { field: f, .. }) => {
+                assert_eq!(f, field, "{e}");
+                assert!(e.to_string().contains("other settings"), "{e}");
+            }
+            other => panic!("{field}: expected a refusal, got {other:?}"),
+        }
+    }
+    // The recorded settings survive the partial-render file; a file without them (as written
+    // before they were recorded) still reads, and merges only with parts like it.
+    let mut buf = Vec::new();
+    radiosity::io::write_partial(&base[2], &serde_json::Value::Null, &mut buf).unwrap();
+    let (back, _) = radiosity::io::read_partial(&mut buf.as_slice()).unwrap();
+    assert_eq!(back, base[2]);
+    let mut old = base[2].clone();
+    old.settings = None;
+    let mut buf = Vec::new();
+    radiosity::io::write_partial(&old, &serde_json::Value::Null, &mut buf).unwrap();
+    assert!(!String::from_utf8_lossy(&buf).contains("\"gather\""));
+    let (back, _) = radiosity::io::read_partial(&mut buf.as_slice()).unwrap();
+    assert_eq!(back.settings, None);
+    let mut old0 = base[0].clone();
+    old0.settings = None;
+    assert!(radiosity::Accumulation::merge(&[old0.clone(), back.clone()]).is_ok());
+    assert!(matches!(
+        radiosity::Accumulation::merge(&[base[0].clone(), back]),
+        Err(radiosity::Error::PartsDiffer {
+            field: "settings",
+            ..
+        })
+    ));
+}
+
+#[test]
+fn the_path_tracer_does_not_depend_on_the_thread_count() {
+    use radiosity::reference::{ReferenceSettings, path_trace};
+    let scene = cornell_box().unwrap();
+    let s = ReferenceSettings {
+        width: 12,
+        height: 12,
+        spp: 8,
+        seed: 5,
+        max_bounces: None,
+    };
+    let run = |t: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(t)
+            .build()
+            .unwrap()
+            .install(|| path_trace(&scene, &s, &|_| {}).unwrap())
+    };
+    let (a, b) = (run(1), run(3));
+    assert!(a.mean.mean().x > 0.0);
+    assert_eq!(a.mean, b.mean, "thread count changed the mean");
+    assert_eq!(a.variance, b.variance, "thread count changed the variance");
 }
