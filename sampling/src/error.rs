@@ -37,6 +37,14 @@ pub enum Error {
         /// The number of points the set has.
         len: u64,
     },
+    /// More points than a construction is built for (a lattice generating vector's N).
+    #[error("{requested} points is past the {max} points the generating vector is built for")]
+    TooManyPoints {
+        /// Points asked for (start + count).
+        requested: u64,
+        /// The construction's limit.
+        max: u64,
+    },
     /// A coordinate index past the sequence's dimension.
     #[error("dimension {dim} is outside the sequence's {dims} dimensions")]
     DimensionOutOfRange {

@@ -1,8 +1,8 @@
 //! Choosing a sequence by name, as the CLI and the renderer do.
 
 use crate::{
-    Error, Halton, Hammersley, JitteredHammersley, Random, Randomizer, Result, Sequence, Skip,
-    Sobol, SobolScramble, VanDerCorput,
+    Error, Halton, Hammersley, InterlacedScramble, InterlacedSobol, JitteredHammersley, Lattice,
+    Random, Randomizer, Result, Sequence, Skip, Sobol, SobolScramble, VanDerCorput,
 };
 use std::fmt;
 use std::str::FromStr;
@@ -36,11 +36,21 @@ pub enum SequenceKind {
     JitteredHammersley,
     /// Independent uniform random points.
     Random,
+    /// The Kuo–Nuyens rank-1 lattice, radical-inverse order, unshifted.
+    Lattice,
+    /// The same lattice with a seeded random shift modulo one.
+    ShiftedLattice,
+    /// Interlaced Sobol of order 2 (Dick's higher-order net).
+    InterlacedSobol,
+    /// Interlaced Sobol of order 2 with a random digital shift.
+    ShiftInterlacedSobol,
+    /// Interlaced Sobol of order 2 with linear scrambling and a digital shift.
+    LmsInterlacedSobol,
 }
 
 impl SequenceKind {
     /// All kinds, in the order of [`SequenceKind::NAMES`].
-    pub const ALL: [SequenceKind; 13] = [
+    pub const ALL: [SequenceKind; 18] = [
         SequenceKind::Vdc,
         SequenceKind::Halton,
         SequenceKind::HaltonLeaped,
@@ -54,10 +64,15 @@ impl SequenceKind {
         SequenceKind::Hammersley,
         SequenceKind::JitteredHammersley,
         SequenceKind::Random,
+        SequenceKind::Lattice,
+        SequenceKind::ShiftedLattice,
+        SequenceKind::InterlacedSobol,
+        SequenceKind::ShiftInterlacedSobol,
+        SequenceKind::LmsInterlacedSobol,
     ];
 
     /// The CLI names.
-    pub const NAMES: [&'static str; 13] = [
+    pub const NAMES: [&'static str; 18] = [
         "vdc",
         "halton",
         "halton-leaped",
@@ -71,6 +86,11 @@ impl SequenceKind {
         "hammersley",
         "jittered-hammersley",
         "random",
+        "lattice",
+        "shifted-lattice",
+        "interlaced-sobol",
+        "shift-interlaced-sobol",
+        "lms-interlaced-sobol",
     ];
 
     /// The CLI name.
@@ -90,6 +110,9 @@ impl SequenceKind {
                 | SequenceKind::OwenSobol
                 | SequenceKind::JitteredHammersley
                 | SequenceKind::Random
+                | SequenceKind::ShiftedLattice
+                | SequenceKind::ShiftInterlacedSobol
+                | SequenceKind::LmsInterlacedSobol
         )
     }
 
@@ -196,6 +219,19 @@ pub fn build_sequence(
             Box::new(JitteredHammersley::new(count()?, seed)?)
         }
         SequenceKind::Random => Box::new(Random::new(dims, seed)?),
+        SequenceKind::Lattice => Box::new(Lattice::new(dims)?),
+        SequenceKind::ShiftedLattice => Box::new(Lattice::new(dims)?.shifted(seed)),
+        SequenceKind::InterlacedSobol => Box::new(InterlacedSobol::new(dims, 2)?),
+        SequenceKind::ShiftInterlacedSobol => Box::new(InterlacedSobol::scrambled(
+            dims,
+            2,
+            InterlacedScramble::Shift { seed },
+        )?),
+        SequenceKind::LmsInterlacedSobol => Box::new(InterlacedSobol::scrambled(
+            dims,
+            2,
+            InterlacedScramble::Lms { seed },
+        )?),
     };
     if options.skip == 0 {
         Ok(seq)

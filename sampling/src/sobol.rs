@@ -67,7 +67,7 @@ pub fn polynomials(dims: usize) -> Vec<Polynomial> {
 }
 
 /// The 64 direction vectors `v_1 … v_64` (as 64-bit binary fractions) of each dimension.
-fn direction_vectors(dims: usize) -> Vec<[u64; 64]> {
+pub fn direction_vectors(dims: usize) -> Vec<[u64; 64]> {
     let mut out = Vec::with_capacity(dims);
     let mut vdc = [0u64; 64];
     for (k, v) in vdc.iter_mut().enumerate() {
@@ -193,6 +193,18 @@ impl Sobol {
                     .collect();
             }
         }
+        Ok(Self::from_parts(vectors, shift, owen_seeds, scramble))
+    }
+
+    /// Assembles the tables of a sequence from its (possibly scrambled) direction
+    /// vectors, digital shift and Owen seeds; shared with the interlaced nets.
+    pub(crate) fn from_parts(
+        mut vectors: Vec<[u64; 64]>,
+        shift: Vec<u64>,
+        owen_seeds: Vec<u64>,
+        scramble: SobolScramble,
+    ) -> Sobol {
+        let dims = vectors.len();
         if !owen_seeds.is_empty() {
             // Owen scrambling hashes the bit-reversed fraction; XOR commutes with bit
             // reversal, so storing reversed vectors saves one reversal per coordinate.
@@ -223,7 +235,7 @@ impl Sobol {
                 }
             }
         }
-        Ok(Sobol {
+        Sobol {
             dims,
             dirs,
             cum,
@@ -231,7 +243,7 @@ impl Sobol {
             shift,
             owen_seeds,
             scramble,
-        })
+        }
     }
 
     /// The randomisation in use.
