@@ -11,16 +11,18 @@ use sampling::{Error, Lattice, Sequence, SequenceKind, SequenceOptions, build_se
 
 const N20: u64 = 1 << 20;
 
+/// (order tag, per-dimension checksums, (index, numerators) samples)
+type Order = (String, Vec<u64>, Vec<(u64, Vec<u64>)>);
+
 struct Fixture {
     dims: Vec<usize>,
-    /// (order tag, per-dimension checksums, (index, numerators) samples)
-    orders: Vec<(String, Vec<u64>, Vec<(u64, Vec<u64>)>)>,
+    orders: Vec<Order>,
 }
 
 fn fixture() -> Fixture {
     let text = include_str!("data/qmcpy_lattice.txt");
     let mut dims = Vec::new();
-    let mut orders: Vec<(String, Vec<u64>, Vec<(u64, Vec<u64>)>)> = Vec::new();
+    let mut orders: Vec<Order> = Vec::new();
     for line in text.lines().filter(|l| !l.starts_with('#')) {
         let mut f = line.split_whitespace();
         match f.next().unwrap() {
@@ -65,12 +67,8 @@ fn identical_to_qmcpy_at_every_index_below_2_pow_20_in_all_three_orders() {
         let d = l.dims();
         // Random access at the sampled indices.
         for (i, row) in samples {
-            for j in 0..d {
-                assert_eq!(
-                    numerator(l.sample(*i, j)),
-                    row[j],
-                    "{tag} index {i} dim {j}"
-                );
+            for (j, &want) in row.iter().enumerate().take(d) {
+                assert_eq!(numerator(l.sample(*i, j)), want, "{tag} index {i} dim {j}");
             }
         }
         // Sequential generation over all 2^20 indices, against the checksums.
@@ -227,10 +225,10 @@ fn a_random_shift_is_a_translation_modulo_one_and_the_tent_folds_it() {
         }
         assert!(shifts.iter().any(|&x| x != 0.0));
         for i in [1u64, 2, 3, 77, 1000, N20 - 1] {
-            for j in 0..4 {
+            for (j, &shift) in shifts.iter().enumerate() {
                 let x = plain.sample(i, j);
                 let y = s.sample(i, j);
-                let back = (y - shifts[j]).rem_euclid(1.0);
+                let back = (y - shift).rem_euclid(1.0);
                 let diff = (back - x).abs().min(1.0 - (back - x).abs());
                 assert!(
                     diff <= 2f64.powi(-52),
