@@ -19,6 +19,7 @@
 #![warn(missing_docs)]
 #![cfg_attr(not(test), warn(clippy::unwrap_used, clippy::expect_used))]
 
+pub mod cubature;
 pub mod digits;
 pub mod discrepancy;
 mod error;
@@ -30,6 +31,7 @@ pub mod interlaced;
 pub mod kind;
 pub mod lattice;
 pub mod netquality;
+pub mod normal;
 pub mod primes;
 pub mod radical_inverse;
 pub mod random;
