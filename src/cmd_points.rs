@@ -2,7 +2,11 @@
 
 use anyhow::{Context, Result, bail};
 use clap::ValueEnum;
-use sampling::{SequenceKind, SequenceOptions, build_sequence};
+use sampling::lattice::{GeneratingVector, LatticeOrder};
+use sampling::{
+    InterlacedScramble, InterlacedSobol, Lattice, Sequence, SequenceKind, SequenceOptions, Skip,
+    build_sequence,
+};
 use std::io::Write;
 use std::path::PathBuf;
 
@@ -18,7 +22,8 @@ pub enum Format {
 #[derive(clap::Args, Debug)]
 pub struct Args {
     /// Sequence name (vdc, halton, halton-leaped, faure-halton, scrambled-halton, owen-halton,
-    /// sobol, shift-sobol, lms-sobol, owen-sobol, hammersley, jittered-hammersley, random).
+    /// sobol, shift-sobol, lms-sobol, owen-sobol, hammersley, jittered-hammersley, random,
+    /// lattice, shifted-lattice, interlaced-sobol, shift-interlaced-sobol, lms-interlaced-sobol).
     #[arg(long, short = 's')]
     pub sequence: String,
     /// Dimensions of each point.
@@ -33,12 +38,38 @@ pub struct Args {
     /// Points to skip at the start.
     #[arg(long, default_value_t = 0)]
     pub skip: u64,
+    /// Order of the lattice sequences: extensible radical-inverse order, Gray-code order, or
+    /// the fixed-N natural order frac(i z / N) with N = skip + count.
+    #[arg(long, value_enum)]
+    pub lattice_order: Option<LatticeOrderArg>,
+    /// Generating vector of the lattice sequences: one positive integer per line, `#`
+    /// comments, and a `# max_points = N` line (as `ir lattice cbc` writes) or
+    /// `--vector-points N`. Default: the built-in Kuo–Nuyens vector (2^20 points).
+    #[arg(long, value_name = "FILE")]
+    pub generating_vector: Option<PathBuf>,
+    /// The point count a --generating-vector file is built for (when it does not say).
+    #[arg(long, value_name = "N")]
+    pub vector_points: Option<u64>,
+    /// Interlacing factor of the interlaced-sobol sequences (default 2).
+    #[arg(long)]
+    pub alpha: Option<u32>,
     /// Output format (default: from the file extension, else csv).
     #[arg(long, value_enum)]
     pub format: Option<Format>,
     /// Output file (default: standard output).
     #[arg(long, short = 'o')]
     pub output: Option<PathBuf>,
+}
+
+/// The `--lattice-order` values.
+#[derive(Clone, Copy, Debug, ValueEnum, PartialEq, Eq)]
+pub enum LatticeOrderArg {
+    /// Point i is frac(φ₂(i) z): every 2^m prefix is a full lattice.
+    RadicalInverse,
+    /// Gray-code order of the same points.
+    Gray,
+    /// frac(i z / N) for N = skip + count.
+    Natural,
 }
 
 /// Coordinates generated per block: bounded memory whatever the count and dimension.
@@ -54,7 +85,7 @@ pub fn run(args: Args) -> Result<()> {
         skip: args.skip,
         count: Some(args.count),
     };
-    let seq = build_sequence(kind, args.dims, &options)?;
+    let seq = build(kind, &args, &options)?;
     let format = args.format.unwrap_or_else(|| match &args.output {
         Some(p) if p.extension().is_some_and(|e| e == "npy") => Format::Npy,
         _ => Format::Csv,
@@ -121,6 +152,78 @@ pub fn run(args: Args) -> Result<()> {
                 r => r,
             }
         }
+    }
+}
+
+/// The sequence the arguments ask for: lattice and interlaced kinds with their own options,
+/// the rest through [`build_sequence`].
+fn build(kind: SequenceKind, args: &Args, options: &SequenceOptions) -> Result<Box<dyn Sequence>> {
+    let lattice = matches!(kind, SequenceKind::Lattice | SequenceKind::ShiftedLattice);
+    let interlaced = matches!(
+        kind,
+        SequenceKind::InterlacedSobol
+            | SequenceKind::ShiftInterlacedSobol
+            | SequenceKind::LmsInterlacedSobol
+    );
+    if !lattice
+        && (args.lattice_order.is_some()
+            || args.generating_vector.is_some()
+            || args.vector_points.is_some())
+    {
+        bail!(
+            "--lattice-order, --generating-vector and --vector-points apply to the lattice sequences only"
+        );
+    }
+    if !interlaced && args.alpha.is_some() {
+        bail!("--alpha applies to the interlaced-sobol sequences only");
+    }
+    if interlaced {
+        let alpha = args.alpha.unwrap_or(2);
+        let scramble = match kind {
+            SequenceKind::ShiftInterlacedSobol => InterlacedScramble::Shift { seed: args.seed },
+            SequenceKind::LmsInterlacedSobol => InterlacedScramble::Lms { seed: args.seed },
+            _ => InterlacedScramble::None,
+        };
+        let net = InterlacedSobol::scrambled(args.dims, alpha, scramble)?;
+        return Ok(skip(Box::new(net), args.skip)?);
+    }
+    if !lattice {
+        return Ok(build_sequence(kind, args.dims, options)?);
+    }
+    let vector = match &args.generating_vector {
+        None => GeneratingVector::kuo(),
+        Some(path) => {
+            let text = std::fs::read_to_string(path)
+                .with_context(|| format!("cannot read {}", path.display()))?;
+            GeneratingVector::parse(&text, args.vector_points)
+                .with_context(|| format!("generating vector {}", path.display()))?
+        }
+    };
+    let total = args
+        .skip
+        .checked_add(args.count)
+        .context("--skip + --count is past 2^64")?;
+    let order = match args
+        .lattice_order
+        .unwrap_or(LatticeOrderArg::RadicalInverse)
+    {
+        LatticeOrderArg::RadicalInverse => LatticeOrder::RadicalInverse,
+        LatticeOrderArg::Gray => LatticeOrder::Gray,
+        LatticeOrderArg::Natural => LatticeOrder::Natural { points: total },
+    };
+    let mut l = Lattice::from_vector(&vector, args.dims, order)?;
+    l.check_points(0, total)?;
+    if kind == SequenceKind::ShiftedLattice {
+        l = l.shifted(args.seed);
+    }
+    Ok(skip(Box::new(l), args.skip)?)
+}
+
+fn skip(seq: Box<dyn Sequence>, n: u64) -> sampling::Result<Box<dyn Sequence>> {
+    if n == 0 {
+        Ok(seq)
+    } else {
+        Ok(Box::new(Skip::new(seq, n)?))
     }
 }
 

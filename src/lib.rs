@@ -6,6 +6,8 @@ use clap::{Parser, Subcommand};
 
 pub mod cmd_converge;
 pub mod cmd_discrepancy;
+pub mod cmd_integrate;
+pub mod cmd_lattice;
 pub mod cmd_points;
 pub mod cmd_render;
 mod limits;
@@ -35,6 +37,10 @@ pub enum Command {
     Reference(cmd_render::ReferenceArgs),
     /// Merge partial renders made with `--vpl-range` into one image.
     Merge(cmd_render::MergeArgs),
+    /// Integrate a test integrand to a tolerance (guaranteed net rule or RQMC).
+    Integrate(cmd_integrate::Args),
+    /// Construct rank-1 lattice rules (fast CBC).
+    Lattice(cmd_lattice::Args),
     /// Measure convergence rates (error against N and against run time) and plot them.
     Converge(cmd_converge::Args),
 }
@@ -48,6 +54,8 @@ pub fn run(command: Command) -> anyhow::Result<()> {
         Command::Reference(a) => cmd_render::run_reference(a),
         Command::Merge(a) => cmd_render::run_merge(a),
         Command::Converge(a) => cmd_converge::run(a),
+        Command::Lattice(a) => cmd_lattice::run(a),
+        Command::Integrate(a) => cmd_integrate::run(a),
     }
 }
 

@@ -1,0 +1,162 @@
+//! `ir integrate`: adaptive cubature to a tolerance, with a guaranteed (cone) error bound
+//! for digital nets or a Student-t interval over RQMC replicates.
+
+use anyhow::{Result, bail};
+use clap::ValueEnum;
+use sampling::cubature::{NetRule, Tolerance, cub_net_g};
+use sampling::integrands::{GenzFamily, Integrand};
+use sampling::normal::{keister, keister_exact};
+use sampling::{Sobol, SobolScramble, rqmc_estimate};
+use std::time::Instant;
+
+/// The stopping rules.
+#[derive(Clone, Copy, Debug, ValueEnum, PartialEq, Eq)]
+pub enum Method {
+    /// Walsh-coefficient rule on a linearly scrambled, digitally shifted Sobol net
+    /// (Hickernell–Jiménez Rugama, as QMCPy's CubQMCNetG).
+    Net,
+    /// 16 Owen-scrambled Sobol replicates, doubling N until the 99% Student-t half-width
+    /// meets the tolerance.
+    Rqmc,
+}
+
+/// Output format.
+#[derive(Clone, Copy, Debug, ValueEnum, PartialEq, Eq)]
+pub enum Format {
+    /// One line of text.
+    Text,
+    /// One JSON object.
+    Json,
+}
+
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// The integrand: keister, or a Genz family (oscillatory, product-peak, corner-peak,
+    /// gaussian, c0, discontinuous) with parameters drawn from --seed.
+    #[arg(long)]
+    pub integrand: String,
+    /// Dimensions.
+    #[arg(long, short = 'd')]
+    pub dims: usize,
+    /// Absolute error tolerance.
+    #[arg(long)]
+    pub abs_tol: Option<f64>,
+    /// Relative error tolerance.
+    #[arg(long)]
+    pub rel_tol: Option<f64>,
+    /// Stopping rule.
+    #[arg(long, value_enum, default_value_t = Method::Net)]
+    pub method: Method,
+    /// Seed of the randomisation (and of the Genz parameters).
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t = Format::Text)]
+    pub format: Format,
+}
+
+pub fn run(args: Args) -> Result<()> {
+    if args.dims == 0 {
+        bail!("--dims must be at least 1");
+    }
+    let tol = Tolerance {
+        abs: args.abs_tol.unwrap_or(0.0),
+        rel: args.rel_tol.unwrap_or(0.0),
+    };
+    if args.abs_tol.is_none() && args.rel_tol.is_none() {
+        bail!("give --abs-tol or --rel-tol");
+    }
+    for (name, t) in [("--abs-tol", args.abs_tol), ("--rel-tol", args.rel_tol)] {
+        if let Some(t) = t
+            && !(t.is_finite() && t > 0.0)
+        {
+            bail!("{name} must be a positive finite number (got {t})");
+        }
+    }
+    let (f, exact, params): (Box<dyn Fn(&[f64]) -> f64>, f64, serde_json::Value) =
+        if args.integrand == "keister" {
+            (
+                Box::new(keister),
+                keister_exact(args.dims),
+                serde_json::Value::Null,
+            )
+        } else {
+            let family: GenzFamily = args.integrand.parse().map_err(|_| {
+                anyhow::anyhow!(
+                    "unknown integrand '{}' (expected keister or one of: {})",
+                    args.integrand,
+                    GenzFamily::NAMES.join(", ")
+                )
+            })?;
+            let g = Integrand::genz(family, args.dims, args.seed)?;
+            let exact = g.exact();
+            let params = match &g {
+                Integrand::Genz { a, u, .. } => serde_json::json!({ "a": a, "u": u }),
+                _ => serde_json::Value::Null,
+            };
+            (Box::new(move |x: &[f64]| g.eval(x)), exact, params)
+        };
+    let start = Instant::now();
+    let (estimate, bound, n, met) = match args.method {
+        Method::Net => {
+            let net = Sobol::scrambled(args.dims, SobolScramble::Lms { seed: args.seed })?;
+            let r = cub_net_g(&net, &f, tol, NetRule::default())?;
+            (r.estimate, r.error_bound, r.n, r.met)
+        }
+        Method::Rqmc => rqmc_to_tolerance(&f, args.dims, args.seed, tol)?,
+    };
+    let time_s = start.elapsed().as_secs_f64();
+    if !met {
+        bail!(
+            "the tolerance was not met within the sample limit (estimate {estimate}, bound {bound}, n {n})"
+        );
+    }
+    match args.format {
+        Format::Json => println!(
+            "{}",
+            serde_json::json!({
+                "integrand": args.integrand, "dims": args.dims, "method": format!("{:?}", args.method).to_lowercase(),
+                "estimate": estimate, "error_bound": bound, "n": n, "time_s": time_s,
+                "exact": exact, "params": params,
+            })
+        ),
+        Format::Text => println!(
+            "estimate {estimate} error_bound {bound:e} n {n} time_s {time_s:.6} (exact {exact})"
+        ),
+    }
+    Ok(())
+}
+
+/// Doubles the points per replicate (16 replicates) until the 99% interval's half-width
+/// meets the tolerance; at most 2^30 points in all.
+fn rqmc_to_tolerance(
+    f: &dyn Fn(&[f64]) -> f64,
+    dims: usize,
+    seed: u64,
+    tol: Tolerance,
+) -> Result<(f64, f64, u64, bool)> {
+    let replicates = 16u64;
+    let mut points = 64u64;
+    loop {
+        let est = rqmc_estimate(
+            |r| {
+                Sobol::scrambled(
+                    dims,
+                    SobolScramble::Owen {
+                        seed: seed.wrapping_mul(1000).wrapping_add(r),
+                    },
+                )
+            },
+            points,
+            replicates as usize,
+            0.99,
+            f,
+        )?;
+        let half = 0.5 * (est.ci_high - est.ci_low);
+        let allowed = tol.abs.max(tol.rel * est.mean.abs());
+        if half <= allowed || points * replicates >= 1 << 30 {
+            return Ok((est.mean, half, points * replicates, half <= allowed));
+        }
+        points *= 2;
+    }
+}
