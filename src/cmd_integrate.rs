@@ -29,6 +29,9 @@ pub enum Format {
     Json,
 }
 
+/// An integrand on the unit cube.
+type Integrand01 = Box<dyn Fn(&[f64]) -> f64>;
+
 #[derive(clap::Args, Debug)]
 pub struct Args {
     /// The integrand: keister, or a Genz family (oscillatory, product-peak, corner-peak,
@@ -73,29 +76,28 @@ pub fn run(args: Args) -> Result<()> {
             bail!("{name} must be a positive finite number (got {t})");
         }
     }
-    let (f, exact, params): (Box<dyn Fn(&[f64]) -> f64>, f64, serde_json::Value) =
-        if args.integrand == "keister" {
-            (
-                Box::new(keister),
-                keister_exact(args.dims),
-                serde_json::Value::Null,
+    let (f, exact, params): (Integrand01, f64, serde_json::Value) = if args.integrand == "keister" {
+        (
+            Box::new(keister),
+            keister_exact(args.dims),
+            serde_json::Value::Null,
+        )
+    } else {
+        let family: GenzFamily = args.integrand.parse().map_err(|_| {
+            anyhow::anyhow!(
+                "unknown integrand '{}' (expected keister or one of: {})",
+                args.integrand,
+                GenzFamily::NAMES.join(", ")
             )
-        } else {
-            let family: GenzFamily = args.integrand.parse().map_err(|_| {
-                anyhow::anyhow!(
-                    "unknown integrand '{}' (expected keister or one of: {})",
-                    args.integrand,
-                    GenzFamily::NAMES.join(", ")
-                )
-            })?;
-            let g = Integrand::genz(family, args.dims, args.seed)?;
-            let exact = g.exact();
-            let params = match &g {
-                Integrand::Genz { a, u, .. } => serde_json::json!({ "a": a, "u": u }),
-                _ => serde_json::Value::Null,
-            };
-            (Box::new(move |x: &[f64]| g.eval(x)), exact, params)
+        })?;
+        let g = Integrand::genz(family, args.dims, args.seed)?;
+        let exact = g.exact();
+        let params = match &g {
+            Integrand::Genz { a, u, .. } => serde_json::json!({ "a": a, "u": u }),
+            _ => serde_json::Value::Null,
         };
+        (Box::new(move |x: &[f64]| g.eval(x)), exact, params)
+    };
     let start = Instant::now();
     let (estimate, bound, n, met) = match args.method {
         Method::Net => {

@@ -93,9 +93,9 @@ impl MultivariateNormal {
     pub fn transform(&self, u: &[f64], out: &mut [f64]) {
         let d = self.mean.len();
         let z: Vec<f64> = u[..d].iter().map(|&v| inverse_normal_cdf(v)).collect();
-        for i in 0..d {
+        for (i, (o, m)) in out.iter_mut().zip(&self.mean).enumerate() {
             let row = &self.chol[i * d..i * d + i + 1];
-            out[i] = self.mean[i] + row.iter().zip(&z).map(|(a, b)| a * b).sum::<f64>();
+            *o = m + row.iter().zip(&z).map(|(a, b)| a * b).sum::<f64>();
         }
     }
 }
