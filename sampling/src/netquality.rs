@@ -66,7 +66,8 @@ fn all_independent(rows: &[Vec<u64>], j: usize, remaining: u32, basis: &Basis) -
 /// let mut rev = [0u64; 64];
 /// for k in 0..8 { rev[k] = 1 << (63 - (7 - k)); }
 /// assert_eq!(t_value(&[vdc, rev], 8).unwrap(), 0);
-/// assert_eq!(t_value(&[vdc, vdc], 8).unwrap(), 4);
+/// // Two equal coordinates: only boxes cut along one axis are balanced, t = m − 1.
+/// assert_eq!(t_value(&[vdc, vdc], 8).unwrap(), 7);
 /// ```
 pub fn t_value(matrices: &[[u64; 64]], m: u32) -> Result<u32> {
     if matrices.is_empty() {
