@@ -5,7 +5,7 @@ product peak, with the parameters `ir` draws, passed to QMCPy), at absolute tole
 error over the seeds (both must be within tolerance), the median N and the median wall
 time of each, and their ratios.
 
-Run: /work/venv/bin/python scripts/compare_cubature.py [path/to/ir] [seeds]
+Run: /work/venv/bin/python scripts/compare_cubature.py [path/to/ir] [seeds] [integrand,…]
 """
 import json
 import subprocess
@@ -18,6 +18,7 @@ import qmcpy
 warnings.simplefilter("ignore")
 IR = sys.argv[1] if len(sys.argv) > 1 else "target/debug/ir"
 SEEDS = int(sys.argv[2]) if len(sys.argv) > 2 else 5
+ONLY = sys.argv[3].split(",") if len(sys.argv) > 3 else None
 
 
 def ours(integrand, d, tol, seed):
@@ -44,6 +45,8 @@ def qmcpy_run(integrand, d, tol, seed, params):
 print("| integrand | d | tol | max error ir | max error QMCPy | median N ir | median N QMCPy | median time ir (s) | median time QMCPy (s) | time ratio |")
 print("|---|---|---|---|---|---|---|---|---|---|")
 for integrand, d in [("keister", 3), ("keister", 8), ("oscillatory", 4), ("product-peak", 4)]:
+    if ONLY and integrand not in ONLY:
+        continue
     for tol in [1e-3, 1e-4, 1e-5, 1e-6]:
         e_ir, e_q, n_ir, n_q, t_ir, t_q = [], [], [], [], [], []
         for seed in range(SEEDS):
