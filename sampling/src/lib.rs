@@ -19,6 +19,7 @@
 #![warn(missing_docs)]
 #![cfg_attr(not(test), warn(clippy::unwrap_used, clippy::expect_used))]
 
+pub mod cubature;
 pub mod digits;
 pub mod discrepancy;
 mod error;
@@ -26,7 +27,11 @@ pub mod float;
 pub mod halton;
 pub mod hammersley;
 pub mod integrands;
+pub mod interlaced;
 pub mod kind;
+pub mod lattice;
+pub mod netquality;
+pub mod normal;
 pub mod primes;
 pub mod radical_inverse;
 pub mod random;
@@ -40,7 +45,9 @@ pub mod warp;
 pub use error::{Error, Result};
 pub use halton::{Halton, Randomizer};
 pub use hammersley::{Hammersley, JitteredHammersley};
+pub use interlaced::{InterlacedScramble, InterlacedSobol};
 pub use kind::{SequenceKind, SequenceOptions, build_sequence};
+pub use lattice::{Lattice, LatticeOrder};
 pub use radical_inverse::{VanDerCorput, radical_inverse, radical_inverse_f32};
 pub use random::Random;
 pub use rqmc::{RqmcEstimate, rqmc_estimate};
