@@ -18,7 +18,9 @@ use std::ops::Range;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+mod method;
 mod record;
+pub use method::{GatherMethod, MethodArgs};
 use record::{CullRecord, RenderRecord, SettingsRecord, TargetRecord, Times};
 
 /// Compute backend of the gathering phase.
@@ -84,6 +86,8 @@ pub struct RenderArgs {
     /// Compute backend.
     #[arg(long, value_enum, default_value = "cpu")]
     pub backend: Backend,
+    #[command(flatten)]
+    pub method: MethodArgs,
     /// Number of light paths N (Keller's N; about N/(1−ρ̄) VPLs result; `--vpls` is an older
     /// name) [default: 4096].
     #[arg(long, visible_alias = "vpls")]
@@ -475,7 +479,7 @@ pub fn run_render(a: RenderArgs) -> Result<()> {
     };
     let target = target_settings(&a, &config)?;
     let pool = pool(a.common.threads)?;
-    let gatherer = a.backend.gatherer(&scene)?;
+    let gatherer = a.method.gatherer(a.backend, &scene)?;
     let adapter = gatherer.device();
     if let Some(d) = &adapter {
         eprintln!("ir: GPU adapter: {d}");
@@ -491,6 +495,7 @@ pub fn run_render(a: RenderArgs) -> Result<()> {
         scene: scene_name,
         backend: a.backend.name(),
         gatherer: gatherer.name(),
+        gather_method: a.method.gather.name(),
         adapter,
         width,
         height,
@@ -559,6 +564,8 @@ pub fn run_render(a: RenderArgs) -> Result<()> {
             / (r.vpl_count.max(1) as f64 * (width * height) as f64),
         target: target_record,
         cull: r.cull_report.as_ref().map(CullRecord::from),
+        lightcuts: (r.gatherer.tree_stats())
+            .map(|t| method::TreeRecord::new(&a.method, t, acc.shadow_rays, width * height)),
         compare: None,
     };
     let out = match dest {

@@ -10,6 +10,7 @@ pub(super) struct SettingsRecord {
     pub(super) scene: String,
     pub(super) backend: &'static str,
     pub(super) gatherer: &'static str,
+    pub(super) gather_method: &'static str,
     pub(super) adapter: Option<String>,
     pub(super) width: usize,
     pub(super) height: usize,
@@ -91,6 +92,8 @@ pub(super) struct RenderRecord<'a> {
     pub(super) target: Option<TargetRecord>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub(super) cull: Option<CullRecord>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(super) lightcuts: Option<super::method::TreeRecord>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub(super) compare: Option<Value>,
 }

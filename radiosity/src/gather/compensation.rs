@@ -90,6 +90,35 @@ pub(crate) fn compensate_brdf(
     emission: bool,
     key: [u64; 3],
 ) -> (Vec3, u64) {
+    let radiance = |y: &SurfaceHit, wo_y: Vec3, brdf_y: &Brdf| {
+        let (acc, _, n) = shade_point(scene, y, wo_y, brdf_y, slice, bound, eps);
+        (acc, n)
+    };
+    compensate_with(
+        scene, hit, wo, brdf, bound, eps, passes, emission, key, radiance,
+    )
+}
+
+/// [`compensate_brdf`] with the VPL radiance at the compensation hits supplied by `radiance`
+/// (`radiance(y, ω_o, f_y)` returns the clamped, visible VPL radiance leaving `y` towards
+/// `ω_o` and the shadow rays it traced): the brute-force sum over a slice, or a lightcut over
+/// a light tree of the same VPLs.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn compensate_with<F>(
+    scene: &Scene,
+    hit: &SurfaceHit,
+    wo: Vec3,
+    brdf: Brdf,
+    bound: f32,
+    eps: f32,
+    passes: usize,
+    emission: bool,
+    key: [u64; 3],
+    mut radiance: F,
+) -> (Vec3, u64)
+where
+    F: FnMut(&SurfaceHit, Vec3, &Brdf) -> (Vec3, u64),
+{
     let mut out = Vec3::ZERO;
     let mut rays = 0;
     let mut weight = Vec3::ONE;
@@ -114,7 +143,7 @@ pub(crate) fn compensate_brdf(
         }
         weight *= smp.weight * (1.0 - bound / g);
         let wo_y = -smp.dir;
-        let (acc, _, nrays) = shade_point(scene, &y, wo_y, &my.brdf(), slice, bound, eps);
+        let (acc, nrays) = radiance(&y, wo_y, &my.brdf());
         rays += nrays;
         let mut ly = acc;
         if emission && y.front_face {

@@ -4,6 +4,7 @@
 //! progress sink into an [`Accumulation`]. Three implement it: [`LambertianGather`] (the CPU
 //! fast path), [`GeneralGather`] (CPU, glossy and mirror materials) and
 //! [`crate::gpu_gather::GpuGather`] (wgpu).
+//! [`TreeGather`] (lightcuts and stochastic lightcuts over a light tree) is the many-light one.
 //! Each states its [`Capabilities`]; [`fit`] is the one place that matches them against a scene
 //! and settings (refusing what a gatherer cannot do, or turning off what it does without), and
 //! [`run`] the one entry point that checks, slices the VPLs into passes ([`PassSlicing`]) and
@@ -56,6 +57,7 @@ pub(crate) mod compensation;
 mod general;
 pub(crate) mod interleave;
 mod lambertian;
+mod lightcuts;
 pub(crate) mod offsets;
 pub mod passes;
 pub(crate) mod point;
@@ -65,6 +67,7 @@ pub use accumulation::Accumulation;
 pub use general::{GeneralGather, ShadeOptions};
 pub(crate) use interleave::InterleaveGeometry;
 pub use lambertian::LambertianGather;
+pub use lightcuts::{DEFAULT_STOCHASTIC_SAMPLES, TreeGather, TreeMethod, TreeStats};
 pub(crate) use offsets::pass_offsets;
 pub use passes::{PassSlicing, pass_of};
 pub(crate) use settings::validate;
@@ -140,6 +143,12 @@ pub trait Gatherer {
     fn prepare(&mut self, job: &Job) -> Result<()> {
         let _ = job;
         Ok(())
+    }
+
+    /// What the light trees of a many-light gatherer cost ([`TreeGather`]); `None` for a
+    /// gatherer without a tree.
+    fn tree_stats(&self) -> Option<TreeStats> {
+        None
     }
 
     /// Gathers `job.range` of the VPLs; calls `progress` as image rows finish.

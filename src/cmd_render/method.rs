@@ -1,0 +1,124 @@
+//! `--gather`: brute force over every VPL of a pass, or a many-light cut through a light tree
+//! (lightcuts, stochastic lightcuts), and what the record says of the trees.
+
+use super::Backend;
+use anyhow::{Result, bail};
+use radiosity::Scene;
+use radiosity::gather::{self, Gatherer, TreeGather, TreeMethod, TreeStats};
+use radiosity::lighttree::{CutSettings, DEFAULT_ERROR, DEFAULT_MAX_CUT};
+use serde::Serialize;
+
+/// How the VPLs are gathered at a shading point.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum GatherMethod {
+    /// Every VPL of the pass slice, one shadow ray each.
+    Brute,
+    /// Lightcuts (Walter et al. 2005): a cut through a light tree per pass slice, refined
+    /// until every cluster's error bound is below --lightcut-error of the estimate.
+    Lightcuts,
+    /// Stochastic lightcuts (Yuksel 2019): --max-cut clusters, one importance-sampled VPL
+    /// each; unbiased for the brute-force sum.
+    Stochastic,
+}
+
+impl GatherMethod {
+    pub(super) fn name(self) -> &'static str {
+        match self {
+            GatherMethod::Brute => "brute",
+            GatherMethod::Lightcuts => "lightcuts",
+            GatherMethod::Stochastic => "stochastic",
+        }
+    }
+}
+
+/// The gather-method options of `ir render`.
+#[derive(clap::Args, Debug, Clone)]
+pub struct MethodArgs {
+    /// Gather method: brute (every VPL), lightcuts or stochastic (light tree, CPU only; no
+    /// interleaving, no mirror scenes). The tree methods want few passes (e.g. --passes 4).
+    #[arg(long, value_enum, default_value = "brute")]
+    pub gather: GatherMethod,
+    /// Lightcuts: relative error threshold of a cluster, strictly between 0 and 1 [default: 0.02].
+    #[arg(long, value_name = "F", allow_negative_numbers = true)]
+    pub lightcut_error: Option<f32>,
+    /// Largest cut (lightcuts) [default: 1000], or samples per shading point and pass
+    /// (stochastic) [default: 64].
+    #[arg(long, value_name = "K")]
+    pub max_cut: Option<usize>,
+}
+
+impl MethodArgs {
+    /// The gatherer for `backend`, `scene` and these options; one clear error for options
+    /// that do not go together.
+    pub(super) fn gatherer(
+        &self,
+        backend: Backend,
+        scene: &Scene,
+    ) -> Result<Box<dyn Gatherer + Send>> {
+        let error = self.lightcut_error.unwrap_or(DEFAULT_ERROR);
+        if !(error > 0.0 && error < 1.0) {
+            bail!("--lightcut-error {error}: must lie strictly between 0 and 1");
+        }
+        if self.max_cut == Some(0) {
+            bail!("--max-cut 0: a cut must hold at least one cluster");
+        }
+        if self.gather == GatherMethod::Brute {
+            if self.lightcut_error.is_some() || self.max_cut.is_some() {
+                bail!("--lightcut-error and --max-cut need --gather lightcuts or stochastic");
+            }
+            return backend.gatherer(scene);
+        }
+        if backend == Backend::Gpu {
+            bail!(
+                "--gather {} runs on the CPU only; use --backend cpu or --gather brute",
+                self.gather.name()
+            );
+        }
+        let method = match self.gather {
+            GatherMethod::Stochastic => TreeMethod::Stochastic {
+                samples: self.max_cut.unwrap_or(gather::DEFAULT_STOCHASTIC_SAMPLES),
+            },
+            _ => TreeMethod::Lightcut(CutSettings::new(
+                error,
+                self.max_cut.unwrap_or(DEFAULT_MAX_CUT),
+            )?),
+        };
+        Ok(Box::new(TreeGather::new(method)))
+    }
+}
+
+/// The `lightcuts` part of the record: the cut and tree statistics of a tree gather.
+#[derive(Serialize)]
+pub(super) struct TreeRecord {
+    pub(super) method: &'static str,
+    pub(super) lightcut_error: Option<f32>,
+    pub(super) max_cut: usize,
+    pub(super) cuts: u64,
+    pub(super) mean_cut_size: f64,
+    pub(super) largest_cut_size: u32,
+    pub(super) shadow_rays_per_pixel: f64,
+    pub(super) tree_build_s: f64,
+    pub(super) tree_bytes: usize,
+}
+
+impl TreeRecord {
+    /// The record of `stats` (of the last gather), with `shadow_rays` over `pixels`.
+    pub(super) fn new(a: &MethodArgs, stats: TreeStats, shadow_rays: u64, pixels: usize) -> Self {
+        let stochastic = a.gather == GatherMethod::Stochastic;
+        Self {
+            method: a.gather.name(),
+            lightcut_error: (!stochastic).then(|| a.lightcut_error.unwrap_or(DEFAULT_ERROR)),
+            max_cut: a.max_cut.unwrap_or(if stochastic {
+                gather::DEFAULT_STOCHASTIC_SAMPLES
+            } else {
+                DEFAULT_MAX_CUT
+            }),
+            cuts: stats.cuts,
+            mean_cut_size: stats.mean_cut,
+            largest_cut_size: stats.max_cut,
+            shadow_rays_per_pixel: shadow_rays as f64 / pixels.max(1) as f64,
+            tree_build_s: stats.build_seconds,
+            tree_bytes: stats.bytes,
+        }
+    }
+}
