@@ -1,0 +1,149 @@
+//! The tree gatherers against the brute-force gather on the same VPLs: lightcuts within 1 %
+//! relative RMSE outside the luminaire with a fraction of the shadow rays, and stochastic
+//! lightcuts unbiased (the mean over independent seeds equals the brute-force image within
+//! its standard error).
+
+use radiosity::gather::{self, GatherSettings, Gatherer, GeneralGather, TreeGather, TreeMethod};
+use radiosity::lighttree::CutSettings;
+use radiosity::metrics::{luminaire_mask, relative_rmse};
+use radiosity::{AntiAliasing, Image, RenderConfig, Scene, VplSet, WalkSettings};
+
+fn setup(name: &str, paths: u32, size: usize, passes: u32) -> (Scene, VplSet, GatherSettings) {
+    let scene = radiosity::cornell::cornell_variant(name).unwrap();
+    let cfg = RenderConfig {
+        walk: WalkSettings {
+            paths,
+            ..Default::default()
+        },
+        ..Default::default()
+    };
+    let vpls = radiosity::walk(&scene, &cfg).unwrap();
+    let s = GatherSettings {
+        width: size,
+        height: size,
+        passes,
+        interleave: 1,
+        ..GatherSettings::default()
+    };
+    (scene, vpls, s)
+}
+
+fn render(g: &mut dyn Gatherer, scene: &Scene, vpls: &VplSet, s: &GatherSettings) -> (Image, u64) {
+    let fitted = gather::fit(g, scene, s).unwrap();
+    assert!(fitted.notes.is_empty(), "{:?}", fitted.notes);
+    let acc = gather::run(g, scene, vpls, &fitted.settings, &|_| {}).unwrap();
+    (acc.image(), acc.shadow_rays)
+}
+
+#[test]
+fn lightcuts_match_brute_force_with_far_fewer_shadow_rays() {
+    // The brute-force reference is the general gatherer: its compensation samples the same
+    // directions (same keys, BRDF sampling) as the tree gatherer's, so only the VPL sums
+    // differ. Both the Lambertian and the glossy box.
+    for name in ["cornell", "cornell-glossy"] {
+        let (scene, vpls, s) = setup(name, 12_000, 24, 2);
+        let (brute, brute_rays) = render(&mut GeneralGather::for_scene(&scene), &scene, &vpls, &s);
+        // At the default ε = 2 % the cluster errors add up to 1.5 % RMSE here (measured:
+        // 1.53 % Cornell, 1.48 % glossy, 32× and 21× fewer rays); ε = 0.5 % gives 0.48 % and
+        // 0.62 % with 13× and 10× fewer rays.
+        let e = 0.005;
+        let mut lc = TreeGather::new(TreeMethod::Lightcut(CutSettings::new(e, 1000).unwrap()));
+        let (cut, cut_rays) = render(&mut lc, &scene, &vpls, &s);
+        let mask = luminaire_mask(&scene, s.width, s.height, 1).unwrap();
+        let rmse = relative_rmse(&cut, &brute, Some(&mask)).unwrap();
+        let ratio = brute_rays as f64 / cut_rays as f64;
+        let st = lc.stats();
+        eprintln!(
+            "{name}: {} VPLs, relative RMSE {:.3} %, shadow rays {brute_rays} brute vs \
+             {cut_rays} lightcuts ({ratio:.1}× fewer), mean cut {:.1}, largest {}",
+            vpls.vpls.len(),
+            100.0 * rmse,
+            st.mean_cut,
+            st.max_cut
+        );
+        assert!(rmse < 0.01, "{name}: relative RMSE {rmse}");
+        assert!(ratio > 8.0, "{name}: only {ratio}× fewer shadow rays");
+        assert!(st.mean_cut >= 1.0 && st.max_cut as usize <= CutSettings::default().max_cut);
+    }
+}
+
+#[test]
+fn stochastic_lightcuts_average_to_the_brute_force_image() {
+    // Pixel centres and no compensation: the brute-force image then does not depend on the
+    // seed, and the stochastic image's only randomness is its light sampling.
+    let (scene, vpls, mut s) = setup("cornell", 600, 12, 2);
+    s.aa = AntiAliasing::None;
+    s.compensate = false;
+    let (brute, _) = render(&mut GeneralGather::for_scene(&scene), &scene, &vpls, &s);
+    let seeds = 24;
+    let n = brute.pixels.len();
+    let (mut sum, mut sq) = (vec![0.0f64; n], vec![0.0f64; n]);
+    for seed in 0..seeds {
+        s.seed = 1000 + seed;
+        let mut g = TreeGather::new(TreeMethod::Stochastic { samples: 6 });
+        let (im, _) = render(&mut g, &scene, &vpls, &s);
+        for (i, p) in im.pixels.iter().enumerate() {
+            let v = f64::from(p.x + p.y + p.z) / 3.0;
+            sum[i] += v;
+            sq[i] += v * v;
+        }
+    }
+    let k = seeds as f64;
+    let (mut z2, mut count, mut dev, mut var) = (0.0, 0usize, 0.0, 0.0);
+    for i in 0..n {
+        let b = brute.pixels[i];
+        let b = f64::from(b.x + b.y + b.z) / 3.0;
+        let mean = sum[i] / k;
+        let se2 = ((sq[i] / k - mean * mean).max(0.0) * k / (k - 1.0)) / k;
+        if se2 <= 1e-14 * b.abs().max(1e-30) {
+            // A pixel the cut evaluates exactly (every light a leaf of the cut, or none).
+            assert!(
+                (mean - b).abs() <= 1e-4 * b.abs() + 1e-9,
+                "pixel {i}: {mean} vs {b}"
+            );
+            continue;
+        }
+        z2 += (mean - b) * (mean - b) / se2;
+        dev += mean - b;
+        var += se2;
+        count += 1;
+    }
+    let mean_z2 = z2 / count as f64;
+    let total_z = dev / var.sqrt();
+    eprintln!("{count} noisy pixels: mean z² {mean_z2:.3}, image-sum z {total_z:.2}");
+    assert!(count > n / 2, "only {count} of {n} pixels are noisy");
+    // Student t with 23 degrees of freedom: E[t²] = 23/21 ≈ 1.1.
+    assert!(mean_z2 < 1.5, "mean z² {mean_z2}");
+    assert!(total_z.abs() < 4.0, "image-sum z {total_z}");
+}
+
+#[test]
+fn tree_gatherers_refuse_interleave_and_mirrors_and_merge_parts() {
+    let (scene, vpls, s) = setup("cornell", 200, 8, 2);
+    let g = TreeGather::new(TreeMethod::Stochastic { samples: 4 });
+    let il = GatherSettings {
+        interleave: 3,
+        ..s.clone()
+    };
+    let f = gather::fit(&g, &scene, &il).unwrap();
+    assert_eq!((f.settings.interleave, f.notes.len()), (1, 1));
+    let mirror = radiosity::cornell::cornell_variant("cornell-mirror").unwrap();
+    let mut g = TreeGather::new(TreeMethod::Lightcut(CutSettings::default()));
+    let e = gather::run(&mut g, &mirror, &vpls, &s, &|_| {}).unwrap_err();
+    assert!(e.to_string().contains("mirror"), "{e}");
+    // Stochastic parts: each part's trees hold its VPLs; the merge covers the whole set.
+    let half = vpls.vpls.len() / 2;
+    let parts: Vec<_> = [0..half, half..vpls.vpls.len()]
+        .into_iter()
+        .map(|r| {
+            let ps = GatherSettings {
+                vpl_range: Some(r),
+                ..s.clone()
+            };
+            let mut g = TreeGather::new(TreeMethod::Stochastic { samples: 4 });
+            gather::run(&mut g, &scene, &vpls, &ps, &|_| {}).unwrap()
+        })
+        .collect();
+    let merged = radiosity::Accumulation::merge(&parts).unwrap();
+    assert!(merged.is_complete() && merged.image().is_finite());
+}

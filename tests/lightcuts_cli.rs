@@ -1,0 +1,69 @@
+//! `ir render --gather`: bad tree-method options get one clear `ir: error:` line and a
+//! non-zero exit, and a tree render's JSON record carries its cut and tree statistics.
+
+use std::process::Command;
+
+fn ir(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_ir"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+#[test]
+fn bad_tree_options_are_one_clear_line() {
+    let dir = std::env::temp_dir().join(format!("ir-lightcuts-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = dir.join("bad.exr");
+    let out = out.to_str().unwrap();
+    let base = ["render", "--width", "4", "--height", "4", "--paths", "8", "-q", "-o", out];
+    let cases: &[(&[&str], &str)] = &[
+        (&["--gather", "lightcuts", "--lightcut-error", "0"], "lightcut-error"),
+        (&["--gather", "lightcuts", "--lightcut-error", "-0.5"], "lightcut-error"),
+        (&["--gather", "lightcuts", "--lightcut-error", "1"], "lightcut-error"),
+        (&["--gather", "lightcuts", "--lightcut-error", "NaN"], "lightcut-error"),
+        (&["--gather", "stochastic", "--max-cut", "0"], "max-cut"),
+        (&["--gather", "lightcuts", "--max-cut", "0"], "max-cut"),
+        (&["--gather", "lightcuts", "--backend", "gpu"], "CPU only"),
+        (&["--gather", "stochastic", "--backend", "gpu"], "CPU only"),
+        (&["--lightcut-error", "0.01"], "--gather lightcuts"),
+        (&["--gather", "lightcuts", "--scene", "cornell-mirror"], "mirror"),
+    ];
+    for (extra, want) in cases {
+        let mut args: Vec<&str> = base.to_vec();
+        args.extend_from_slice(extra);
+        let o = ir(&args);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success(), "{extra:?} succeeded");
+        assert!(err.contains(want), "{extra:?}: {err}");
+        assert_eq!(err.trim_end().lines().count(), 1, "{extra:?}: {err}");
+        assert!(!err.contains("panicked"), "{extra:?}: {err}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_tree_render_records_its_cuts() {
+    let dir = std::env::temp_dir().join(format!("ir-lightcuts-rec-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    for method in ["lightcuts", "stochastic"] {
+        let out = dir.join(format!("{method}.exr"));
+        let o = ir(&[
+            "render", "--width", "8", "--height", "8", "--paths", "200", "--passes", "2",
+            "--gather", method, "-q", "-o", out.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let rec: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(out.with_extension("json")).unwrap()).unwrap();
+        assert_eq!(rec["settings"]["gather_method"], method);
+        assert_eq!(rec["settings"]["interleave"], 1);
+        let t = &rec["lightcuts"];
+        assert_eq!(t["method"], method);
+        assert!(t["mean_cut_size"].as_f64().unwrap() >= 1.0, "{t}");
+        assert!(t["largest_cut_size"].as_u64().unwrap() >= 1, "{t}");
+        assert!(t["tree_bytes"].as_u64().unwrap() > 0, "{t}");
+        let rays = rec["shadow_rays"].as_f64().unwrap();
+        assert!((t["shadow_rays_per_pixel"].as_f64().unwrap() - rays / 64.0).abs() < 1e-9);
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
