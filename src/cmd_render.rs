@@ -564,8 +564,7 @@ pub fn run_render(a: RenderArgs) -> Result<()> {
             / (r.vpl_count.max(1) as f64 * (width * height) as f64),
         target: target_record,
         cull: r.cull_report.as_ref().map(CullRecord::from),
-        lightcuts: (r.gatherer.tree_stats())
-            .map(|t| method::TreeRecord::new(&a.method, t, acc.shadow_rays, width * height)),
+        lightcuts: method::TreeRecord::of(&a.method, r.gatherer.as_ref(), &acc),
         compare: None,
     };
     let out = match dest {

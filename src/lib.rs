@@ -24,6 +24,8 @@ pub struct Cli {
 }
 
 /// The commands of `ir`.
+// Parsed once per process: the size of the largest variant does not matter.
+#[allow(clippy::large_enum_variant)]
 #[derive(Subcommand, Debug)]
 pub enum Command {
     /// Print or save the points of a (quasi-)random sequence.

@@ -16,18 +16,35 @@ fn bad_tree_options_are_one_clear_line() {
     std::fs::create_dir_all(&dir).unwrap();
     let out = dir.join("bad.exr");
     let out = out.to_str().unwrap();
-    let base = ["render", "--width", "4", "--height", "4", "--paths", "8", "-q", "-o", out];
+    let base = [
+        "render", "--width", "4", "--height", "4", "--paths", "8", "-q", "-o", out,
+    ];
     let cases: &[(&[&str], &str)] = &[
-        (&["--gather", "lightcuts", "--lightcut-error", "0"], "lightcut-error"),
-        (&["--gather", "lightcuts", "--lightcut-error", "-0.5"], "lightcut-error"),
-        (&["--gather", "lightcuts", "--lightcut-error", "1"], "lightcut-error"),
-        (&["--gather", "lightcuts", "--lightcut-error", "NaN"], "lightcut-error"),
+        (
+            &["--gather", "lightcuts", "--lightcut-error", "0"],
+            "lightcut-error",
+        ),
+        (
+            &["--gather", "lightcuts", "--lightcut-error", "-0.5"],
+            "lightcut-error",
+        ),
+        (
+            &["--gather", "lightcuts", "--lightcut-error", "1"],
+            "lightcut-error",
+        ),
+        (
+            &["--gather", "lightcuts", "--lightcut-error", "NaN"],
+            "lightcut-error",
+        ),
         (&["--gather", "stochastic", "--max-cut", "0"], "max-cut"),
         (&["--gather", "lightcuts", "--max-cut", "0"], "max-cut"),
         (&["--gather", "lightcuts", "--backend", "gpu"], "CPU only"),
         (&["--gather", "stochastic", "--backend", "gpu"], "CPU only"),
         (&["--lightcut-error", "0.01"], "--gather lightcuts"),
-        (&["--gather", "lightcuts", "--scene", "cornell-mirror"], "mirror"),
+        (
+            &["--gather", "lightcuts", "--scene", "cornell-mirror"],
+            "mirror",
+        ),
     ];
     for (extra, want) in cases {
         let mut args: Vec<&str> = base.to_vec();
@@ -49,8 +66,20 @@ fn a_tree_render_records_its_cuts() {
     for method in ["lightcuts", "stochastic"] {
         let out = dir.join(format!("{method}.exr"));
         let o = ir(&[
-            "render", "--width", "8", "--height", "8", "--paths", "200", "--passes", "2",
-            "--gather", method, "-q", "-o", out.to_str().unwrap(),
+            "render",
+            "--width",
+            "8",
+            "--height",
+            "8",
+            "--paths",
+            "200",
+            "--passes",
+            "2",
+            "--gather",
+            method,
+            "-q",
+            "-o",
+            out.to_str().unwrap(),
         ]);
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
         let rec: serde_json::Value =

@@ -3,9 +3,9 @@
 
 use super::Backend;
 use anyhow::{Result, bail};
-use radiosity::Scene;
 use radiosity::gather::{self, Gatherer, TreeGather, TreeMethod, TreeStats};
 use radiosity::lighttree::{CutSettings, DEFAULT_ERROR, DEFAULT_MAX_CUT};
+use radiosity::{Accumulation, Scene};
 use serde::Serialize;
 
 /// How the VPLs are gathered at a shading point.
@@ -102,8 +102,13 @@ pub(super) struct TreeRecord {
 }
 
 impl TreeRecord {
-    /// The record of `stats` (of the last gather), with `shadow_rays` over `pixels`.
-    pub(super) fn new(a: &MethodArgs, stats: TreeStats, shadow_rays: u64, pixels: usize) -> Self {
+    /// The record of `g`'s last gather, `acc`, if `g` is a tree gatherer.
+    pub(super) fn of(a: &MethodArgs, g: &dyn Gatherer, acc: &Accumulation) -> Option<Self> {
+        let stats = g.tree_stats()?;
+        Some(Self::new(a, stats, acc.shadow_rays, acc.width * acc.height))
+    }
+
+    fn new(a: &MethodArgs, stats: TreeStats, shadow_rays: u64, pixels: usize) -> Self {
         let stochastic = a.gather == GatherMethod::Stochastic;
         Self {
             method: a.gather.name(),
