@@ -655,7 +655,7 @@ fn expected_squared_discrepancy_of_random_points() {
             );
         }
     }
-    // the one the issue quotes
+    // the closed form at d = 3, N = 10: (1/2^d − 1/3^d)/N
     assert!(
         (L2Method::L2Star.expected_squared_random(3, 10) - (1.0 / 8.0 - 1.0 / 27.0) / 10.0).abs()
             < 1e-18
