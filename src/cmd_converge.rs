@@ -8,6 +8,7 @@
 //! * `S_<group>.png|svg`: log–log RMSE against N, one panel per case, with the fitted lines
 //!   and their 95 % confidence bands; `S_<group>_time.png|svg`: RMSE against wall time.
 
+mod parts;
 mod plot;
 
 use crate::output::write_atomic;
@@ -16,6 +17,7 @@ use radiosity::convergence::cornell::{
     CornellStudy, TimeStudy, equal_error_speedup, error_at_time,
 };
 use radiosity::convergence::integrals::{IntegralStudy, PixelStudy, expected_slope};
+use radiosity::convergence::shard::{PartRows, Shard};
 use radiosity::convergence::{Row, Series, summarise, to_csv};
 use serde_json::json;
 use std::path::{Path, PathBuf};
@@ -35,6 +37,13 @@ pub enum Study {
 }
 
 impl Study {
+    const ALL: [Study; 4] = [Study::Integrals, Study::Pixels, Study::Cornell, Study::Time];
+
+    /// The study called `name`, as [`Study::name`] writes it.
+    fn from_name(name: &str) -> Option<Study> {
+        Study::ALL.into_iter().find(|s| s.name() == name)
+    }
+
     fn name(self) -> &'static str {
         match self {
             Study::Integrals => "integrals",
@@ -47,7 +56,11 @@ impl Study {
 
 /// `ir converge`: measure convergence rates and error against run time.
 #[derive(clap::Args, Debug)]
+#[command(args_conflicts_with_subcommands = true)]
 pub struct Args {
+    /// `merge`: combine the parts of sharded studies.
+    #[command(subcommand)]
+    pub action: Option<Action>,
     /// Run the reduced studies (about a minute for all four on 2 cores; the full ones take tens
     /// of minutes, most of it the path-traced references, which are cached in the output
     /// directory and reused).
@@ -78,6 +91,33 @@ pub struct Args {
     /// bias compensation that backend lacks); fails if no adapter exists.
     #[arg(long)]
     pub gpu: bool,
+    /// Run only part K of N of each study's work list (units i with i mod N = K − 1), written
+    /// as `S.part.csv` + `S.part.json` for `ir converge merge`. Seeds do not depend on the
+    /// part. The path-traced references of studies 3 and 4 are only read (see
+    /// --reference-only).
+    #[arg(long, value_name = "K/N", value_parser = parse_shard)]
+    pub shard: Option<Shard>,
+    /// Compute (or check) the cached references of studies 3 and 4 and stop: run once before
+    /// the parts of a sharded run.
+    #[arg(long, conflicts_with = "shard")]
+    pub reference_only: bool,
+    /// Directory of the cached references [default: the output directory].
+    #[arg(long, value_name = "DIR")]
+    pub reference_cache: Option<PathBuf>,
+}
+
+/// The subcommands of `ir converge`.
+#[derive(clap::Subcommand, Debug)]
+pub enum Action {
+    /// Combine the parts written with --shard into the CSV, JSON and plots of the whole run.
+    Merge(parts::MergeArgs),
+}
+
+fn parse_shard(s: &str) -> std::result::Result<Shard, String> {
+    s.parse().map_err(|e: radiosity::Error| match e {
+        radiosity::Error::InvalidSetting { reason, .. } => reason,
+        e => e.to_string(),
+    })
 }
 
 /// A study with its settings resolved (preset plus overrides), checked before anything runs.
@@ -147,8 +187,88 @@ impl Prepared {
     }
 }
 
+impl Prepared {
+    /// The settings as the JSON output records them.
+    fn settings(&self) -> serde_json::Value {
+        match self {
+            Prepared::Integrals(s) => json!({
+                "families": s.families.iter().map(|f| f.name()).collect::<Vec<_>>(),
+                "dims": s.dims, "indicators": s.indicators,
+                "sequences": s.sequences.iter().map(|k| k.name()).collect::<Vec<_>>(),
+                "log2_min": s.log2_min, "log2_max": s.log2_max, "reps": s.reps, "seed": s.seed,
+                "randomisation": "seeded scrambling for randomised kinds; Cranley–Patterson rotation for halton, sobol, hammersley",
+                "error": "relative |estimate - exact| / |exact| (oscillatory: / L2 norm of the integrand)",
+            }),
+            Prepared::Pixels(s) => json!({
+                "edges": s.edges,
+                "samplers": s.samplers.iter().map(|k| k.name()).collect::<Vec<_>>(),
+                "log2_min": s.log2_min, "log2_max": s.log2_max, "seed": s.seed,
+                "error": "absolute |estimate - coverage| of the unit pixel",
+            }),
+            Prepared::Cornell(s) => json!({
+                "scene": "cornell", "width": s.width, "height": s.height, "paths": s.paths,
+                "sequences": s.sequences.iter().map(|k| k.name()).collect::<Vec<_>>(),
+                "reps": s.reps, "passes": s.passes, "reference_spp": s.reference_spp,
+                "clamp_floor": s.clamp_floor, "seed": s.seed,
+                "n": "nominal number of VPLs, sum over j of floor(N rho^j): the same for every sequence",
+                "error": "relative RMSE against the path-traced reference, its noise subtracted; all pixels, or without the luminaire and its 1-pixel border (masked); masked-bias: error of the mean of the repetitions",
+            }),
+            Prepared::Time(s) => json!({
+                "scene": "cornell", "width": s.width, "height": s.height, "paths": s.paths, "spp": s.spp,
+                "gpu_paths": s.gpu_paths,
+                "sequence": s.sequence.name(), "reference_spp": s.reference_spp, "seed": s.seed,
+                "n": "nominal VPLs (ir-cpu, ir-gpu) or samples per pixel (path-tracer)",
+                "wall_s": "whole render on all threads (ir-gpu: walk + GPU gather, device created beforehand)",
+            }),
+        }
+    }
+
+    /// Runs part `shard` of the study; the references are computed when missing only if
+    /// `compute_reference`.
+    fn run(&self, cache: &Path, shard: Shard, compute_reference: bool) -> Result<PartRows> {
+        Ok(match self {
+            Prepared::Integrals(s) => s.run_shard(shard)?,
+            Prepared::Pixels(s) => s.run_shard(shard)?,
+            Prepared::Cornell(s) => s.run_shard(
+                &radiosity::cornell_box()?,
+                Some(cache),
+                shard,
+                compute_reference,
+            )?,
+            Prepared::Time(s) => s.run_shard(
+                &radiosity::cornell_box()?,
+                Some(cache),
+                shard,
+                compute_reference,
+            )?,
+        })
+    }
+
+    /// Computes the study's cached reference if it has one and it is missing.
+    fn make_reference(&self, cache: &Path) -> Result<bool> {
+        match self {
+            Prepared::Cornell(s) => s.reference(&radiosity::cornell_box()?, Some(cache))?,
+            Prepared::Time(s) => s.reference(&radiosity::cornell_box()?, Some(cache))?,
+            _ => return Ok(false),
+        };
+        Ok(true)
+    }
+}
+
+/// Creates `dir` (an error if it is a file).
+fn create_dir(dir: &Path, what: &str) -> Result<()> {
+    if dir.exists() && !dir.is_dir() {
+        anyhow::bail!("the {what} '{}' is a file", dir.display());
+    }
+    std::fs::create_dir_all(dir)
+        .with_context(|| format!("cannot create the {what} '{}'", dir.display()))
+}
+
 /// Runs `ir converge`.
 pub fn run(args: Args) -> Result<()> {
+    if let Some(Action::Merge(m)) = args.action {
+        return parts::merge(m);
+    }
     crate::limits::check_threads(args.threads)?;
     if let Some(t) = args.threads {
         // A second initialisation (impossible here: one command per process) would only keep the first.
@@ -157,7 +277,7 @@ pub fn run(args: Args) -> Result<()> {
             .build_global();
     }
     let studies = if args.studies.is_empty() {
-        vec![Study::Integrals, Study::Pixels, Study::Cornell, Study::Time]
+        Study::ALL.to_vec()
     } else {
         args.studies.clone()
     };
@@ -169,117 +289,109 @@ pub fn run(args: Args) -> Result<()> {
     for (_, p) in &prepared {
         p.check()?;
     }
-    if args.out.exists() && !args.out.is_dir() {
-        anyhow::bail!("the output directory '{}' is a file", args.out.display());
+    let cache = args.reference_cache.clone().unwrap_or(args.out.clone());
+    if args.reference_only {
+        create_dir(&cache, "reference cache")?;
+        for (study, p) in &prepared {
+            if p.make_reference(&cache)? {
+                eprintln!(
+                    "ir converge: reference of {} in {}",
+                    study.name(),
+                    cache.display()
+                );
+            }
+        }
+        return Ok(());
     }
-    std::fs::create_dir_all(&args.out).with_context(|| {
-        format!(
-            "cannot create the output directory '{}'",
-            args.out.display()
-        )
-    })?;
+    create_dir(&args.out, "output directory")?;
+    if let Some(shard) = args.shard {
+        for (study, p) in &prepared {
+            let t = Instant::now();
+            let part = p
+                .run(&cache, shard, false)
+                .with_context(|| format!("{} part {shard}", study.name()))?;
+            let elapsed = t.elapsed().as_secs_f64();
+            parts::write_part(
+                &args.out,
+                study.name(),
+                args.quick,
+                p.settings(),
+                shard,
+                &part,
+                elapsed,
+            )?;
+        }
+        eprintln!("ir converge: wrote part {shard} to {}", args.out.display());
+        return Ok(());
+    }
     if !args.no_plots {
         plot::register_font()?;
     }
     for (study, prepared) in prepared {
         let t = Instant::now();
-        let (rows, settings) = match prepared {
-            Prepared::Integrals(s) => {
-                let settings = json!({
-                    "families": s.families.iter().map(|f| f.name()).collect::<Vec<_>>(),
-                    "dims": s.dims, "indicators": s.indicators,
-                    "sequences": s.sequences.iter().map(|k| k.name()).collect::<Vec<_>>(),
-                    "log2_min": s.log2_min, "log2_max": s.log2_max, "reps": s.reps, "seed": s.seed,
-                    "randomisation": "seeded scrambling for randomised kinds; Cranley–Patterson rotation for halton, sobol, hammersley",
-                    "error": "relative |estimate - exact| / |exact| (oscillatory: / L2 norm of the integrand)",
-                });
-                (s.run()?, settings)
-            }
-            Prepared::Pixels(s) => {
-                let settings = json!({
-                    "edges": s.edges,
-                    "samplers": s.samplers.iter().map(|k| k.name()).collect::<Vec<_>>(),
-                    "log2_min": s.log2_min, "log2_max": s.log2_max, "seed": s.seed,
-                    "error": "absolute |estimate - coverage| of the unit pixel",
-                });
-                (s.run()?, settings)
-            }
-            Prepared::Cornell(s) => {
-                let settings = json!({
-                    "scene": "cornell", "width": s.width, "height": s.height, "paths": s.paths,
-                    "sequences": s.sequences.iter().map(|k| k.name()).collect::<Vec<_>>(),
-                    "reps": s.reps, "passes": s.passes, "reference_spp": s.reference_spp,
-                    "clamp_floor": s.clamp_floor, "seed": s.seed,
-                    "n": "nominal number of VPLs, sum over j of floor(N rho^j): the same for every sequence",
-                    "error": "relative RMSE against the path-traced reference, its noise subtracted; all pixels, or without the luminaire and its 1-pixel border (masked); masked-bias: error of the mean of the repetitions",
-                });
-                (
-                    s.run(&radiosity::cornell_box()?, Some(&args.out))?,
-                    settings,
-                )
-            }
-            Prepared::Time(s) => {
-                let settings = json!({
-                    "scene": "cornell", "width": s.width, "height": s.height, "paths": s.paths, "spp": s.spp,
-                    "gpu_paths": s.gpu_paths,
-                    "sequence": s.sequence.name(), "reference_spp": s.reference_spp, "seed": s.seed,
-                    "n": "nominal VPLs (ir-cpu, ir-gpu) or samples per pixel (path-tracer)",
-                    "wall_s": "whole render on all threads (ir-gpu: walk + GPU gather, device created beforehand)",
-                });
-                (
-                    s.run(&radiosity::cornell_box()?, Some(&args.out))?,
-                    settings,
-                )
-            }
-        };
+        let rows = prepared.run(&cache, Shard::WHOLE, true)?.into_rows();
         let elapsed = t.elapsed().as_secs_f64();
-        let series = summarise(&rows, expected_slope);
-        write_outputs(
-            &args.out,
-            study.name(),
-            &rows,
-            &series,
-            settings,
-            args.quick,
+        let doc = Summary {
+            study,
+            quick: args.quick,
+            settings: prepared.settings(),
             elapsed,
-        )?;
-        if !args.no_plots {
-            plot_study(&args.out, study, &series)?;
-        }
-        print_table(study.name(), &series, elapsed);
-        if study == Study::Time {
-            print_ratios(&series);
-        }
+            shards: None,
+        };
+        finish(&args.out, &doc, &rows, args.no_plots)?;
     }
     println!();
     eprintln!("ir converge: wrote {}", args.out.display());
     Ok(())
 }
 
-fn write_outputs(
-    dir: &Path,
-    name: &str,
-    rows: &[Row],
-    series: &[Series],
-    settings: serde_json::Value,
+/// What the JSON output says about a study besides its rows and series.
+struct Summary {
+    study: Study,
     quick: bool,
+    settings: serde_json::Value,
+    /// Seconds: the run's, or the sum of its parts'.
     elapsed: f64,
-) -> Result<()> {
+    /// The number of parts a merged study came from.
+    shards: Option<u32>,
+}
+
+/// Writes a study's CSV, JSON and plots and prints its tables.
+fn finish(dir: &Path, doc: &Summary, rows: &[Row], no_plots: bool) -> Result<()> {
+    let name = doc.study.name();
+    let series = summarise(rows, expected_slope);
+    write_outputs(dir, doc, rows, &series)?;
+    if !no_plots {
+        plot_study(dir, doc.study, &series)?;
+    }
+    print_table(name, &series, doc.elapsed);
+    if doc.study == Study::Time {
+        print_ratios(&series);
+    }
+    Ok(())
+}
+
+fn write_outputs(dir: &Path, doc: &Summary, rows: &[Row], series: &[Series]) -> Result<()> {
+    let name = doc.study.name();
     let csv = to_csv(rows);
     write_atomic(&dir.join(format!("{name}.csv")), |w| {
         Ok(w.write_all(csv.as_bytes())?)
     })?;
-    let doc = json!({
+    let mut json = json!({
         "study": name,
-        "quick": quick,
-        "settings": settings,
-        "wall_s": elapsed,
+        "quick": doc.quick,
+        "settings": doc.settings,
+        "wall_s": doc.elapsed,
         "threads": rayon::current_num_threads(),
         "series": series,
         "rows": rows,
     });
+    if let Some(n) = doc.shards {
+        json["shards"] = json!(n);
+        json["wall_s_is"] = json!("the sum of the parts' wall times");
+    }
     write_atomic(&dir.join(format!("{name}.json")), |w| {
-        Ok(serde_json::to_writer(w, &doc)?)
+        Ok(serde_json::to_writer(w, &json)?)
     })
 }
 

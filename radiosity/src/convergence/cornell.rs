@@ -7,6 +7,7 @@
 //! `all`) and without the luminaire and its one-pixel border (case `masked`), whose
 //! anti-aliased edge otherwise dominates.
 
+use super::shard::{PartRows, Shard, UnitRows};
 use super::{Row, rep_seed};
 use crate::error::{Error, Result};
 use crate::image::Image;
@@ -16,71 +17,12 @@ use crate::scene::Scene;
 use crate::{RenderConfig, WalkSettings};
 use glam::DVec3;
 use sampling::SequenceKind;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::time::Instant;
 
-/// The converged reference of the Cornell box: loaded from `cache`
-/// (`reference_cornell_WxH_Sspp_seedK.exr` and its `_var.exr` variance) if present, else
-/// path-traced and, with a cache directory, saved there. The cache is keyed by the settings
-/// only: delete it after changing the scene or the path tracer.
-pub fn reference(
-    scene: &Scene,
-    width: usize,
-    height: usize,
-    spp: u32,
-    seed: u64,
-    cache: Option<&Path>,
-) -> Result<ReferenceImage> {
-    let stem = format!("reference_cornell_{width}x{height}_{spp}spp_seed{seed}");
-    let paths: Option<(PathBuf, PathBuf)> = cache.map(|d| {
-        (
-            d.join(format!("{stem}.exr")),
-            d.join(format!("{stem}_var.exr")),
-        )
-    });
-    if let Some((m, v)) = paths.as_ref().filter(|(m, v)| m.is_file() && v.is_file()) {
-        {
-            let mean = crate::io::read_image(m)?;
-            let variance = crate::io::read_image(v)?;
-            if (mean.width, mean.height) == (width, height)
-                && (variance.width, variance.height) == (width, height)
-            {
-                return Ok(ReferenceImage {
-                    mean,
-                    variance,
-                    spp,
-                });
-            }
-        }
-    }
-    let r = path_trace(
-        scene,
-        &ReferenceSettings {
-            width,
-            height,
-            spp,
-            seed,
-            ..ReferenceSettings::default()
-        },
-        &|_| {},
-    )?;
-    if let Some((m, v)) = &paths {
-        for (path, im) in [(m, &r.mean), (v, &r.variance)] {
-            let mut bytes = Vec::new();
-            crate::io::write_exr(im, &mut bytes)?;
-            // Beside the target, then renamed: an interrupted run never leaves a truncated
-            // cache entry that a later run would trust.
-            let tmp = path.with_extension(format!("exr.tmp{}", std::process::id()));
-            let io = |e| Error::Io {
-                path: path.clone(),
-                source: e,
-            };
-            std::fs::write(&tmp, bytes).map_err(io)?;
-            std::fs::rename(&tmp, path).map_err(io)?;
-        }
-    }
-    Ok(r)
-}
+mod cache;
+use cache::study_reference;
+pub use cache::{cached_reference, reference};
 
 /// The number of VPLs fractional absorption prescribes for `paths` light paths (`Σ_j ⌊N ρ̄^j⌋`):
 /// the same for every sequence and seed, so rows group by it. The walk itself can store fewer,
@@ -173,16 +115,64 @@ impl CornellStudy {
     /// sequence × N: the error of the mean of the repetitions, i.e. the bias once the variance
     /// is averaged away, up to a `1/√R` remainder).
     pub fn run(&self, scene: &Scene, cache: Option<&Path>) -> Result<Vec<Row>> {
+        Ok(self
+            .run_shard(scene, cache, Shard::WHOLE, true)?
+            .into_rows())
+    }
+
+    /// The study's reference, from `cache` or path-traced (and then cached there).
+    pub fn reference(&self, scene: &Scene, cache: Option<&Path>) -> Result<ReferenceImage> {
         self.check()?;
-        let r = reference(
+        reference(
             scene,
             self.width,
             self.height,
             self.reference_spp,
             self.seed,
             cache,
-        )?;
-        self.run_against(scene, &r)
+        )
+    }
+
+    /// Runs part `shard` of the study: the work units are sequence × `N`, each with all its
+    /// repetitions (the `masked-bias` row needs their mean image). Without
+    /// `compute_reference` the reference must be in `cache` already.
+    pub fn run_shard(
+        &self,
+        scene: &Scene,
+        cache: Option<&Path>,
+        shard: Shard,
+        compute_reference: bool,
+    ) -> Result<PartRows> {
+        self.check()?;
+        let key = (self.width, self.height, self.reference_spp, self.seed);
+        let r = study_reference(scene, key, cache, compute_reference)?;
+        let mask = luminaire_mask(scene, self.width, self.height, 1)?;
+        let mut variants: Vec<(String, SequenceKind, bool)> = self
+            .sequences
+            .iter()
+            .map(|&k| (k.name().to_string(), k, true))
+            .collect();
+        if self.clamp_floor {
+            variants.push((
+                "scrambled-halton-clamped".into(),
+                SequenceKind::ScrambledHalton,
+                false,
+            ));
+        }
+        let jobs: Vec<(usize, u32)> = (0..variants.len())
+            .flat_map(|vi| self.paths.iter().map(move |&p| (vi, p)))
+            .collect();
+        let mut units = Vec::new();
+        for (unit, &(vi, paths)) in jobs.iter().enumerate() {
+            if shard.contains(unit) {
+                let rows = self.run_unit(scene, &r, &mask, vi, &variants[vi], paths)?;
+                units.push(UnitRows { unit, rows });
+            }
+        }
+        Ok(PartRows {
+            units_total: jobs.len(),
+            units,
+        })
     }
 
     /// Checks the settings without running anything (what [`CornellStudy::run`] checks first).
@@ -209,89 +199,81 @@ impl CornellStudy {
         Ok(())
     }
 
-    fn run_against(&self, scene: &Scene, r: &ReferenceImage) -> Result<Vec<Row>> {
-        let mask = luminaire_mask(scene, self.width, self.height, 1)?;
-        let mut variants: Vec<(String, SequenceKind, bool)> = self
-            .sequences
-            .iter()
-            .map(|&k| (k.name().to_string(), k, true))
-            .collect();
-        if self.clamp_floor {
-            variants.push((
-                "scrambled-halton-clamped".into(),
-                SequenceKind::ScrambledHalton,
-                false,
-            ));
-        }
+    /// One sequence at one path count: its repetitions and the error of their mean.
+    fn run_unit(
+        &self,
+        scene: &Scene,
+        r: &ReferenceImage,
+        mask: &[bool],
+        vi: usize,
+        (name, kind, compensate): &(String, SequenceKind, bool),
+        paths: u32,
+    ) -> Result<Vec<Row>> {
         let mut rows = Vec::new();
-        for (vi, (name, kind, compensate)) in variants.iter().enumerate() {
-            for &paths in &self.paths {
-                let mut sum = vec![DVec3::ZERO; self.width * self.height];
-                let n_vpls = nominal_vpls(scene, paths)?;
-                let mut walls = 0.0;
-                for rep in 0..self.reps {
-                    let seed = rep_seed(self.seed, 0xc0 + vi as u64, rep);
-                    let mut cfg = RenderConfig {
-                        sequence: *kind,
-                        seed,
-                        ..RenderConfig::default()
-                    };
-                    cfg.walk = WalkSettings {
-                        paths,
-                        ..WalkSettings::default()
-                    };
-                    cfg.gather.width = self.width;
-                    cfg.gather.height = self.height;
-                    cfg.gather.passes = self.passes;
-                    cfg.gather.seed = seed;
-                    cfg.gather.compensate = *compensate;
-                    let t = Instant::now();
-                    let (_, acc) = crate::render::render(scene, &cfg)?;
-                    let image = acc.image();
-                    let wall_s = t.elapsed().as_secs_f64();
-                    walls += wall_s;
-                    for (s, p) in sum.iter_mut().zip(&image.pixels) {
-                        *s += p.as_dvec3();
-                    }
-                    let [all, masked] = errors(&image, r, &mask)?;
-                    for (case, error) in [("all", all), ("masked", masked)] {
-                        rows.push(Row {
-                            study: "cornell".into(),
-                            case: case.into(),
-                            dims: 0,
-                            sequence: name.clone(),
-                            n: n_vpls,
-                            rep,
-                            seed,
-                            estimate: mean_radiance(&image),
-                            exact: mean_radiance(&r.mean),
-                            error,
-                            wall_s,
-                        });
-                    }
-                }
-                let k = f64::from(self.reps);
-                let mean = Image {
-                    width: self.width,
-                    height: self.height,
-                    pixels: sum.iter().map(|s| (*s / k).as_vec3()).collect(),
-                };
-                let [_, masked] = errors(&mean, r, &mask)?;
+        let mut sum = vec![DVec3::ZERO; self.width * self.height];
+        let n_vpls = nominal_vpls(scene, paths)?;
+        let mut walls = 0.0;
+        for rep in 0..self.reps {
+            let seed = rep_seed(self.seed, 0xc0 + vi as u64, rep);
+            let mut cfg = RenderConfig {
+                sequence: *kind,
+                seed,
+                ..RenderConfig::default()
+            };
+            cfg.walk = WalkSettings {
+                paths,
+                ..WalkSettings::default()
+            };
+            cfg.gather.width = self.width;
+            cfg.gather.height = self.height;
+            cfg.gather.passes = self.passes;
+            cfg.gather.seed = seed;
+            cfg.gather.compensate = *compensate;
+            let t = Instant::now();
+            let (_, acc) = crate::render::render(scene, &cfg)?;
+            let image = acc.image();
+            let wall_s = t.elapsed().as_secs_f64();
+            walls += wall_s;
+            for (s, p) in sum.iter_mut().zip(&image.pixels) {
+                *s += p.as_dvec3();
+            }
+            let [all, masked] = errors(&image, r, mask)?;
+            for (case, error) in [("all", all), ("masked", masked)] {
                 rows.push(Row {
                     study: "cornell".into(),
-                    case: "masked-bias".into(),
+                    case: case.into(),
                     dims: 0,
                     sequence: name.clone(),
                     n: n_vpls,
-                    rep: 0,
-                    seed: self.seed,
-                    estimate: mean_radiance(&mean),
+                    rep,
+                    seed,
+                    estimate: mean_radiance(&image),
                     exact: mean_radiance(&r.mean),
-                    error: masked,
-                    wall_s: walls / k,
+                    error,
+                    wall_s,
                 });
             }
         }
+        let k = f64::from(self.reps);
+        let mean = Image {
+            width: self.width,
+            height: self.height,
+            pixels: sum.iter().map(|s| (*s / k).as_vec3()).collect(),
+        };
+        let [_, masked] = errors(&mean, r, mask)?;
+        rows.push(Row {
+            study: "cornell".into(),
+            case: "masked-bias".into(),
+            dims: 0,
+            sequence: name.clone(),
+            n: n_vpls,
+            rep: 0,
+            seed: self.seed,
+            estimate: mean_radiance(&mean),
+            exact: mean_radiance(&r.mean),
+            error: masked,
+            wall_s: walls / k,
+        });
         Ok(rows)
     }
 }
@@ -370,22 +352,50 @@ impl TimeStudy {
     /// Runs the study; rows have sequence `ir-cpu` (n = VPLs) or `path-tracer` (n = spp), cases
     /// `all` and `masked`, and the wall time of the whole render on all cores.
     pub fn run(&self, scene: &Scene, cache: Option<&Path>) -> Result<Vec<Row>> {
+        Ok(self
+            .run_shard(scene, cache, Shard::WHOLE, true)?
+            .into_rows())
+    }
+
+    /// The study's reference, from `cache` or path-traced (and then cached there). Its seed
+    /// differs from the judged renders', so its noise is independent of theirs.
+    pub fn reference(&self, scene: &Scene, cache: Option<&Path>) -> Result<ReferenceImage> {
         self.check()?;
-        // The reference's seed differs from the judged renders', so its noise is independent.
-        let r = reference(
+        reference(
             scene,
             self.width,
             self.height,
             self.reference_spp,
             self.seed ^ 0x5eed,
             cache,
-        )?;
+        )
+    }
+
+    /// Runs part `shard` of the study: the work units are the renders (the `ir-cpu` path
+    /// counts, then the `ir-gpu` ones, then the path tracer's sample counts). Without
+    /// `compute_reference` the reference must be in `cache` already. The wall times are those
+    /// of whatever else the machine runs meanwhile: parts sharing a machine slow each other.
+    pub fn run_shard(
+        &self,
+        scene: &Scene,
+        cache: Option<&Path>,
+        shard: Shard,
+        compute_reference: bool,
+    ) -> Result<PartRows> {
+        self.check()?;
+        let key = (
+            self.width,
+            self.height,
+            self.reference_spp,
+            self.seed ^ 0x5eed,
+        );
+        let r = study_reference(scene, key, cache, compute_reference)?;
         let mask = luminaire_mask(scene, self.width, self.height, 1)?;
-        let mut rows = Vec::new();
-        let mut push = |sequence: &str, n: u64, image: &Image, wall_s: f64| -> Result<()> {
+        let rows_of = |sequence: &str, n: u64, image: &Image, wall_s: f64| -> Result<Vec<Row>> {
             let [all, masked] = errors(image, &r, &mask)?;
-            for (case, error) in [("all", all), ("masked", masked)] {
-                rows.push(Row {
+            Ok([("all", all), ("masked", masked)]
+                .into_iter()
+                .map(|(case, error)| Row {
                     study: "time".into(),
                     case: case.into(),
                     dims: 0,
@@ -397,9 +407,8 @@ impl TimeStudy {
                     exact: mean_radiance(&r.mean),
                     error,
                     wall_s,
-                });
-            }
-            Ok(())
+                })
+                .collect())
         };
         // The render settings of both IR series: the defaults at this size and seed.
         let config = |paths: u32| {
@@ -417,36 +426,44 @@ impl TimeStudy {
             cfg.gather.seed = self.seed;
             cfg
         };
-        for &paths in &self.paths {
+        let (cpu, gpu) = (self.paths.len(), self.gpu_paths.len());
+        let units_total = cpu + gpu + self.spp.len();
+        let mut units = Vec::new();
+        for (unit, &paths) in self.paths.iter().enumerate() {
+            if !shard.contains(unit) {
+                continue;
+            }
             let t = Instant::now();
             let (_, acc) = crate::render::render(scene, &config(paths))?;
             let image = acc.image();
-            push(
-                "ir-cpu",
-                nominal_vpls(scene, paths)?,
-                &image,
-                t.elapsed().as_secs_f64(),
-            )?;
+            let wall_s = t.elapsed().as_secs_f64();
+            let rows = rows_of("ir-cpu", nominal_vpls(scene, paths)?, &image, wall_s)?;
+            units.push(UnitRows { unit, rows });
         }
-        if !self.gpu_paths.is_empty() {
-            let mut gpu = crate::gpu_gather::GpuGather::new(Default::default())?;
-            for &paths in &self.gpu_paths {
+        if (cpu..cpu + gpu).any(|u| shard.contains(u)) {
+            let mut device = crate::gpu_gather::GpuGather::new(Default::default())?;
+            for (i, &paths) in self.gpu_paths.iter().enumerate() {
+                let unit = cpu + i;
+                if !shard.contains(unit) {
+                    continue;
+                }
                 let cfg = config(paths);
                 // The defaults, less what the GPU gatherer does not have (compensation).
-                let fitted = crate::gather::fit(&gpu, scene, &cfg.gather)?;
+                let fitted = crate::gather::fit(&device, scene, &cfg.gather)?;
                 let t = Instant::now();
                 let vpls = crate::walk(scene, &cfg)?;
-                let acc = crate::gather::run(&mut gpu, scene, &vpls, &fitted.settings, &|_| {})?;
+                let acc = crate::gather::run(&mut device, scene, &vpls, &fitted.settings, &|_| {})?;
                 let image = acc.image();
-                push(
-                    "ir-gpu",
-                    nominal_vpls(scene, paths)?,
-                    &image,
-                    t.elapsed().as_secs_f64(),
-                )?;
+                let wall_s = t.elapsed().as_secs_f64();
+                let rows = rows_of("ir-gpu", nominal_vpls(scene, paths)?, &image, wall_s)?;
+                units.push(UnitRows { unit, rows });
             }
         }
-        for &spp in &self.spp {
+        for (i, &spp) in self.spp.iter().enumerate() {
+            let unit = cpu + gpu + i;
+            if !shard.contains(unit) {
+                continue;
+            }
             let t = Instant::now();
             let pt = path_trace(
                 scene,
@@ -459,14 +476,11 @@ impl TimeStudy {
                 },
                 &|_| {},
             )?;
-            push(
-                "path-tracer",
-                u64::from(spp),
-                &pt.mean,
-                t.elapsed().as_secs_f64(),
-            )?;
+            let wall_s = t.elapsed().as_secs_f64();
+            let rows = rows_of("path-tracer", u64::from(spp), &pt.mean, wall_s)?;
+            units.push(UnitRows { unit, rows });
         }
-        Ok(rows)
+        Ok(PartRows { units_total, units })
     }
 }
 

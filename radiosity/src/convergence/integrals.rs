@@ -1,5 +1,6 @@
 //! Study 1 (integrals with known values) and study 2 (pixels crossed by an edge).
 
+use super::shard::{PartRows, Shard, UnitRows};
 use super::{Row, check_range, rep_seed};
 use crate::error::{Error, Result};
 use rand::rngs::SmallRng;
@@ -139,6 +140,12 @@ impl IntegralStudy {
 
     /// Runs the study on all cores: one [`Row`] per case × sequence × `N` × repetition.
     pub fn run(&self) -> Result<Vec<Row>> {
+        Ok(self.run_shard(Shard::WHOLE)?.into_rows())
+    }
+
+    /// Runs part `shard` of the study: the work units are case × sequence × repetition (all
+    /// `N` of a unit from one prefix sum), in the order [`IntegralStudy::run`] writes them.
+    pub fn run_shard(&self, shard: Shard) -> Result<PartRows> {
         self.check()?;
         let cases = self.cases()?;
         let mut jobs = Vec::new();
@@ -152,14 +159,24 @@ impl IntegralStudy {
                 }
             }
         }
-        let parts: Result<Vec<Vec<Row>>> = jobs
+        let units_total = jobs.len();
+        let mine: Vec<(usize, (usize, usize, SequenceKind, u32))> = jobs
+            .into_iter()
+            .enumerate()
+            .filter(|(u, _)| shard.contains(*u))
+            .collect();
+        let units: Result<Vec<UnitRows>> = mine
             .into_par_iter()
-            .map(|(ci, si, kind, rep)| {
+            .map(|(unit, (ci, si, kind, rep))| {
                 let seed = rep_seed(self.seed, (ci * 64 + si) as u64, rep);
-                integrate(&cases[ci], kind, rep, seed, self.log2_min, self.log2_max)
+                let rows = integrate(&cases[ci], kind, rep, seed, self.log2_min, self.log2_max)?;
+                Ok(UnitRows { unit, rows })
             })
             .collect();
-        Ok(parts?.into_iter().flatten().collect())
+        Ok(PartRows {
+            units_total,
+            units: units?,
+        })
     }
 }
 
@@ -437,13 +454,23 @@ impl PixelStudy {
 
     /// Runs the study on all cores.
     pub fn run(&self) -> Result<Vec<Row>> {
+        Ok(self.run_shard(Shard::WHOLE)?.into_rows())
+    }
+
+    /// Runs part `shard` of the study: the work units are edge × sampler, in the order
+    /// [`PixelStudy::run`] writes them.
+    pub fn run_shard(&self, shard: Shard) -> Result<PartRows> {
         self.check()?;
-        let jobs: Vec<(u32, usize)> = (0..self.edges)
+        let units_total = self.edges as usize * self.samplers.len();
+        let jobs: Vec<(usize, u32, usize)> = (0..self.edges)
             .flat_map(|e| (0..self.samplers.len()).map(move |s| (e, s)))
+            .enumerate()
+            .filter(|(u, _)| shard.contains(*u))
+            .map(|(u, (e, s))| (u, e, s))
             .collect();
-        let parts: Result<Vec<Vec<Row>>> = jobs
+        let units: Result<Vec<UnitRows>> = jobs
             .into_par_iter()
-            .map(|(e, si)| {
+            .map(|(unit, e, si)| {
                 let sampler = self.samplers[si];
                 let edge = Integrand::random_edge(rep_seed(self.seed, 0xed6e, e));
                 let exact = edge.exact();
@@ -471,10 +498,13 @@ impl PixelStudy {
                         wall_s: t.elapsed().as_secs_f64(),
                     });
                 }
-                Ok(rows)
+                Ok(UnitRows { unit, rows })
             })
             .collect();
-        Ok(parts?.into_iter().flatten().collect())
+        Ok(PartRows {
+            units_total,
+            units: units?,
+        })
     }
 }
 

@@ -26,6 +26,7 @@
 pub mod cornell;
 pub mod fit;
 pub mod integrals;
+pub mod shard;
 
 use crate::error::{Error, Result};
 use fit::{LogLogFit, fit_loglog};

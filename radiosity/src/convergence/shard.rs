@@ -1,0 +1,154 @@
+//! Splitting a study's work into disjoint parts, for batch schedulers (Slurm arrays,
+//! Kubernetes indexed jobs, `xargs -P`).
+//!
+//! Every study is a list of independent *work units* in a fixed order (study 1: case ×
+//! sequence × repetition, every `N` of a unit coming from one prefix sum; study 2: edge ×
+//! sampler; study 3: sequence × `N`, with its repetitions and their mean image; study 4: one
+//! render). Part `K` of `N` runs the units `i` with `i mod N = K − 1`: strided rather than
+//! contiguous, so that the expensive units at the end of a list (the largest `N`) spread over
+//! all parts. A unit's seeds come from its indices alone, never from the part that runs it, so
+//! the rows of all parts, put back in unit order, are the rows of the whole run.
+
+use crate::error::{Error, Result};
+use std::fmt;
+use std::str::FromStr;
+
+/// Part `index + 1` of `count` (written `K/N` with `K = index + 1`).
+///
+/// ```
+/// use radiosity::convergence::shard::Shard;
+/// let s: Shard = "2/3".parse().unwrap();
+/// assert_eq!((s.number(), s.count()), (2, 3));
+/// assert_eq!((0..7).filter(|&i| s.contains(i)).collect::<Vec<_>>(), vec![1, 4]);
+/// assert!("0/3".parse::<Shard>().is_err() && "4/3".parse::<Shard>().is_err());
+/// ```
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct Shard {
+    index: u32,
+    count: u32,
+}
+
+impl Shard {
+    /// The whole work list: part 1 of 1.
+    pub const WHOLE: Shard = Shard { index: 0, count: 1 };
+
+    /// Part `number` of `count`; an error unless `1 ≤ number ≤ count`.
+    pub fn new(number: u32, count: u32) -> Result<Shard> {
+        if number == 0 || number > count {
+            return Err(Error::InvalidSetting {
+                name: "shard",
+                reason: format!("need K/N with 1 ≤ K ≤ N (got {number}/{count})"),
+            });
+        }
+        Ok(Shard {
+            index: number - 1,
+            count,
+        })
+    }
+
+    /// `K`: the part's number, from 1.
+    pub fn number(self) -> u32 {
+        self.index + 1
+    }
+
+    /// `N`: the number of parts.
+    pub fn count(self) -> u32 {
+        self.count
+    }
+
+    /// Whether work unit `unit` (its index in the study's list) belongs to this part.
+    pub fn contains(self, unit: usize) -> bool {
+        unit % self.count as usize == self.index as usize
+    }
+}
+
+impl fmt::Display for Shard {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}/{}", self.number(), self.count)
+    }
+}
+
+impl FromStr for Shard {
+    type Err = Error;
+
+    /// `K/N` in decimal digits only (no sign, no spaces), `1 ≤ K ≤ N`.
+    fn from_str(s: &str) -> Result<Shard> {
+        let bad = || Error::InvalidSetting {
+            name: "shard",
+            reason: format!("'{s}' is not K/N with 1 ≤ K ≤ N (e.g. 2/8)"),
+        };
+        let (k, n) = s.split_once('/').ok_or_else(bad)?;
+        let digits = |t: &str| !t.is_empty() && t.bytes().all(|b| b.is_ascii_digit());
+        if !digits(k) || !digits(n) {
+            return Err(bad());
+        }
+        let k: u32 = k.parse().map_err(|_| bad())?;
+        let n: u32 = n.parse().map_err(|_| bad())?;
+        Shard::new(k, n).map_err(|_| bad())
+    }
+}
+
+/// The rows of one work unit.
+#[derive(Clone, Debug, PartialEq)]
+pub struct UnitRows {
+    /// The unit's index in the study's work list.
+    pub unit: usize,
+    /// Its rows, in the order the whole run writes them.
+    pub rows: Vec<super::Row>,
+}
+
+/// What one part of a study produced: its units' rows and the length of the whole list.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PartRows {
+    /// Number of work units of the whole study.
+    pub units_total: usize,
+    /// The units of the part, ascending.
+    pub units: Vec<UnitRows>,
+}
+
+impl PartRows {
+    /// All rows, in unit order.
+    pub fn into_rows(self) -> Vec<super::Row> {
+        self.units.into_iter().flat_map(|u| u.rows).collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parts_are_disjoint_and_cover_every_unit() {
+        for n in 1..=9u32 {
+            let parts: Vec<Shard> = (1..=n).map(|k| Shard::new(k, n).unwrap()).collect();
+            for unit in 0..50 {
+                assert_eq!(parts.iter().filter(|p| p.contains(unit)).count(), 1);
+            }
+        }
+    }
+
+    #[test]
+    fn parsing_is_strict() {
+        for bad in [
+            "",
+            "1",
+            "/3",
+            "1/",
+            "0/3",
+            "4/3",
+            "1/0",
+            "-1/3",
+            "+1/3",
+            " 1/3",
+            "1/3 ",
+            "1.0/3",
+            "1/3/4",
+            "a/b",
+            "99999999999/99999999999",
+        ] {
+            assert!(bad.parse::<Shard>().is_err(), "{bad:?} accepted");
+        }
+        assert_eq!("3/3".parse::<Shard>().unwrap().to_string(), "3/3");
+        assert_eq!("1/1".parse::<Shard>().unwrap(), Shard::WHOLE);
+    }
+}
