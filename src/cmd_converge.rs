@@ -113,7 +113,8 @@ pub enum Action {
     Merge(parts::MergeArgs),
 }
 
-fn parse_shard(s: &str) -> std::result::Result<Shard, String> {
+/// Parses `K/N` for clap (its message without the setting's name: clap adds the flag's).
+pub(crate) fn parse_shard(s: &str) -> std::result::Result<Shard, String> {
     s.parse().map_err(|e: radiosity::Error| match e {
         radiosity::Error::InvalidSetting { reason, .. } => reason,
         e => e.to_string(),

@@ -10,6 +10,7 @@
 use crate::output::{check_writable, write_atomic};
 use anyhow::{Context, Result, bail};
 use radiosity::config::Clamp;
+use radiosity::convergence::shard::Shard;
 use radiosity::gather::{self, Gatherer};
 use radiosity::loader::{RenderDefaults, load_scene};
 use radiosity::{Accumulation, Image, RenderConfig, Scene, VplSet, WalkPlan};
@@ -139,6 +140,10 @@ pub struct RenderArgs {
     /// partial file for `ir merge`.
     #[arg(long, value_name = "A..B")]
     pub vpl_range: Option<String>,
+    /// Render only the K-th of N equal ranges of the walk's VPL list, as --vpl-range does.
+    #[arg(long, value_name = "K/N", value_parser = crate::cmd_converge::parse_shard,
+          conflicts_with_all = ["vpl_range", "target_rmse"])]
+    pub shard: Option<Shard>,
     /// Output: FILE.exr or FILE.png (both are written, plus FILE.json); FILE.irpart with --vpl-range.
     #[arg(short, long, default_value = "cornell.exr")]
     pub output: PathBuf,
@@ -339,6 +344,8 @@ struct Renderer<'a> {
     depth_counts: Vec<u64>,
     /// The VPL range of the last render (an open range resolved).
     range: Option<Range<usize>>,
+    /// Render the part's range of the walk's VPLs, once the walk has counted them.
+    shard: Option<Shard>,
 }
 
 impl Renderer<'_> {
@@ -358,7 +365,9 @@ impl Renderer<'_> {
             vpls = v;
         }
         self.t_walk += t1.elapsed().as_secs_f64();
-        if let Some(r) = &mut config.gather.vpl_range
+        if let Some(s) = self.shard {
+            config.gather.vpl_range = Some(s.range(vpls.vpls.len()));
+        } else if let Some(r) = &mut config.gather.vpl_range
             && r.end == OPEN_END
         {
             r.end = vpls.vpls.len().max(r.start);
@@ -456,7 +465,7 @@ fn render_to_target(
 pub fn run_render(a: RenderArgs) -> Result<()> {
     let t0 = Instant::now();
     let range = a.vpl_range.as_deref().map(parse_range).transpose()?;
-    let dest = Destination::new(&a.output, range.is_some())?;
+    let dest = Destination::new(&a.output, range.is_some() || a.shard.is_some())?;
     let (scene, file, scene_name) = load(&a.common.scene)?;
     let t_scene = t0.elapsed().as_secs_f64();
     let mut config = a.layer()?.over(&file).config();
@@ -525,6 +534,7 @@ pub fn run_render(a: RenderArgs) -> Result<()> {
         vpl_count: 0,
         depth_counts: Vec::new(),
         range: None,
+        shard: a.shard,
     };
     let (acc, target_record) = match &target {
         None => {

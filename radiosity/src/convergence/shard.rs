@@ -56,6 +56,20 @@ impl Shard {
         self.count
     }
 
+    /// The part's range of `len` items cut into `N` contiguous ranges of equal length (±1):
+    /// the ranges of parts `1…N` tile `0..len` in order.
+    ///
+    /// ```
+    /// use radiosity::convergence::shard::Shard;
+    /// let r: Vec<_> = (1..=3).map(|k| Shard::new(k, 3).unwrap().range(10)).collect();
+    /// assert_eq!(r, vec![0..3, 3..6, 6..10]);
+    /// ```
+    pub fn range(self, len: usize) -> std::ops::Range<usize> {
+        // In u128: `len × N` overflows u64 for lists near u64::MAX.
+        let at = |k: u32| (len as u128 * u128::from(k) / u128::from(self.count)) as usize;
+        at(self.index)..at(self.index + 1)
+    }
+
     /// Whether work unit `unit` (its index in the study's list) belongs to this part.
     pub fn contains(self, unit: usize) -> bool {
         unit % self.count as usize == self.index as usize
@@ -123,6 +137,22 @@ mod tests {
             let parts: Vec<Shard> = (1..=n).map(|k| Shard::new(k, n).unwrap()).collect();
             for unit in 0..50 {
                 assert_eq!(parts.iter().filter(|p| p.contains(unit)).count(), 1);
+            }
+        }
+    }
+
+    #[test]
+    fn ranges_tile_the_list() {
+        for len in [0usize, 1, 7, 1000, usize::MAX] {
+            for n in [1u32, 2, 3, 4, 7, 64] {
+                let mut end = 0;
+                for k in 1..=n {
+                    let r = Shard::new(k, n).unwrap().range(len);
+                    assert_eq!(r.start, end);
+                    assert!(r.len() as u128 * u128::from(n) <= len as u128 + u128::from(n));
+                    end = r.end;
+                }
+                assert_eq!(end, len);
             }
         }
     }
