@@ -128,3 +128,41 @@ fn slurm_kubernetes_and_xargs_recipes_merge_into_the_unsharded_run() {
         let _ = std::fs::remove_dir_all(d);
     }
 }
+
+/// The Dask driver on a `LocalCluster`, with the Python of `IR_TEST_PYTHON` (the notebooks'
+/// environment, `notebooks/requirements.txt`, pins dask and distributed) or `python3`;
+/// skipped, saying so, where that Python has no `dask.distributed`.
+#[test]
+fn dask_driver_merges_into_the_unsharded_run() {
+    let python = std::env::var("IR_TEST_PYTHON").unwrap_or_else(|_| "python3".into());
+    let has_dask = Command::new(&python)
+        .args(["-c", "import dask.distributed"])
+        .output()
+        .is_ok_and(|o| o.status.success());
+    if !has_dask {
+        eprintln!("skipped: {python} has no dask.distributed (set IR_TEST_PYTHON)");
+        return;
+    }
+    let whole = tmp("dask-whole");
+    ok(sh(
+        "ir converge $IR_CONVERGE_ARGS --no-plots -o \"$OUT\"",
+        &whole,
+        &[],
+    ));
+    let out = tmp("dask");
+    let line = format!(
+        "{python} scripts/dask_converge.py --parts 3 --workers 2 --out \"$OUT\" --ir {} -- $IR_CONVERGE_ARGS",
+        env!("CARGO_BIN_EXE_ir")
+    );
+    ok(sh(&line, &out, &[]));
+    for study in ["integrals", "pixels"] {
+        assert_eq!(
+            csv_without_wall_time(&out.join("merged"), study),
+            csv_without_wall_time(&whole, study),
+            "{study}"
+        );
+    }
+    for d in [whole, out] {
+        let _ = std::fs::remove_dir_all(d);
+    }
+}
