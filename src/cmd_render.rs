@@ -316,7 +316,7 @@ impl Destination {
             return Ok(Destination::Images(outputs(output)?));
         }
         if output.extension().and_then(|e| e.to_str()) != Some("irpart") {
-            bail!("with --vpl-range the output is a partial file: give -o FILE.irpart");
+            bail!("with --vpl-range or --shard the output is a partial file: give -o FILE.irpart");
         }
         let (part, json) = (
             output.with_extension("irpart"),
