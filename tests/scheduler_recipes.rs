@@ -131,14 +131,21 @@ fn slurm_kubernetes_and_xargs_recipes_merge_into_the_unsharded_run() {
 
 /// The Dask driver on a `LocalCluster`, with the Python of `IR_TEST_PYTHON` (the notebooks'
 /// environment, `notebooks/requirements.txt`, pins dask and distributed) or `python3`;
-/// skipped, saying so, where that Python has no `dask.distributed`.
+/// skipped, saying so, where that Python has no `dask.distributed` — unless `IR_TEST_PYTHON`
+/// names it (as `.ci/run` does, after building the notebooks' environment): then a missing
+/// Dask fails the test instead of passing it vacuously.
 #[test]
 fn dask_driver_merges_into_the_unsharded_run() {
-    let python = std::env::var("IR_TEST_PYTHON").unwrap_or_else(|_| "python3".into());
+    let named = std::env::var("IR_TEST_PYTHON").ok();
+    let python = named.clone().unwrap_or_else(|| "python3".into());
     let has_dask = Command::new(&python)
         .args(["-c", "import dask.distributed"])
         .output()
         .is_ok_and(|o| o.status.success());
+    assert!(
+        has_dask || named.is_none(),
+        "IR_TEST_PYTHON={python} has no dask.distributed"
+    );
     if !has_dask {
         eprintln!("skipped: {python} has no dask.distributed (set IR_TEST_PYTHON)");
         return;
