@@ -1,14 +1,17 @@
 //! Glossy and mirror materials end to end: the walk, the general gather, the path tracer, the
 //! loader, and VPL culling.
 
+mod common;
+
+use common::{masked_mean, mean_se, reference_mean_se};
 use radiosity::brdf::Specular;
 use radiosity::cornell::cornell_variant;
 use radiosity::cull::{CullSettings, cull};
 use radiosity::gather;
 use radiosity::gather::{GeneralGather, ShadeOptions};
 use radiosity::glam::Vec3;
-use radiosity::reference::{ReferenceImage, ReferenceSettings, path_trace};
-use radiosity::{AntiAliasing, Error, GatherSettings, Image, RenderConfig, Scene, WalkSettings};
+use radiosity::reference::{ReferenceSettings, path_trace};
+use radiosity::{AntiAliasing, Error, GatherSettings, RenderConfig, Scene, WalkSettings};
 use sampling::SequenceKind;
 
 fn config(paths: u32, size: usize, passes: u32, seed: u64, compensate: bool) -> RenderConfig {
@@ -48,41 +51,6 @@ fn region(scene: &Scene, size: usize, prefix: &str) -> Vec<bool> {
             })
         })
         .collect()
-}
-
-fn masked_mean(im: &Image, mask: &[bool]) -> f64 {
-    let (mut s, mut n) = (0.0f64, 0usize);
-    for (p, &m) in im.pixels.iter().zip(mask) {
-        if m {
-            s += f64::from(p.x + p.y + p.z) / 3.0;
-            n += 1;
-        }
-    }
-    s / n.max(1) as f64
-}
-
-/// Mean and standard error of the mean of independent values.
-fn mean_se(v: &[f64]) -> (f64, f64) {
-    let n = v.len() as f64;
-    let m = v.iter().sum::<f64>() / n;
-    let var = v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1.0);
-    (m, (var / n).sqrt())
-}
-
-/// The path-traced reference's channel-mean radiance over `mask` and its standard error (from
-/// the per-pixel variance of the mean, pixels independent).
-fn reference_mean_se(r: &ReferenceImage, mask: &[bool]) -> (f64, f64) {
-    let n = mask.iter().filter(|&&b| b).count() as f64;
-    let var: f64 = r
-        .variance
-        .pixels
-        .iter()
-        .zip(mask)
-        .filter(|(_, m)| **m)
-        .map(|(v, _)| f64::from(v.x + v.y + v.z) / 9.0)
-        .sum::<f64>()
-        / (n * n);
-    (masked_mean(&r.mean, mask), var.sqrt())
 }
 
 /// IR (mean of `k` independent walks) against the path tracer over the image outside the

@@ -4,10 +4,13 @@
 //! walls, the floor, the ceiling and each face of the two blocks. Error bars from independent
 //! seeds (IR) and from the per-pixel variance (path tracer).
 
+mod common;
+
+use common::{masked_mean, mean_se, reference_mean_se};
 use radiosity::gather;
 use radiosity::metrics::luminaire_mask;
-use radiosity::reference::{ReferenceImage, ReferenceSettings, path_trace};
-use radiosity::{Image, RenderConfig, Scene, cornell_box};
+use radiosity::reference::{ReferenceSettings, path_trace};
+use radiosity::{RenderConfig, Scene, cornell_box};
 
 const SIZE: usize = 32;
 const SEEDS: u64 = 8;
@@ -27,40 +30,6 @@ fn region(scene: &Scene, prefix: &str, keep: &[bool]) -> Vec<bool> {
                 })
         })
         .collect()
-}
-
-fn masked_mean(im: &Image, mask: &[bool]) -> f64 {
-    let (mut s, mut n) = (0.0f64, 0usize);
-    for (p, &m) in im.pixels.iter().zip(mask) {
-        if m {
-            s += f64::from(p.x + p.y + p.z) / 3.0;
-            n += 1;
-        }
-    }
-    s / n.max(1) as f64
-}
-
-/// Mean and standard error of the mean of independent values.
-fn mean_se(v: &[f64]) -> (f64, f64) {
-    let n = v.len() as f64;
-    let m = v.iter().sum::<f64>() / n;
-    let var = v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1.0);
-    (m, (var / n).sqrt())
-}
-
-/// The path tracer's channel-mean radiance over `mask` and its standard error.
-fn reference_mean_se(r: &ReferenceImage, mask: &[bool]) -> (f64, f64) {
-    let n = mask.iter().filter(|&&b| b).count() as f64;
-    let var: f64 = r
-        .variance
-        .pixels
-        .iter()
-        .zip(mask)
-        .filter(|(_, m)| **m)
-        .map(|(v, _)| f64::from(v.x + v.y + v.z) / 9.0)
-        .sum::<f64>()
-        / (n * n);
-    (masked_mean(&r.mean, mask), var.sqrt())
 }
 
 #[test]

@@ -2,7 +2,8 @@
 #![allow(dead_code)]
 
 use radiosity::glam::Vec3;
-use radiosity::{Camera, Material, Scene, SceneBuilder};
+use radiosity::reference::ReferenceImage;
+use radiosity::{Camera, Image, Material, Scene, SceneBuilder};
 
 /// A closed unit cube whose six faces all reflect `rho` and emit `le` towards the inside
 /// (quads wound so the front faces point inwards), seen from its centre.
@@ -44,4 +45,40 @@ pub fn furnace(rho: f32, le: f32) -> Scene {
         );
     }
     s
+}
+
+/// The channel-mean radiance of `im` over `mask`.
+pub fn masked_mean(im: &Image, mask: &[bool]) -> f64 {
+    let (mut s, mut n) = (0.0f64, 0usize);
+    for (p, &m) in im.pixels.iter().zip(mask) {
+        if m {
+            s += f64::from(p.x + p.y + p.z) / 3.0;
+            n += 1;
+        }
+    }
+    s / n.max(1) as f64
+}
+
+/// Mean and standard error of the mean of independent values.
+pub fn mean_se(v: &[f64]) -> (f64, f64) {
+    let n = v.len() as f64;
+    let m = v.iter().sum::<f64>() / n;
+    let var = v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1.0);
+    (m, (var / n).sqrt())
+}
+
+/// The path-traced reference's channel-mean radiance over `mask` and its standard error (from
+/// the per-pixel variance of the mean, pixels independent).
+pub fn reference_mean_se(r: &ReferenceImage, mask: &[bool]) -> (f64, f64) {
+    let n = mask.iter().filter(|&&b| b).count() as f64;
+    let var: f64 = r
+        .variance
+        .pixels
+        .iter()
+        .zip(mask)
+        .filter(|(_, m)| **m)
+        .map(|(v, _)| f64::from(v.x + v.y + v.z) / 9.0)
+        .sum::<f64>()
+        / (n * n);
+    (masked_mean(&r.mean, mask), var.sqrt())
 }
