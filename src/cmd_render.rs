@@ -14,13 +14,15 @@ use radiosity::convergence::shard::Shard;
 use radiosity::gather::{self, Gatherer};
 use radiosity::loader::{RenderDefaults, load_scene};
 use radiosity::{Accumulation, Image, RenderConfig, Scene, VplSet, WalkPlan};
-use serde_json::{Value, json};
+use serde_json::Value;
 use std::ops::Range;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+mod compare;
 mod method;
 mod record;
+use compare::{compare, load_reference};
 pub use method::{GatherMethod, MethodArgs};
 use record::{CullRecord, RenderRecord, SettingsRecord, TargetRecord, Times};
 
@@ -598,59 +600,29 @@ pub fn run_render(a: RenderArgs) -> Result<()> {
         &serde_json::to_value(&record)?,
     )?;
     if !a.common.quiet {
-        eprintln!(
-            "ir: {} VPLs from {} paths{}, walk {:.3} s, gather {:.2} s, clamp removed {:.2}% of the VPL light; wrote {}",
-            record.vpl_count,
-            config.walk.paths,
-            record
-                .target
-                .as_ref()
-                .map_or(String::new(), |t| format!(" × {} batches", t.batches)),
-            record.time_s.walk,
-            record.time_s.gather,
-            100.0 * acc.clamped_fraction(),
-            out.exr.display()
-        );
-        if let Some(c) = &record.compare {
-            eprintln!("ir: vs reference: {c}");
-        }
+        print_summary(&record, config.walk.paths, &acc, &out.exr);
     }
     Ok(())
 }
 
-type RefPair = (Image, Option<Image>);
-
-fn load_reference(p: &Path, width: usize, height: usize) -> Result<RefPair> {
-    let r = radiosity::io::read_image(p)
-        .with_context(|| format!("cannot read reference '{}'", p.display()))?;
-    if (r.width, r.height) != (width, height) {
-        bail!(
-            "reference '{}' is {}×{}, the render {width}×{height}",
-            p.display(),
-            r.width,
-            r.height
-        );
+/// The one-line summary of a finished render on stderr (and the comparison, if any).
+fn print_summary(record: &RenderRecord, paths: u32, acc: &Accumulation, exr: &Path) {
+    eprintln!(
+        "ir: {} VPLs from {} paths{}, walk {:.3} s, gather {:.2} s, clamp removed {:.2}% of the VPL light; wrote {}",
+        record.vpl_count,
+        paths,
+        record
+            .target
+            .as_ref()
+            .map_or(String::new(), |t| format!(" × {} batches", t.batches)),
+        record.time_s.walk,
+        record.time_s.gather,
+        100.0 * acc.clamped_fraction(),
+        exr.display()
+    );
+    if let Some(c) = &record.compare {
+        eprintln!("ir: vs reference: {c}");
     }
-    let vp = p.with_extension("var.exr");
-    let var = if vp.is_file() {
-        Some(radiosity::io::read_image(&vp)?)
-    } else {
-        None
-    };
-    Ok((r, var))
-}
-
-fn compare(scene: &Scene, im: &Image, r: &Image, var: Option<&Image>) -> Result<Value> {
-    let mask = radiosity::metrics::luminaire_mask(scene, im.width, im.height, 1)?;
-    let raw = radiosity::metrics::relative_rmse(im, r, Some(&mask))?;
-    let mut v = json!({ "relative_rmse_raw": raw, "mask": "outside the luminaire and its one-pixel border",
-        "pixels_compared": mask.iter().filter(|&&m| m).count() });
-    if let Some(var) = var {
-        let (corr, _, noise) = radiosity::metrics::relative_rmse_debiased(im, r, var, Some(&mask))?;
-        v["relative_rmse_noise_corrected"] = json!(corr);
-        v["reference_noise"] = json!(noise);
-    }
-    Ok(v)
 }
 
 #[cfg(test)]
