@@ -1,24 +1,10 @@
 //! `ir render`, `ir reference` and `ir merge` end to end on tiny images, and their bad input.
 
+mod common;
+
+use common::{ir, s, scratch};
 use std::path::{Path, PathBuf};
 use std::process::Command;
-
-fn ir(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_ir"))
-        .args(args)
-        .output()
-        .expect("run ir")
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("ir-render-{name}-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
 
 #[test]
 fn render_writes_exr_png_and_a_json_record() {

@@ -1,28 +1,12 @@
 //! `ir render --shard K/N`: the K-th of N equal ranges of the walk's VPLs, merged by `ir merge`.
 
-use std::path::{Path, PathBuf};
-use std::process::Command;
+mod common;
 
-fn ir(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_ir"))
-        .args(args)
-        .output()
-        .expect("run ir")
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("ir-render-shard-{name}-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
+use common::{ir, s, scratch};
 
 #[test]
 fn four_shards_merged_are_the_whole_render() {
-    let dir = scratch("four");
+    let dir = scratch("shard-four");
     let full = dir.join("full.exr");
     let common = ["--width", "16", "--height", "16", "--vpls", "90", "--quiet"];
     let r = ir(&[&["render"][..], &common, &["-o", s(&full)]].concat());
@@ -80,7 +64,7 @@ fn four_shards_merged_are_the_whole_render() {
 
 #[test]
 fn bad_render_shards_are_refused() {
-    let dir = scratch("bad");
+    let dir = scratch("shard-bad");
     let p = dir.join("p.irpart");
     for bad in [
         vec!["render", "--shard", "5/4", "-o", s(&p)],

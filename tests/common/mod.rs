@@ -1,0 +1,25 @@
+//! Helpers shared by the `ir render` end-to-end tests.
+#![allow(dead_code)]
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+/// Runs the `ir` under test with `args`.
+pub fn ir(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_ir"))
+        .args(args)
+        .output()
+        .expect("run ir")
+}
+
+/// A fresh scratch directory for the test `name` of this process.
+pub fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("ir-render-{name}-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// A path as the `&str` a command line takes.
+pub fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
