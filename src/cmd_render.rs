@@ -13,7 +13,7 @@ use radiosity::config::Clamp;
 use radiosity::convergence::shard::Shard;
 use radiosity::gather::{self, Gatherer};
 use radiosity::loader::{RenderDefaults, load_scene};
-use radiosity::{Accumulation, Image, RenderConfig, Scene, VplSet, WalkPlan};
+use radiosity::{Accumulation, Image, RenderConfig, Scene, WalkPlan};
 use serde_json::Value;
 use std::ops::Range;
 use std::path::{Path, PathBuf};
@@ -23,9 +23,11 @@ mod camera;
 mod compare;
 mod method;
 mod record;
+mod renderer;
 use compare::{compare, load_reference};
 pub use method::{GatherMethod, MethodArgs};
-use record::{CullRecord, RenderRecord, SettingsRecord, TargetRecord, Times};
+use record::{ClampRecord, CullRecord, RenderRecord, SettingsRecord, TargetRecord, Times};
+use renderer::{OPEN_END, Renderer};
 
 /// Compute backend of the gathering phase.
 #[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
@@ -108,7 +110,8 @@ pub struct RenderArgs {
     /// Keller's ρ̄, the fraction of paths continued per bounce [default: the scene's mean reflectance].
     #[arg(long)]
     pub absorption: Option<f32>,
-    /// Geometry-term bound in units of 1/D² (D: scene diagonal), or `none` [default: 10].
+    /// Geometry-term bound in units of 1/D² (D: scene diagonal), `auto` (10, raised where a pilot
+    /// estimates it would remove over 10% of the VPL light), or `none` [default: auto].
     #[arg(long)]
     pub clamp: Option<String>,
     /// Sub-pixel pattern: hammersley (whole-image shift per pass), stratified (per pixel), none [default: hammersley].
@@ -263,9 +266,6 @@ pub(crate) fn write_json(path: &Path, record: &Value) -> Result<()> {
     })
 }
 
-/// The end of an open VPL range `A..` until the walk says how many VPLs there are.
-const OPEN_END: usize = usize::MAX;
-
 /// Parses `a..b`, or `a..` (to the last VPL of the walk: its end is [`OPEN_END`]).
 fn parse_range(s: &str) -> Result<Range<usize>> {
     let (a, b) = s
@@ -304,8 +304,9 @@ impl RenderArgs {
     /// reported before the scene is rendered).
     fn layer(&self) -> Result<RenderDefaults> {
         let parse_clamp = |s: &str| -> Result<Clamp> {
-            s.parse()
-                .with_context(|| format!("--clamp '{s}' must be a positive number or 'none'"))
+            s.parse().with_context(|| {
+                format!("--clamp '{s}' must be a positive number, 'auto' or 'none'")
+            })
         };
         Ok(RenderDefaults {
             paths: self.paths,
@@ -343,63 +344,6 @@ impl Destination {
         check_writable(&part)?;
         check_writable(&json)?;
         Ok(Destination::Partial { part, json })
-    }
-}
-
-/// One render's walk, culling and gather, repeated per batch with other seeds; keeps the
-/// totals the record reports.
-struct Renderer<'a> {
-    scene: &'a Scene,
-    config: &'a RenderConfig,
-    plan: &'a WalkPlan,
-    pool: &'a rayon::ThreadPool,
-    gatherer: Box<dyn Gatherer + Send>,
-    cull: Option<radiosity::cull::CullSettings>,
-    cull_report: Option<radiosity::cull::CullReport>,
-    t_walk: f64,
-    t_gather: f64,
-    vpl_count: usize,
-    depth_counts: Vec<u64>,
-    /// The VPL range of the last render (an open range resolved).
-    range: Option<Range<usize>>,
-    /// Render the part's range of the walk's VPLs, once the walk has counted them.
-    shard: Option<Shard>,
-}
-
-impl Renderer<'_> {
-    /// One whole render (walk, culling, gather) with the walk and the gather seeded by `seed`.
-    fn render(&mut self, seed: u64, pb: &indicatif::ProgressBar) -> Result<Accumulation> {
-        let mut config = self.config.clone();
-        config.seed = seed;
-        config.gather.seed = seed;
-        let t1 = Instant::now();
-        let (scene, plan) = (self.scene, self.plan);
-        let mut vpls: VplSet = self
-            .pool
-            .install(|| radiosity::walk_planned(scene, &config, plan))?;
-        if let Some(cs) = &self.cull {
-            let (v, r) = radiosity::cull::cull(scene, &vpls, cs)?;
-            self.cull_report = Some(r);
-            vpls = v;
-        }
-        self.t_walk += t1.elapsed().as_secs_f64();
-        if let Some(s) = self.shard {
-            config.gather.vpl_range = Some(s.range(vpls.vpls.len()));
-        } else if let Some(r) = &mut config.gather.vpl_range
-            && r.end == OPEN_END
-        {
-            r.end = vpls.vpls.len().max(r.start);
-        }
-        self.range.clone_from(&config.gather.vpl_range);
-        self.vpl_count += vpls.vpls.len();
-        self.depth_counts.clone_from(&vpls.depth_counts);
-        let t2 = Instant::now();
-        let g = self.gatherer.as_mut();
-        let acc = self
-            .pool
-            .install(|| gather::run(g, scene, &vpls, &config.gather, &|n| pb.inc(n)))?;
-        self.t_gather += t2.elapsed().as_secs_f64();
-        Ok(acc)
     }
 }
 
@@ -487,7 +431,8 @@ pub fn run_render(a: RenderArgs) -> Result<()> {
     let (mut scene, file, scene_name) = load(&a.common.scene)?;
     a.common.camera.apply(&mut scene)?;
     let t_scene = t0.elapsed().as_secs_f64();
-    let mut config = a.layer()?.over(&file).config();
+    let layer = a.layer()?.over(&file);
+    let mut config = layer.config();
     config.gather.vpl_range = range.clone();
     let (width, height) = (config.gather.width, config.gather.height);
     radiosity::camera::check_resolution(width, height)?;
@@ -526,7 +471,7 @@ pub fn run_render(a: RenderArgs) -> Result<()> {
         }
     }
     config.gather = fitted.settings;
-    let settings = SettingsRecord {
+    let mut settings = SettingsRecord {
         scene: scene_name,
         camera: scene.camera().into(),
         backend: a.backend.name(),
@@ -561,6 +506,8 @@ pub fn run_render(a: RenderArgs) -> Result<()> {
         gatherer,
         cull,
         cull_report: None,
+        clamp_limit: layer.clamp_setting().share_limit(),
+        clamp_choice: None,
         t_walk: 0.0,
         t_gather: 0.0,
         vpl_count: 0,
@@ -580,6 +527,8 @@ pub fn run_render(a: RenderArgs) -> Result<()> {
             (acc, Some(t))
         }
     };
+    settings.clamp = r.clamp_used();
+    renderer::clamp_warning(&r, &acc);
     let threads = pool.current_num_threads();
     let mut record = RenderRecord {
         command: "render",
@@ -596,6 +545,10 @@ pub fn run_render(a: RenderArgs) -> Result<()> {
         },
         clamped_energy_fraction: acc.clamped_fraction(),
         compensated_energy_fraction: acc.compensated_fraction(),
+        clamp_pilot: r
+            .clamp_choice
+            .zip(r.clamp_limit)
+            .map(|(c, l)| ClampRecord::new(&c, l)),
         shadow_rays: acc.shadow_rays,
         ns_per_vpl_pixel: r.t_gather * 1e9 * threads as f64
             / (r.vpl_count.max(1) as f64 * (width * height) as f64),
@@ -680,11 +633,21 @@ mod tests {
             ("seed", d.seed.to_string()),
             ("sequence", d.sequence.name().to_string()),
             ("aa", d.gather.aa.name().to_string()),
-            (
-                "clamp",
-                format!("{}", d.gather.clamp.expect("a default clamp")),
-            ),
+            ("clamp", "auto".to_string()),
         ];
+        // `auto` is the configured bound, raised to keep the pilot's share within the limit.
+        let auto = radiosity::loader::RenderDefaults::default().clamp_setting();
+        assert_eq!(auto.bound(), d.gather.clamp);
+        let clamp = help("clamp");
+        let (bound, share) = (
+            auto.bound().expect("a bound"),
+            auto.share_limit().expect("a limit"),
+        );
+        assert!(clamp.contains(&format!("`auto` ({bound},")), "{clamp}");
+        assert!(
+            clamp.contains(&format!("over {}%", 100.0 * share)),
+            "{clamp}"
+        );
         for (flag, value) in expect {
             let h = help(flag);
             assert!(h.contains(&format!("[default: {value}]")), "--{flag}: {h}");

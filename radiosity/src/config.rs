@@ -12,22 +12,34 @@ use sampling::SequenceKind;
 use serde::{Deserialize, Deserializer};
 use std::str::FromStr;
 
-/// The geometry-term clamp as a setting: a bound in units of `1/D²`, or off.
+/// The geometry-term clamp as a setting: a bound in units of `1/D²`, the scale-following
+/// default, or off.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Clamp {
     /// No clamping.
     Off,
-    /// `G ≤ bound / D²` (positive).
+    /// `G ≤ bound / D²` (positive), as given.
     Bound(f32),
+    /// The default: `G ≤` [`crate::gather::DEFAULT_CLAMP`]`/D²`, raised where a pilot
+    /// estimates that it would remove more than
+    /// [`crate::autoclamp::DEFAULT_CLAMP_SHARE`] of the VPL light (see [`crate::autoclamp`]).
+    Auto,
 }
 
 impl Clamp {
-    /// As [`crate::GatherSettings::clamp`].
+    /// As [`crate::GatherSettings::clamp`]: the bound before any raise [`Clamp::Auto`] makes.
     pub fn bound(self) -> Option<f32> {
         match self {
             Clamp::Off => None,
             Clamp::Bound(b) => Some(b),
+            Clamp::Auto => Some(crate::gather::DEFAULT_CLAMP),
         }
+    }
+
+    /// The largest share of the VPL light the clamp may remove, for [`Clamp::Auto`] only
+    /// (an explicit bound is used as given).
+    pub fn share_limit(self) -> Option<f64> {
+        (self == Clamp::Auto).then_some(crate::autoclamp::DEFAULT_CLAMP_SHARE)
     }
 
     fn checked(b: f32) -> Result<Self> {
@@ -44,21 +56,25 @@ impl Clamp {
 
 impl FromStr for Clamp {
     type Err = Error;
-    /// A positive number, or `none` / `off` / `inf`.
+    /// A positive number, `auto`, or `none` / `off` / `inf`.
     ///
     /// ```
     /// use radiosity::config::Clamp;
     /// assert_eq!("10".parse::<Clamp>().unwrap(), Clamp::Bound(10.0));
     /// assert_eq!("none".parse::<Clamp>().unwrap(), Clamp::Off);
+    /// assert_eq!("auto".parse::<Clamp>().unwrap(), Clamp::Auto);
     /// assert!("0".parse::<Clamp>().is_err() && "abc".parse::<Clamp>().is_err());
     /// ```
     fn from_str(s: &str) -> Result<Self> {
         if matches!(s, "none" | "off" | "inf") {
             return Ok(Clamp::Off);
         }
+        if s == "auto" {
+            return Ok(Clamp::Auto);
+        }
         let b: f32 = s.parse().map_err(|_| Error::InvalidSetting {
             name: "clamp",
-            reason: format!("'{s}' is neither a number nor 'none'"),
+            reason: format!("'{s}' is neither a number nor 'auto' or 'none'"),
         })?;
         Clamp::checked(b)
     }
@@ -111,7 +127,7 @@ pub struct RenderDefaults {
     pub sequence: Option<SequenceKind>,
     /// Keller's `ρ̄` (the fraction of paths continued per bounce).
     pub absorption: Option<f32>,
-    /// Geometry-term clamp: a bound in `1/D²` units, or `"none"`.
+    /// Geometry-term clamp: a bound in `1/D²` units, `"auto"` (the default), or `"none"`.
     pub clamp: Option<Clamp>,
     /// Sub-pixel pattern, by name.
     #[serde(default, deserialize_with = "parsed")]
@@ -183,6 +199,11 @@ impl RenderDefaults {
                 interleave: self.interleave.unwrap_or(d.gather.interleave),
             },
         }
+    }
+
+    /// The clamp this layer sets, [`Clamp::Auto`] where none does.
+    pub fn clamp_setting(&self) -> Clamp {
+        self.clamp.unwrap_or(Clamp::Auto)
     }
 
     /// The reference path tracer's settings: size, samples and seed from the layers, the rest

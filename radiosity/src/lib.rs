@@ -34,6 +34,7 @@
 #![cfg_attr(not(test), warn(clippy::unwrap_used, clippy::expect_used))]
 
 pub mod autocamera;
+pub mod autoclamp;
 pub mod brdf;
 pub mod builtin;
 pub mod bvh;

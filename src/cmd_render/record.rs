@@ -87,6 +87,8 @@ pub(super) struct RenderRecord<'a> {
     pub(super) time_s: Times,
     pub(super) clamped_energy_fraction: f64,
     pub(super) compensated_energy_fraction: f64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(super) clamp_pilot: Option<ClampRecord>,
     pub(super) shadow_rays: u64,
     pub(super) ns_per_vpl_pixel: f64,
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -97,4 +99,31 @@ pub(super) struct RenderRecord<'a> {
     pub(super) lightcuts: Option<super::method::TreeRecord>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub(super) compare: Option<Value>,
+}
+
+/// The `clamp_pilot` part of the record: how the automatic clamp chose its bound.
+#[derive(Serialize)]
+pub(super) struct ClampRecord {
+    /// The bound before the pilot (units of 1/D²).
+    pub(super) requested: f32,
+    /// The bound the gather used.
+    pub(super) chosen: f32,
+    pub(super) share_limit: f64,
+    pub(super) requested_share_estimate: f64,
+    pub(super) share_estimate: f64,
+    pub(super) pilot_pairs: usize,
+}
+
+impl ClampRecord {
+    /// The record of `c`, chosen under `share_limit`.
+    pub(super) fn new(c: &radiosity::autoclamp::ClampChoice, share_limit: f64) -> Self {
+        Self {
+            requested: c.requested,
+            chosen: c.clamp,
+            share_limit,
+            requested_share_estimate: c.requested_share,
+            share_estimate: c.share,
+            pilot_pairs: c.pairs,
+        }
+    }
 }
