@@ -24,6 +24,7 @@ mod compare;
 mod method;
 mod record;
 mod renderer;
+mod vpl_sampling;
 use compare::{compare, load_reference};
 pub use method::{GatherMethod, MethodArgs};
 use record::{ClampRecord, CullRecord, RenderRecord, SettingsRecord, TargetRecord, Times};
@@ -97,6 +98,8 @@ pub struct RenderArgs {
     pub backend: Backend,
     #[command(flatten)]
     pub method: MethodArgs,
+    #[command(flatten)]
+    pub sampling: vpl_sampling::VplSamplingArgs,
     /// Number of light paths N (Keller's N; about N/(1−ρ̄) VPLs result; `--vpls` is an older
     /// name) [default: 4096].
     #[arg(long, visible_alias = "vpls")]
@@ -436,7 +439,8 @@ pub fn run_render(a: RenderArgs) -> Result<()> {
     config.gather.vpl_range = range.clone();
     let (width, height) = (config.gather.width, config.gather.height);
     radiosity::camera::check_resolution(width, height)?;
-    let plan = WalkPlan::new(&scene, &config.walk)?;
+    let selection = a.sampling.settings()?;
+    let plan = WalkPlan::new(&scene, &vpl_sampling::candidate_walk(&config, selection)?)?;
     let total_vpls = plan.max_vpls();
     let trees = match a.method.gather {
         GatherMethod::Brute => 0,
@@ -508,6 +512,8 @@ pub fn run_render(a: RenderArgs) -> Result<()> {
         cull_report: None,
         clamp_limit: layer.clamp_setting().share_limit(),
         clamp_choice: None,
+        selection,
+        selection_report: None,
         t_walk: 0.0,
         t_gather: 0.0,
         vpl_count: 0,
@@ -545,6 +551,9 @@ pub fn run_render(a: RenderArgs) -> Result<()> {
         },
         clamped_energy_fraction: acc.clamped_fraction(),
         compensated_energy_fraction: acc.compensated_fraction(),
+        vpl_sampling: selection
+            .zip(r.selection_report)
+            .map(|(s, rep)| vpl_sampling::SamplingRecord::new(&s, &rep)),
         clamp_pilot: r
             .clamp_choice
             .zip(r.clamp_limit)

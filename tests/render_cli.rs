@@ -521,3 +521,61 @@ fn a_bare_obj_box_opening_towards_plus_z_is_seen_through_its_opening() {
     );
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn bidirectional_vpl_sampling_records_its_selection_and_refuses_bad_parameters() {
+    let dir = scratch("bidirectional");
+    let out = dir.join("b.exr");
+    let base = [
+        "render",
+        "--scene",
+        "two-rooms",
+        "--width",
+        "16",
+        "--height",
+        "16",
+        "--passes",
+        "4",
+        "--paths",
+        "64",
+        "-q",
+        "-o",
+    ];
+    let mut args = base.to_vec();
+    args.extend([
+        s(&out),
+        "--vpl-sampling",
+        "bidirectional",
+        "--candidates",
+        "4",
+    ]);
+    let r = ir(&args);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let rec: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.with_extension("json")).unwrap())
+            .unwrap();
+    let v = &rec["vpl_sampling"];
+    assert_eq!(v["method"], "bidirectional");
+    assert_eq!(v["candidates_per_vpl"], 4);
+    let (candidates, draws) = (
+        v["candidates"].as_u64().unwrap(),
+        v["draws"].as_u64().unwrap(),
+    );
+    assert_eq!(draws, candidates / 4, "{v}");
+    assert_eq!(rec["vpl_count"], v["kept"], "{v}");
+    for bad in [
+        vec!["--vpl-sampling", "bidirectional", "--candidates", "0"],
+        vec!["--vpl-sampling", "bidirectional", "--uniform-share", "0"],
+        vec!["--vpl-sampling", "bidirectional", "--camera-grid", "1000"],
+        vec!["--candidates", "4"],
+        vec!["--vpl-sampling", "metropolis"],
+    ] {
+        let mut args = base.to_vec();
+        args.push(s(&out));
+        args.extend(bad.iter().copied());
+        let r = ir(&args);
+        let err = String::from_utf8_lossy(&r.stderr);
+        assert!(!r.status.success(), "{bad:?} was accepted");
+        assert!(!err.contains("panicked"), "{bad:?}: {err}");
+    }
+}

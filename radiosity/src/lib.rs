@@ -62,6 +62,7 @@ mod occluders;
 pub mod reference;
 pub mod render;
 pub mod scene;
+pub mod selection;
 pub mod target;
 pub mod vpl;
 

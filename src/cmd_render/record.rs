@@ -88,6 +88,8 @@ pub(super) struct RenderRecord<'a> {
     pub(super) clamped_energy_fraction: f64,
     pub(super) compensated_energy_fraction: f64,
     #[serde(skip_serializing_if = "Option::is_none")]
+    pub(super) vpl_sampling: Option<super::vpl_sampling::SamplingRecord>,
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub(super) clamp_pilot: Option<ClampRecord>,
     pub(super) shadow_rays: u64,
     pub(super) ns_per_vpl_pixel: f64,

@@ -4,6 +4,7 @@ use anyhow::Result;
 use radiosity::autoclamp::{ClampChoice, limit_clamp_share};
 use radiosity::convergence::shard::Shard;
 use radiosity::gather::{self, Gatherer};
+use radiosity::selection::{SelectionReport, SelectionSettings, select};
 use radiosity::{Accumulation, RenderConfig, Scene, VplSet, WalkPlan};
 use std::ops::Range;
 use std::time::Instant;
@@ -26,6 +27,10 @@ pub(super) struct Renderer<'a> {
     /// The bound the first batch's pilot chose; later batches keep it, so that every batch
     /// estimates the same (clamped) image.
     pub(super) clamp_choice: Option<ClampChoice>,
+    /// Keep walk candidates where the camera looks (`None`: the walk's VPLs as they are).
+    pub(super) selection: Option<SelectionSettings>,
+    /// The last batch's selection.
+    pub(super) selection_report: Option<SelectionReport>,
     pub(super) t_walk: f64,
     pub(super) t_gather: f64,
     pub(super) vpl_count: usize,
@@ -52,6 +57,9 @@ impl Renderer<'_> {
         let mut vpls: VplSet = self
             .pool
             .install(|| radiosity::walk_planned(scene, &config, plan))?;
+        if let Some(sel) = self.selection {
+            vpls = self.select(&config, &vpls, SelectionSettings { seed, ..sel })?;
+        }
         // The pilot sees the whole VPL set (before culling and any VPL range), so every part
         // of a split render chooses the same bound.
         config.gather.clamp = self.clamp(&config, &vpls)?;
@@ -82,6 +90,23 @@ impl Renderer<'_> {
             .install(|| gather::run(g, scene, &vpls, &config.gather, &|n| pb.inc(n)))?;
         self.t_gather += t2.elapsed().as_secs_f64();
         Ok(acc)
+    }
+
+    /// The candidates' share that [`select`] keeps: as many draws as a walk of `1/K` of the
+    /// paths would make VPLs.
+    fn select(
+        &mut self,
+        config: &RenderConfig,
+        candidates: &VplSet,
+        s: SelectionSettings,
+    ) -> Result<VplSet> {
+        let draws = (candidates.vpls.len() / s.candidates as usize).max(1);
+        let aspect = config.gather.width as f32 / config.gather.height as f32;
+        let (kept, report) = self
+            .pool
+            .install(|| select(self.scene, candidates, draws, aspect, &s))?;
+        self.selection_report = Some(report);
+        Ok(kept)
     }
 
     /// The clamp bound to gather with: the configured one, raised by the pilot (on the first
