@@ -260,13 +260,14 @@ impl Prepared {
     }
 }
 
-/// Creates `dir` (an error if it is a file).
+/// Creates `dir` (an error if it is a file) and checks that files can be created in it.
 fn create_dir(dir: &Path, what: &str) -> Result<()> {
     if dir.exists() && !dir.is_dir() {
         anyhow::bail!("the {what} '{}' is a file", dir.display());
     }
     std::fs::create_dir_all(dir)
-        .with_context(|| format!("cannot create the {what} '{}'", dir.display()))
+        .with_context(|| format!("cannot create the {what} '{}'", dir.display()))?;
+    crate::output::check_dir_writable(dir)
 }
 
 /// Runs `ir converge`.

@@ -2,9 +2,10 @@
 
 use anyhow::{Context, Result};
 use sampling::discrepancy::{
-    Method, PointSet, StarOptions, Value, check_star_options, measure, projections,
+    L2Accumulator, L2Method, Method, PointSet, StarOptions, Value, check_star_options, measure,
+    projections,
 };
-use std::io::{Read, Write};
+use std::io::Write;
 use std::path::PathBuf;
 
 /// Measure the discrepancy of a point set (CSV or .npy, as `ir points` writes).
@@ -53,14 +54,11 @@ pub fn run(args: Args) -> Result<()> {
         tolerance: args.tolerance,
     };
     check_star_options(&options)?;
-    let (bytes, name) = match args.file.as_deref() {
-        None => (read_stdin()?, "standard input".to_string()),
-        Some(p) if p.as_os_str() == "-" => (read_stdin()?, "standard input".to_string()),
-        Some(p) => (
-            std::fs::read(p).with_context(|| format!("cannot read '{}'", p.display()))?,
-            format!("'{}'", p.display()),
-        ),
-    };
+    let file = args.file.as_deref().filter(|p| p.as_os_str() != "-");
+    let name = file.map_or("standard input".to_string(), |p| {
+        format!("'{}'", p.display())
+    });
+    let bytes = crate::limits::read_input(file)?;
     let points = crate::pointfile::parse(&bytes).with_context(|| format!("reading {name}"))?;
     if args.verbose {
         eprintln!(
@@ -72,7 +70,15 @@ pub fn run(args: Args) -> Result<()> {
     let mut out = String::new();
     match args.projections {
         None => {
-            let v = measure(&points, args.method, args.squared, &options);
+            let v = match args.method {
+                Method::L2(m) if shows_progress(&points, m) => {
+                    let pb = pair_progress(points.len());
+                    let v = l2_in_chunks(&points, m, args.squared, &|n| pb.set_position(n))?;
+                    pb.finish_and_clear();
+                    Value::L2(v)
+                }
+                _ => measure(&points, args.method, args.squared, &options),
+            };
             report(&points, &v, args.verbose, None);
             out.push_str(&format!("{v}\n"));
         }
@@ -93,12 +99,65 @@ pub fn run(args: Args) -> Result<()> {
     }
 }
 
-fn read_stdin() -> Result<Vec<u8>> {
-    let mut buf = Vec::new();
-    std::io::stdin()
-        .read_to_end(&mut buf)
-        .context("cannot read standard input")?;
-    Ok(buf)
+/// Pair terms (`N²/2`) from which an L2 discrepancy shows a progress bar: about a second of
+/// work and more (10^5 points and up take minutes).
+const PROGRESS_PAIRS: u64 = 1 << 30;
+
+/// Whether the `O(N²·d)` evaluation of `method` on `points` is long enough for a progress
+/// bar (L2-star in one or two dimensions has a fast path and needs none).
+fn shows_progress(points: &PointSet<'_>, method: L2Method) -> bool {
+    let fast = method == L2Method::L2Star && points.dims() <= 2;
+    let n = points.len() as u64;
+    !fast && n.saturating_mul(n) / 2 >= PROGRESS_PAIRS
+}
+
+/// A progress bar over the `N(N+1)/2` pair terms of `n` points, on standard error; indicatif
+/// draws it only when standard error is a terminal, so scripts reading it see nothing.
+fn pair_progress(n: usize) -> indicatif::ProgressBar {
+    let pb = indicatif::ProgressBar::new(pairs_up_to(n));
+    if let Ok(style) = indicatif::ProgressStyle::with_template(
+        "discrepancy [{bar:40}] {percent}% of the point pairs, {elapsed} (eta {eta})",
+    ) {
+        pb.set_style(style);
+    }
+    pb
+}
+
+/// Pair terms (diagonal included) among the first `k` points.
+fn pairs_up_to(k: usize) -> u64 {
+    let k = k as u64;
+    k.saturating_mul(k + 1) / 2
+}
+
+/// Chunks an L2 evaluation is split into for its progress reports.
+const PROGRESS_STEPS: usize = 200;
+
+/// The L2 discrepancy of `points` (squared if `squared`), added to an [`L2Accumulator`] a
+/// chunk at a time so that `progress` hears the pair terms done after each: the same sums as
+/// one [`measure`], in a different order.
+fn l2_in_chunks(
+    points: &PointSet<'_>,
+    method: L2Method,
+    squared: bool,
+    progress: &dyn Fn(u64),
+) -> Result<f64> {
+    let (n, d) = (points.len(), points.dims());
+    let mut acc = L2Accumulator::new(method, d)?;
+    // Chunks of at least a few thousand points keep the accumulator's parallel loop busy.
+    let chunk = (n / PROGRESS_STEPS).max(4096);
+    let data = points.as_slice();
+    let mut done = 0;
+    while done < n {
+        let end = (done + chunk).min(n);
+        acc.extend(&PointSet::new(&data[done * d..end * d], d)?)?;
+        done = end;
+        progress(pairs_up_to(done));
+    }
+    Ok(if squared {
+        acc.squared()?
+    } else {
+        acc.value()?
+    })
 }
 
 /// The witnessing box of a star value, on standard error (`--verbose`).
@@ -126,5 +185,28 @@ fn report(points: &PointSet<'_>, v: &Value, verbose: bool, dims: Option<&[usize]
                 format!(" (bracketing: {} ≤ D* ≤ {})", s.lower, s.upper)
             }
         );
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The chunked evaluation behind the progress bar gives the value of one [`measure`] and
+    /// reports every pair term by the end.
+    #[test]
+    fn chunked_l2_matches_one_evaluation() {
+        let (n, d) = (10_000, 3);
+        let data: Vec<f64> = (0..n * d)
+            .map(|i| ((i as u64 * 2_654_435_761) % 1_000_003) as f64 / 1_000_003.0)
+            .collect();
+        let p = PointSet::new(&data, d).unwrap();
+        let last = std::cell::Cell::new(0);
+        for m in [L2Method::Centered, L2Method::L2Star, L2Method::WrapAround] {
+            let v = l2_in_chunks(&p, m, true, &|k| last.set(k)).unwrap();
+            let one = measure(&p, Method::L2(m), true, &StarOptions::default());
+            assert!((v - one.point_estimate()).abs() <= 1e-14 * v.abs(), "{m:?}");
+            assert_eq!(last.get(), pairs_up_to(n));
+        }
     }
 }

@@ -36,7 +36,8 @@ pub struct CbcArgs {
     /// Smoothness alpha of the Korobov space (2, 4 or 6).
     #[arg(long, default_value_t = 2)]
     pub smoothness: u32,
-    /// Output file (default: standard output).
+    /// Output file (default, or `-`: standard output; a device or FIFO is written straight
+    /// through, a symbolic link's target is written).
     #[arg(long, short = 'o')]
     pub output: Option<PathBuf>,
 }
@@ -48,6 +49,9 @@ pub fn run(args: Args) -> Result<()> {
 }
 
 fn run_cbc(a: CbcArgs) -> Result<()> {
+    if let Some(path) = &a.output {
+        crate::output::check_writable(path)?;
+    }
     let weights = match a.weights.len() {
         0 => Weights::inverse_square(a.dims),
         1 => Weights(vec![a.weights[0]; a.dims]),
@@ -66,15 +70,12 @@ fn run_cbc(a: CbcArgs) -> Result<()> {
     for z in &rule.z {
         text.push_str(&format!("{z}\n"));
     }
+    let write = |w: &mut dyn Write| -> Result<()> {
+        w.write_all(text.as_bytes())?;
+        Ok(())
+    };
     match &a.output {
-        Some(path) => crate::output::write_atomic(path, |w: &mut dyn Write| {
-            w.write_all(text.as_bytes())?;
-            Ok(())
-        }),
-        None => {
-            let mut out = std::io::stdout().lock();
-            out.write_all(text.as_bytes())?;
-            Ok(())
-        }
+        Some(path) => crate::output::write_atomic(path, write),
+        None => crate::output::write_stdout(write),
     }
 }

@@ -56,7 +56,10 @@ pub struct Args {
     /// Output format (default: from the file extension, else csv).
     #[arg(long, value_enum)]
     pub format: Option<Format>,
-    /// Output file (default: standard output).
+    /// Output file (default, or `-`: standard output). A regular file is written to a
+    /// temporary file and renamed when complete, and refused up front when its estimated size
+    /// exceeds the free disk space (or `IR_OUTPUT_LIMIT` bytes); a device or FIFO is written
+    /// straight through; a symbolic link's target is written.
     #[arg(long, short = 'o')]
     pub output: Option<PathBuf>,
 }
@@ -85,6 +88,12 @@ pub fn run(args: Args) -> Result<()> {
         skip: args.skip,
         count: Some(args.count),
     };
+    // The output is resolved (and its directory checked) before any point is made.
+    let target = args
+        .output
+        .as_deref()
+        .map(crate::output::target)
+        .transpose()?;
     let seq = build(kind, &args, &options)?;
     let format = args.format.unwrap_or_else(|| match &args.output {
         Some(p) if p.extension().is_some_and(|e| e == "npy") => Format::Npy,
@@ -99,6 +108,13 @@ pub fn run(args: Args) -> Result<()> {
         );
     }
     let (n, d) = (args.count, args.dims);
+    if let (Some(crate::output::Target::File(real)), Some(path)) = (&target, &args.output) {
+        crate::limits::check_output_size(
+            output_bytes(n, d, format),
+            real.parent().unwrap_or(std::path::Path::new(".")),
+            &format!("'{}'", path.display()),
+        )?;
+    }
     let write = |w: &mut dyn Write| -> Result<()> {
         if format == Format::Npy {
             write_npy_header(w, n, d)?;
@@ -138,21 +154,21 @@ pub fn run(args: Args) -> Result<()> {
     };
     match &args.output {
         Some(path) => crate::output::write_atomic(path, write),
-        None => {
-            let stdout = std::io::stdout();
-            let mut lock = std::io::BufWriter::new(stdout.lock());
-            match write(&mut lock).and_then(|()| lock.flush().map_err(Into::into)) {
-                // A closed pipe (`| head`) is not an error worth a message.
-                Err(e)
-                    if e.downcast_ref::<std::io::Error>()
-                        .is_some_and(|io| io.kind() == std::io::ErrorKind::BrokenPipe) =>
-                {
-                    Ok(())
-                }
-                r => r,
-            }
-        }
+        None => crate::output::write_stdout(write),
     }
+}
+
+/// Bytes a CSV coordinate takes on average: the shortest round-trip text of an `f64` in
+/// `[0, 1)` (about 17 significant digits after `0.`) and its separator.
+const CSV_BYTES_PER_VALUE: u64 = 20;
+
+/// The estimated size of `n` points of `d` coordinates in `format`, saturating.
+fn output_bytes(n: u64, d: usize, format: Format) -> u64 {
+    let per = match format {
+        Format::Csv => CSV_BYTES_PER_VALUE,
+        Format::Npy => 8,
+    };
+    n.saturating_mul(d as u64).saturating_mul(per)
 }
 
 /// The sequence the arguments ask for: lattice and interlaced kinds with their own options,
@@ -193,8 +209,7 @@ fn build(kind: SequenceKind, args: &Args, options: &SequenceOptions) -> Result<B
     let vector = match &args.generating_vector {
         None => GeneratingVector::kuo(),
         Some(path) => {
-            let text = std::fs::read_to_string(path)
-                .with_context(|| format!("cannot read {}", path.display()))?;
+            let text = crate::limits::read_text_input(path)?;
             GeneratingVector::parse(&text, args.vector_points)
                 .with_context(|| format!("generating vector {}", path.display()))?
         }

@@ -12,7 +12,7 @@ use anyhow::{Context, Result, bail};
 use radiosity::config::Clamp;
 use radiosity::convergence::shard::Shard;
 use radiosity::gather::{self, Gatherer};
-use radiosity::loader::{RenderDefaults, load_scene};
+use radiosity::loader::{RenderDefaults, load_scene_with};
 use radiosity::{Accumulation, Image, RenderConfig, Scene, VplSet, WalkPlan};
 use serde_json::Value;
 use std::ops::Range;
@@ -204,8 +204,8 @@ pub(crate) fn load(spec: &str) -> Result<(Scene, RenderDefaults, String)> {
             names.join(", ")
         );
     }
-    let (s, d) =
-        load_scene(Path::new(spec)).with_context(|| format!("cannot load scene '{spec}'"))?;
+    let (s, d) = load_scene_with(Path::new(spec), &crate::limits::read_scene_text)
+        .with_context(|| format!("cannot load scene '{spec}'"))?;
     for note in s.notes() {
         eprintln!("ir: warning: {note}");
     }

@@ -1,7 +1,8 @@
 //! Limits on what a command may ask for, checked before any work starts: worker threads,
 //! memory, and the range of plain numeric settings.
 
-use anyhow::{Result, bail};
+use anyhow::{Context, Result, bail};
+use std::path::Path;
 
 /// Most worker threads `--threads` accepts (creating tens of thousands of OS threads takes
 /// minutes and helps nothing).
@@ -45,4 +46,114 @@ pub fn positive_f32(s: &str) -> Result<f32, String> {
     } else {
         Err(format!("{s} must be a finite number greater than 0"))
     }
+}
+
+/// Environment variable that caps the bytes a command reads from one input (a point file,
+/// standard input, a scene, OBJ or MTL file, a generating vector); default
+/// [`MAX_INPUT_BYTES`].
+pub const INPUT_LIMIT_VAR: &str = "IR_INPUT_LIMIT";
+
+/// Default cap on one input (1 GiB): a point file of 134 million coordinates in `.npy`, far
+/// beyond what the `O(N²)` discrepancies finish on. Reading stops there with an error, so
+/// `/dev/zero` or an endless pipe cannot take all memory.
+pub const MAX_INPUT_BYTES: u64 = 1 << 30;
+
+/// The input cap in force: `IR_INPUT_LIMIT` if set, else [`MAX_INPUT_BYTES`].
+pub fn input_limit() -> Result<u64> {
+    byte_var(INPUT_LIMIT_VAR).map(|v| v.unwrap_or(MAX_INPUT_BYTES))
+}
+
+/// A byte count from the environment variable `var`, if set.
+fn byte_var(var: &str) -> Result<Option<u64>> {
+    match std::env::var(var) {
+        Ok(v) => v
+            .trim()
+            .parse::<u64>()
+            .map(Some)
+            .map_err(|_| anyhow::anyhow!("{var}='{v}' is not a number of bytes")),
+        Err(_) => Ok(None),
+    }
+}
+
+/// Reads the input file `path` (a regular file, device or FIFO) or, for `None`, standard
+/// input, capped at [`input_limit`]: a regular file larger than the cap is refused by its size
+/// before it is read, a stream when it passes the cap.
+pub fn read_input(path: Option<&Path>) -> Result<Vec<u8>> {
+    let limit = input_limit()?;
+    let capped = |e: std::io::Error, what: &str| {
+        anyhow::anyhow!("cannot read {what}: {e} (set {INPUT_LIMIT_VAR} to raise it)")
+    };
+    let Some(path) = path else {
+        return radiosity::io::read_capped(std::io::stdin().lock(), limit)
+            .map_err(|e| capped(e, "standard input"));
+    };
+    let what = format!("'{}'", path.display());
+    let meta = std::fs::metadata(path).with_context(|| format!("cannot read {what}"))?;
+    if meta.is_dir() {
+        bail!("cannot read {what}: it is a directory");
+    }
+    if meta.is_file() && meta.len() > limit {
+        bail!(
+            "cannot read {what}: {} bytes, larger than the limit of {limit} bytes (set {INPUT_LIMIT_VAR} to raise it)",
+            meta.len()
+        );
+    }
+    let file = std::fs::File::open(path).with_context(|| format!("cannot read {what}"))?;
+    radiosity::io::read_capped(file, limit).map_err(|e| capped(e, &what))
+}
+
+/// [`read_input`] of a text file (the file's contents as UTF-8).
+pub fn read_text_input(path: &Path) -> Result<String> {
+    String::from_utf8(read_input(Some(path))?)
+        .map_err(|_| anyhow::anyhow!("'{}' is not UTF-8 text", path.display()))
+}
+
+/// The scene reader of the CLI: regular files only, capped at [`input_limit`].
+pub fn read_scene_text(path: &Path) -> std::io::Result<String> {
+    let limit = input_limit().map_err(std::io::Error::other)?;
+    radiosity::io::read_text_file(path, limit)
+}
+
+/// Environment variable that caps the size of one output file (bytes); without it, the free
+/// space of the output's file system is the limit.
+pub const OUTPUT_LIMIT_VAR: &str = "IR_OUTPUT_LIMIT";
+
+/// Refuses an output file of about `bytes` bytes in the directory `dir` when it is more than
+/// `IR_OUTPUT_LIMIT` (if set) or the space left on the file system (where it can be read),
+/// before anything is written: a runaway count then fails at once instead of filling the disk.
+pub fn check_output_size(bytes: u64, dir: &Path, what: &str) -> Result<()> {
+    let (limit, source) = match byte_var(OUTPUT_LIMIT_VAR)? {
+        Some(l) => (l, format!("the limit {OUTPUT_LIMIT_VAR}")),
+        None => match free_bytes(dir) {
+            Some(f) => (f, format!("the free space of '{}'", dir.display())),
+            None => return Ok(()),
+        },
+    };
+    if bytes > limit {
+        bail!(
+            "{what} would be about {bytes} bytes, more than {source} ({limit} bytes); write fewer points or to '-' (standard output)"
+        );
+    }
+    Ok(())
+}
+
+/// Bytes an unprivileged process may still write on the file system holding `dir`, if known.
+#[cfg(unix)]
+fn free_bytes(dir: &Path) -> Option<u64> {
+    use std::os::unix::ffi::OsStrExt;
+    let c = std::ffi::CString::new(dir.as_os_str().as_bytes()).ok()?;
+    // SAFETY: `statvfs` reads the NUL-terminated path `c` and writes only into `st`, a
+    // zero-initialised plain C struct that it fills on success.
+    let mut st: libc::statvfs = unsafe { std::mem::zeroed() };
+    let rc = unsafe { libc::statvfs(c.as_ptr(), &mut st) };
+    if rc != 0 {
+        return None;
+    }
+    #[allow(clippy::unnecessary_cast)] // the field types differ between platforms
+    Some((st.f_bavail as u64).saturating_mul(st.f_frsize as u64))
+}
+
+#[cfg(not(unix))]
+fn free_bytes(_: &Path) -> Option<u64> {
+    None
 }

@@ -213,7 +213,10 @@ pub fn parse_npy(bytes: &[u8]) -> Result<PointSet<'static>, PointFileError> {
     if n == 0 || d == 0 {
         return Err(PointFileError::Empty);
     }
-    let count = n.checked_mul(d).ok_or_else(|| bad("shape too large"))?;
+    let count = n
+        .checked_mul(d)
+        .filter(|c| c.checked_mul(8).is_some())
+        .ok_or_else(|| bad("shape too large"))?;
     let body = &bytes[end..];
     if body.len() != count * 8 {
         return Err(PointFileError::Npy(format!(

@@ -277,16 +277,11 @@ pub fn parse_scene_file(path: &Path, text: &str) -> Result<SceneFile> {
 /// binary (the built-in scenes are OBJ/MTL/TOML files too, and go through the same parser).
 pub type ReadText<'a> = &'a dyn Fn(&Path) -> std::io::Result<String>;
 
-/// The file system's [`ReadText`]: a path that is not a regular file is "not found", so a
-/// directory named as a mesh fails as clearly as a missing file.
+/// The file system's [`ReadText`]: regular files of at most
+/// [`crate::io::MAX_SCENE_FILE_BYTES`] only, so a directory, a device (`/dev/zero`) or a FIFO
+/// named as a scene, mesh or MTL file is refused before anything is read.
 fn read_file(path: &Path) -> std::io::Result<String> {
-    if !path.is_file() {
-        return Err(std::io::Error::new(
-            std::io::ErrorKind::NotFound,
-            "the file does not exist",
-        ));
-    }
-    std::fs::read_to_string(path)
+    crate::io::read_text_file(path, crate::io::MAX_SCENE_FILE_BYTES)
 }
 
 /// Loads a scene: a scene file (`.toml`/`.json`), or an `.obj` directly (then the camera is

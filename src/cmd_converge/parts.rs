@@ -85,8 +85,7 @@ struct Part {
 }
 
 fn read_manifest(dir: &Path, file: &Path) -> Result<(String, Part)> {
-    let text = std::fs::read_to_string(file)
-        .with_context(|| format!("cannot read '{}'", file.display()))?;
+    let text = crate::limits::read_text_input(file)?;
     let v: Value =
         serde_json::from_str(&text).with_context(|| format!("'{}' is not JSON", file.display()))?;
     let bad = || anyhow::anyhow!("'{}' is not a part manifest of ir converge", file.display());
@@ -225,8 +224,7 @@ fn parse_row(line: &str) -> Option<Row> {
 /// The rows of a part, grouped by unit as its manifest says.
 fn read_rows(study: &str, p: &Part) -> Result<Vec<(usize, Vec<Row>)>> {
     let file = p.dir.join(format!("{study}.part.csv"));
-    let text = std::fs::read_to_string(&file)
-        .with_context(|| format!("cannot read '{}'", file.display()))?;
+    let text = crate::limits::read_text_input(&file)?;
     let mut lines = text.lines();
     if lines.next() != to_csv(&[]).lines().next() {
         bail!("'{}' is not a CSV of ir converge", file.display());

@@ -38,8 +38,8 @@ pub use l2::{
 };
 pub use points::PointSet;
 pub use star::{
-    AnchoredBox, StarDiscrepancy, StarOptions, check_star_options, star_bounds, star_discrepancy,
-    star_exact, star_exact_work,
+    AnchoredBox, MAX_FRONTIER_BYTES, StarDiscrepancy, StarOptions, check_star_options, star_bounds,
+    star_discrepancy, star_exact, star_exact_work,
 };
 
 /// Any of the measures of this module, by name (what the command line offers).

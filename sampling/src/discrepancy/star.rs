@@ -562,6 +562,18 @@ const PROJECTION_SEED_WORK: f64 = 2e9;
 /// Total list entries the frontier may hold (bounds the memory of the bracketing).
 const MAX_LIST_ENTRIES: usize = 40_000_000;
 
+/// Bytes the frontier of [`star_bounds`] may hold: its cells' corners (`2·d` numbers each)
+/// and point lists. In high dimension the corners dominate (16 KB a cell at `d = 1000`), so
+/// the cell budget alone would let the frontier grow to gigabytes; past this the
+/// bracketing stops with the interval reached, which still contains `D*`.
+pub const MAX_FRONTIER_BYTES: usize = 1 << 30;
+
+/// Bytes one cell of [`star_bounds`] in `d` dimensions holds, apart from its point list.
+fn cell_bytes(d: usize) -> usize {
+    d.saturating_mul(2 * std::mem::size_of::<f64>())
+        .saturating_add(std::mem::size_of::<Cell>())
+}
+
 /// A rigorous bracketing interval for the star discrepancy, in any dimension (see the
 /// module docs): `lower ≤ D* ≤ upper` always holds.
 ///
@@ -624,12 +636,12 @@ pub fn star_bounds(points: &PointSet<'_>, options: &StarOptions) -> StarDiscrepa
     // other coordinates, is a real box with the same volume and the same count (closed)
     // or at most the same count (open), so its local discrepancy is at least as large.
     if d > 2 && (d * (d - 1) / 2) as f64 * (n as f64).powi(2) <= PROJECTION_SEED_WORK {
-        let pairs: Vec<(usize, usize)> = (0..d)
-            .flat_map(|k| (k + 1..d).map(move |l| (k, l)))
-            .collect();
-        let best = pairs
-            .par_iter()
-            .map(|&(k, l)| {
+        // The pairs are generated, not collected: with few points C(d, 2) is affordable
+        // work in dimensions where a list of the pairs would take gigabytes.
+        let best = (0..d)
+            .into_par_iter()
+            .flat_map_iter(|k| (k + 1..d).map(move |l| (k, l)))
+            .map(|(k, l)| {
                 let mut pts: Vec<[f64; 2]> = (0..n)
                     .map(|i| [points.point(i)[k], points.point(i)[l]])
                     .collect();
@@ -679,10 +691,16 @@ pub fn star_bounds(points: &PointSet<'_>, options: &StarOptions) -> StarDiscrepa
     let mut heap = BinaryHeap::new();
     heap.push(root);
     let mut splits = 0usize;
+    let per_cell = cell_bytes(d);
     while let Some(cell) = heap.peek() {
+        // A split replaces one cell by at most two: room for one more must be left.
+        let frontier = (heap.len() + 1)
+            .saturating_mul(per_cell)
+            .saturating_add(entries.saturating_mul(std::mem::size_of::<u32>()));
         if cell.upper <= lower + options.tolerance
             || splits >= options.max_cells
             || entries > MAX_LIST_ENTRIES
+            || frontier > MAX_FRONTIER_BYTES
         {
             break;
         }
@@ -898,5 +916,20 @@ mod tests {
                 assert!(b.upper - b.lower < 1e-12, "d={d} seed={seed}: {b:?}");
             }
         }
+    }
+
+    /// One point in 100,000 dimensions: a cell's corners take 1.6 MB, so the default cell
+    /// budget alone would ask for hundreds of gigabytes; the frontier budget stops the
+    /// bracketing first, and the interval still holds `D* = 1 − 2^−d` (the closed box up to
+    /// the point).
+    #[test]
+    fn the_frontier_of_a_high_dimensional_bracketing_is_bounded() {
+        let d = 100_000;
+        let data = vec![0.5; d];
+        let p = PointSet::new(&data, d).unwrap();
+        let b = star_bounds(&p, &StarOptions::default());
+        let exact = 1.0 - 0.5f64.powi(d as i32);
+        assert!(b.lower <= exact && exact <= b.upper, "{b:?}");
+        assert!(cell_bytes(d) * 1000 > MAX_FRONTIER_BYTES);
     }
 }
