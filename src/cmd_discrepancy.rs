@@ -77,6 +77,12 @@ pub fn run(args: Args) -> Result<()> {
                     pb.finish_and_clear();
                     Value::L2(v)
                 }
+                Method::Star if shows_spinner(&points) => {
+                    let pb = star_spinner(points.len());
+                    let v = measure(&points, args.method, args.squared, &options);
+                    pb.finish_and_clear();
+                    v
+                }
                 _ => measure(&points, args.method, args.squared, &options),
             };
             report(&points, &v, args.verbose, None);
@@ -120,6 +126,25 @@ fn pair_progress(n: usize) -> indicatif::ProgressBar {
     ) {
         pb.set_style(style);
     }
+    pb
+}
+
+/// Whether the star discrepancy of `points` is long enough to show that it is running: its
+/// sweeps are `O(N²)` and more, with no fraction done to report (the branch-and-bound of
+/// higher dimension does not know its end), so a spinner with the elapsed time.
+fn shows_spinner(points: &PointSet<'_>) -> bool {
+    let n = points.len() as u64;
+    n.saturating_mul(n) / 2 >= PROGRESS_PAIRS
+}
+
+/// A spinner on standard error (drawn only on a terminal) for a long star discrepancy.
+fn star_spinner(n: usize) -> indicatif::ProgressBar {
+    let pb = indicatif::ProgressBar::new_spinner();
+    if let Ok(style) = indicatif::ProgressStyle::with_template("{spinner} {msg}, {elapsed}") {
+        pb.set_style(style);
+    }
+    pb.set_message(format!("star discrepancy of {n} points"));
+    pb.enable_steady_tick(std::time::Duration::from_millis(200));
     pb
 }
 

@@ -1,5 +1,7 @@
-//! Writing output files safely: into a temporary file beside the target, renamed into place
-//! only when complete, so an interrupted or failed command never leaves a partial file.
+//! Writing output files safely: a regular file into a temporary file beside it, renamed into
+//! place only when complete, so an interrupted or failed command never leaves a partial file;
+//! a device or FIFO straight through (a rename would replace the node), `-` to standard
+//! output, and symbolic links followed to the file they name.
 
 use anyhow::{Context, Result, bail};
 use std::io::Write;
@@ -16,8 +18,8 @@ pub const INTERRUPTED_EXIT: i32 = 130;
 
 /// Installs the handler of SIGINT (Ctrl-C), SIGTERM (`kill`, job schedulers) and SIGHUP (a
 /// closed terminal) of the CLI (the `termination` feature of `ctrlc`): it deletes the
-/// temporary files being written, prints one line and exits with status 130. Outputs already renamed into
-/// place are complete; outputs not yet written do not exist, so an interrupted command never
+/// temporary files being written, prints one line and exits with status 130. Outputs already
+/// renamed into place are complete; outputs not yet written do not exist, so an interrupted command never
 /// leaves a corrupt file. A `--vpl-range` part that was interrupted is simply rendered again
 /// before `ir merge`.
 pub fn install_interrupt_handler() {

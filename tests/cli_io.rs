@@ -67,6 +67,20 @@ fn dev_null_stays_a_device() {
     let o = ir(&["lattice", "cbc", "-d", "3", "-n", "31", "-o", "/dev/null"]);
     assert!(o.status.success(), "{}", err(&o));
     assert!(std::fs::metadata(dev).unwrap().file_type().is_char_device());
+    // A device that refuses the bytes: one error line, and still a device.
+    let full = Path::new("/dev/full");
+    if full.exists() {
+        refused(
+            &ir(&[&POINTS[..], &["-o", "/dev/full"]].concat()),
+            "cannot write '/dev/full'",
+        );
+        assert!(
+            std::fs::metadata(full)
+                .unwrap()
+                .file_type()
+                .is_char_device()
+        );
+    }
 }
 
 #[test]
