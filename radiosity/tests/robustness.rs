@@ -257,6 +257,26 @@ fn missing_and_malformed_files_are_errors() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
+/// The default reader of the loader takes regular files only: a device or FIFO named as a
+/// scene, mesh or MTL file (whose reading might never end) is refused before it is read.
+#[test]
+fn scene_files_that_are_not_regular_files_are_refused() {
+    let dir = std::env::temp_dir().join(format!("radiosity-test-dev-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let not_regular = |e: &Error| e.to_string().contains("not a regular file");
+    let e = radiosity::loader::load_scene(std::path::Path::new("/dev/zero")).unwrap_err();
+    assert!(not_regular(&e), "{e}");
+    let obj = dir.join("zero.obj");
+    std::fs::write(
+        &obj,
+        "mtllib /dev/zero\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n",
+    )
+    .unwrap();
+    let e = radiosity::loader::load_scene(&obj).unwrap_err();
+    assert!(not_regular(&e), "{e}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
 #[test]
 fn absurd_settings_are_refused() {
     let scene = cornell_box().unwrap();
