@@ -1,5 +1,6 @@
 //! Limits on what a command may ask for, checked before any work starts: worker threads,
-//! memory, and the range of plain numeric settings.
+//! memory, the range of plain numeric settings, the bytes read from one input and the size of
+//! one output file.
 
 use anyhow::{Context, Result, bail};
 use std::path::Path;
