@@ -120,9 +120,10 @@ pub fn run_merge(a: MergeArgs) -> Result<()> {
             None => meta = Some(m),
             Some(first) if *first != m => {
                 bail!(
-                    "'{}' was rendered with other settings ({m}) than '{}' ({first})",
+                    "'{}' was rendered with other settings than '{}': {}",
                     p.display(),
-                    a.inputs[0].display()
+                    a.inputs[0].display(),
+                    settings_diff(first, &m)
                 )
             }
             Some(_) => {}
@@ -149,4 +150,73 @@ pub fn run_merge(a: MergeArgs) -> Result<()> {
         "shadow_rays": merged.shadow_rays,
     });
     write_images(&out, &merged.image(), a.exposure, &record)
+}
+
+/// Differences listed by [`settings_diff`] before the rest are only counted.
+const DIFF_SHOWN: usize = 3;
+
+/// The settings that differ between `first` and `other` (JSON objects, compared field by
+/// field and nested fields by dotted path), as `field OTHER instead of FIRST`: the first few,
+/// each value cut short, so that a mismatch reads as one line.
+fn settings_diff(first: &Value, other: &Value) -> String {
+    let mut out = Vec::new();
+    diff_into("settings", Some(first), Some(other), &mut out);
+    let more = out.len().saturating_sub(DIFF_SHOWN);
+    out.truncate(DIFF_SHOWN);
+    let mut line = out.join(", ");
+    if more > 0 {
+        line.push_str(&format!(" and {more} more"));
+    }
+    line
+}
+
+fn diff_into(path: &str, a: Option<&Value>, b: Option<&Value>, out: &mut Vec<String>) {
+    if let (Some(Value::Object(x)), Some(Value::Object(y))) = (a, b) {
+        let keys: std::collections::BTreeSet<&String> = x.keys().chain(y.keys()).collect();
+        for k in keys {
+            let p = if path == "settings" {
+                k.clone()
+            } else {
+                format!("{path}.{k}")
+            };
+            diff_into(&p, x.get(k), y.get(k), out);
+        }
+    } else if a != b {
+        out.push(format!("{path} {} instead of {}", brief(b), brief(a)));
+    }
+}
+
+/// A JSON value for a one-line message: at most 40 characters, `absent` for a missing field.
+fn brief(v: Option<&Value>) -> String {
+    let Some(v) = v else {
+        return "absent".into();
+    };
+    let s = v.to_string();
+    if s.chars().count() <= 40 {
+        s
+    } else {
+        s.chars().take(39).chain(['…']).collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn settings_diff_names_the_fields_with_both_values() {
+        let a = json!({"seed": 0, "clamp": null, "scene": {"name": "cornell", "tris": 36}});
+        let b = json!({"seed": 9, "clamp": 5.0, "scene": {"name": "cornell", "tris": 38}});
+        assert_eq!(
+            settings_diff(&a, &b),
+            "clamp 5.0 instead of null, scene.tris 38 instead of 36, seed 9 instead of 0"
+        );
+        let c = json!({"seed": 1, "clamp": null, "scene": {"name": "x".repeat(60)}, "new": 1});
+        let d = settings_diff(&a, &c);
+        assert!(
+            d.starts_with("new 1 instead of absent, scene.name \"xxx"),
+            "{d}"
+        );
+        assert!(d.contains("…") && d.ends_with(" and 1 more"), "{d}");
+    }
 }

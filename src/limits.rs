@@ -34,7 +34,8 @@ pub fn check_memory(needed: u64, what: &str) -> Result<()> {
     Ok(())
 }
 
-/// clap value parser: a finite number > 0.
+/// clap value parser: a number > 0 that an `f32` holds (a larger one, `1e300`, would read
+/// as infinity).
 pub fn positive_f32(s: &str) -> Result<f32, String> {
     let x: f32 = s
         .trim()
@@ -43,6 +44,9 @@ pub fn positive_f32(s: &str) -> Result<f32, String> {
     if x.is_finite() && x > 0.0 {
         Ok(x)
     } else {
-        Err(format!("{s} must be a finite number greater than 0"))
+        Err(format!(
+            "{s} is out of range: it must be greater than 0 and at most {:e} (the largest f32)",
+            f32::MAX
+        ))
     }
 }

@@ -119,8 +119,10 @@ pub fn parse(bytes: &[u8]) -> Result<PointSet<'static>, PointFileError> {
 
 /// CSV: one point per line, fields separated by commas (spaces around them allowed).
 /// Blank lines and lines starting with `#` are skipped; so is a first line none of whose
-/// fields is a number (a header such as `x0,x1`).
+/// fields is a number (a header such as `x0,x1`). A leading UTF-8 byte order mark (which
+/// Excel and Windows editors write) is skipped.
 pub fn parse_csv(text: &str) -> Result<PointSet<'static>, PointFileError> {
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let mut data = Vec::new();
     let mut dims = None;
     // line number of each point, to name the line in errors found after parsing
@@ -296,6 +298,10 @@ mod tests {
         assert_eq!(p.as_slice(), &[0.1, 0.25, 1.0 / 3.0, 1.0]);
         let h = parse(b"x0, x1\n0.5, 0.5\n").unwrap();
         assert_eq!(h.as_slice(), &[0.5, 0.5]);
+        let bom = parse(b"\xef\xbb\xbf0.1,0.25\r\n0.5,0.5\r\n").unwrap();
+        assert_eq!(bom.as_slice(), &[0.1, 0.25, 0.5, 0.5]);
+        let bom_header = parse(b"\xef\xbb\xbfx0,x1\n0.5,0.5\n").unwrap();
+        assert_eq!(bom_header.as_slice(), &[0.5, 0.5]);
     }
 
     #[test]

@@ -110,6 +110,10 @@ fn partial_renders_merge_into_the_full_render() {
             err.contains("rendered with other settings"),
             "{other:?}: {err}"
         );
+        // The differing field is named with both values, not the whole settings record.
+        let field = other[0].trim_start_matches("--");
+        assert!(err.contains(&format!("{field} ")), "{other:?}: {err}");
+        assert!(err.len() < 300, "{other:?}: {err}");
         assert_eq!(err.trim().lines().count(), 1, "{other:?}: {err}");
         assert!(!bad.exists(), "{other:?}: wrote an image");
     }

@@ -5,6 +5,11 @@ use std::path::PathBuf;
 /// Result alias used throughout the crate.
 pub type Result<T, E = Error> = std::result::Result<T, E>;
 
+/// ` (object "NAME")` for an OBJ error inside a named object, else nothing.
+fn in_object(object: Option<&str>) -> String {
+    object.map_or_else(String::new, |o| format!(" (object \"{o}\")"))
+}
+
 /// Everything that can go wrong when building a scene, rendering it or reading and
 /// writing render files. Each variant names the offending object so that a user can fix it.
 #[derive(Debug, thiserror::Error)]
@@ -93,6 +98,18 @@ pub enum Error {
         /// The parser's message.
         reason: String,
     },
+    /// A statement of an OBJ file is wrong: named by file, line and object (`o`/`g`).
+    #[error("{}:{line}{}: {reason}", path.display(), in_object(object.as_deref()))]
+    ObjAt {
+        /// The OBJ file.
+        path: PathBuf,
+        /// 1-based line of the statement.
+        line: usize,
+        /// Name of the object (`o`/`g`) the statement belongs to, if the file names one.
+        object: Option<String>,
+        /// What is wrong.
+        reason: String,
+    },
     /// A scene file (TOML or JSON) is malformed.
     #[error("{}: {reason}", path.display())]
     SceneFile {
@@ -104,6 +121,19 @@ pub enum Error {
     /// An image could not be encoded or decoded.
     #[error("image: {0}")]
     Image(String),
+    /// An image that should hold linear radiance holds integer display values (a tone-mapped
+    /// PNG).
+    #[error(
+        "{}: holds {bits}-bit integer (tone-mapped display) values, not linear radiance; \
+         give a floating-point OpenEXR (.exr) image",
+        path.display()
+    )]
+    NotLinear {
+        /// The image file.
+        path: PathBuf,
+        /// Bits per channel of the stored samples.
+        bits: u16,
+    },
     /// A partial-render file is malformed, or partial renders do not fit together.
     #[error("partial render: {0}")]
     Partial(String),

@@ -48,8 +48,29 @@ pub fn write_png(im: &Image, exposure: f32, out: &mut dyn Write) -> Result<()> {
 }
 
 /// Reads an image file (EXR for linear data; any format the `image` crate decodes) as linear
-/// f32 RGB. Note that 8-bit formats are read as their encoded values, not linearised.
+/// f32 RGB. Note that 8-bit formats are read as their encoded values, not linearised; where
+/// the values must be radiance, [`read_linear_image`] refuses them instead.
 pub fn read_image(path: &Path) -> Result<Image> {
+    decode(path).map(|(im, _)| im)
+}
+
+/// Reads an image of linear radiance: one stored as floating-point samples (OpenEXR, as
+/// [`write_exr`] writes). An integer image (an 8-bit PNG, as [`write_png`] writes) holds
+/// exposure-scaled, clamped, sRGB-encoded display values, which no comparison with radiance
+/// can undo; it is refused with [`Error::NotLinear`].
+pub fn read_linear_image(path: &Path) -> Result<Image> {
+    let (im, color) = decode(path)?;
+    if !matches!(color, image::ColorType::Rgb32F | image::ColorType::Rgba32F) {
+        return Err(Error::NotLinear {
+            path: path.to_path_buf(),
+            bits: color.bits_per_pixel() / u16::from(color.channel_count()),
+        });
+    }
+    Ok(im)
+}
+
+/// Decodes `path` (format guessed from its content) to f32 RGB, with its stored colour type.
+fn decode(path: &Path) -> Result<(Image, image::ColorType)> {
     let reader = image::ImageReader::open(path).map_err(|e| Error::Io {
         path: path.to_path_buf(),
         source: e,
@@ -62,20 +83,39 @@ pub fn read_image(path: &Path) -> Result<Image> {
         })?
         .decode()
         .map_err(|e| Error::Image(format!("{}: {e}", path.display())))?;
+    let color = dynimg.color();
     let rgb = dynimg.into_rgb32f();
     let (w, h) = (rgb.width() as usize, rgb.height() as usize);
     let pixels = rgb
         .pixels()
         .map(|p| Vec3::new(p.0[0], p.0[1], p.0[2]))
         .collect();
-    Ok(Image {
+    let im = Image {
         width: w,
         height: h,
         pixels,
-    })
+    };
+    Ok((im, color))
 }
 
-const MAGIC: &[u8; 8] = b"IRPART01";
+/// Magic bytes of the current partial-render format (with a trailing checksum).
+const MAGIC: &[u8; 8] = b"IRPART02";
+/// Magic bytes of the first format, read without a checksum so that older parts still merge.
+const MAGIC_V1: &[u8; 8] = b"IRPART01";
+
+/// 64-bit FNV-1a (Fowler, Noll and Vo), continued from `h`: a checksum that catches any
+/// single changed byte (and almost every other corruption) of a partial render. Not a
+/// cryptographic hash: it guards against damaged files, not forged ones.
+fn fnv1a(mut h: u64, bytes: &[u8]) -> u64 {
+    for &b in bytes {
+        h ^= u64::from(b);
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    h
+}
+
+/// The FNV-1a 64 offset basis.
+const FNV_OFFSET: u64 = 0xcbf2_9ce4_8422_2325;
 
 #[derive(Serialize, Deserialize)]
 struct Header {
@@ -132,9 +172,11 @@ impl GatherRecord {
     }
 }
 
-/// Writes a partial render: magic `IRPART01`, the header length (u64 LE), a JSON header with
+/// Writes a partial render: magic `IRPART02`, the header length (u64 LE), a JSON header with
 /// the sizes, ranges, the gather settings (`gather`, an optional field: files without it still
-/// read, so the format keeps its version) and `meta`, then the f64 LE sums (`vpl_sum`, then `emitted_sum`, RGB per pixel).
+/// read) and `meta`, then the f64 LE sums (`vpl_sum`, then `emitted_sum`, RGB per pixel), and
+/// last the 64-bit FNV-1a of everything between the magic and it (u64 LE). Version 1
+/// (`IRPART01`) is the same without the checksum.
 pub fn write_partial(
     acc: &Accumulation,
     meta: &serde_json::Value,
@@ -158,12 +200,17 @@ pub fn write_partial(
     out.write_all(MAGIC).map_err(io)?;
     out.write_all(&(h.len() as u64).to_le_bytes()).map_err(io)?;
     out.write_all(&h).map_err(io)?;
-    let mut buf = Vec::with_capacity(24 * acc.vpl_sum.len());
+    let mut buf = Vec::with_capacity(48 * acc.vpl_sum.len() + 8);
     for v in acc.vpl_sum.iter().chain(&acc.emitted_sum) {
         for c in v.to_array() {
             buf.extend_from_slice(&c.to_le_bytes());
         }
     }
+    let sum = fnv1a(
+        fnv1a(fnv1a(FNV_OFFSET, &(h.len() as u64).to_le_bytes()), &h),
+        &buf,
+    );
+    buf.extend_from_slice(&sum.to_le_bytes());
     out.write_all(&buf).map_err(io)
 }
 
@@ -172,9 +219,11 @@ pub fn read_partial(input: &mut dyn Read) -> Result<(Accumulation, serde_json::V
     let bad = |what: &str| Error::Partial(format!("not a partial render file ({what})"));
     let mut magic = [0u8; 8];
     input.read_exact(&mut magic).map_err(|_| bad("too short"))?;
-    if &magic != MAGIC {
-        return Err(bad("wrong magic bytes"));
-    }
+    let checked = match &magic {
+        m if m == MAGIC => true,
+        m if m == MAGIC_V1 => false,
+        _ => return Err(bad("wrong magic bytes")),
+    };
     let mut len = [0u8; 8];
     input
         .read_exact(&mut len)
@@ -183,12 +232,20 @@ pub fn read_partial(input: &mut dyn Read) -> Result<(Accumulation, serde_json::V
     if len > 1 << 26 {
         return Err(bad("header length is absurd"));
     }
-    let mut h = vec![0u8; len as usize];
+    let mut raw = vec![0u8; len as usize];
     input
-        .read_exact(&mut h)
+        .read_exact(&mut raw)
         .map_err(|_| bad("truncated header"))?;
-    let h: Header =
-        serde_json::from_slice(&h).map_err(|e| Error::Partial(format!("bad header: {e}")))?;
+    let h: Header = serde_json::from_slice(&raw).map_err(|e| {
+        Error::Partial(format!(
+            "bad header: {e}{}",
+            if checked {
+                " (the file is corrupt)"
+            } else {
+                ""
+            }
+        ))
+    })?;
     crate::camera::check_resolution(h.width, h.height)?;
     let settings = h.gather.as_ref().map(GatherRecord::settings).transpose()?;
     let n = h.width * h.height;
@@ -196,11 +253,28 @@ pub fn read_partial(input: &mut dyn Read) -> Result<(Accumulation, serde_json::V
     // huge (but valid) size in its header must not allocate gigabytes first.
     let need = 2 * 24 * n as u64;
     let mut data = Vec::new();
-    Read::take(&mut *input, need)
+    Read::take(&mut *input, need + if checked { 8 } else { 0 })
         .read_to_end(&mut data)
         .map_err(|e| Error::Partial(e.to_string()))?;
     if (data.len() as u64) < need {
         return Err(bad("truncated pixel data"));
+    }
+    if checked {
+        let Some(stored) = data
+            .get(need as usize..)
+            .and_then(|s| <[u8; 8]>::try_from(s).ok())
+        else {
+            return Err(bad("truncated checksum"));
+        };
+        data.truncate(need as usize);
+        let sum = fnv1a(fnv1a(fnv1a(FNV_OFFSET, &len.to_le_bytes()), &raw), &data);
+        if sum != u64::from_le_bytes(stored) {
+            return Err(Error::Partial(
+                "the file is corrupt: its header and pixel data do not match their checksum \
+                 (render this part again)"
+                    .into(),
+            ));
+        }
     }
     let mut it = data.chunks_exact(8).map(|b| {
         let mut a = [0u8; 8];

@@ -57,6 +57,7 @@ pub mod material;
 pub mod memory;
 pub mod metrics;
 pub mod mirror;
+mod objscan;
 mod occluders;
 pub mod reference;
 pub mod render;

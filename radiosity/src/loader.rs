@@ -32,6 +32,7 @@
 use crate::camera::Camera;
 pub use crate::config::RenderDefaults;
 use crate::error::{Error, Result};
+use crate::objscan;
 use crate::scene::{Material, Scene, SceneBuilder};
 use glam::Vec3;
 use serde::Deserialize;
@@ -277,13 +278,23 @@ pub fn parse_scene_file(path: &Path, text: &str) -> Result<SceneFile> {
 /// binary (the built-in scenes are OBJ/MTL/TOML files too, and go through the same parser).
 pub type ReadText<'a> = &'a dyn Fn(&Path) -> std::io::Result<String>;
 
-/// The file system's [`ReadText`]: a path that is not a regular file is "not found", so a
-/// directory named as a mesh fails as clearly as a missing file.
+/// The file system's [`ReadText`]. A path that exists but is not a regular file (a
+/// directory, a FIFO, a device) is refused as such before it is opened: reading a FIFO would
+/// block, and "does not exist" would name the wrong cause.
 fn read_file(path: &Path) -> std::io::Result<String> {
-    if !path.is_file() {
+    let meta = std::fs::metadata(path).map_err(|e| match e.kind() {
+        std::io::ErrorKind::NotFound => std::io::Error::new(e.kind(), "the file does not exist"),
+        _ => e,
+    })?;
+    if !meta.is_file() {
+        let kind = if meta.is_dir() {
+            "a directory"
+        } else {
+            "a FIFO, socket or device"
+        };
         return Err(std::io::Error::new(
-            std::io::ErrorKind::NotFound,
-            "the file does not exist",
+            std::io::ErrorKind::InvalidInput,
+            format!("not a regular file (it is {kind})"),
         ));
     }
     std::fs::read_to_string(path)
@@ -381,11 +392,27 @@ fn add_obj_with(b: &mut SceneBuilder, path: &Path, read: ReadText) -> Result<(Ve
         path: path.to_path_buf(),
         reason,
     };
+    let at = |p: objscan::Place, reason: String| Error::ObjAt {
+        path: path.to_path_buf(),
+        line: p.line,
+        object: p.object.map(str::to_owned),
+        reason,
+    };
+    let scan = objscan::scan(&obj_text).map_err(|(p, reason)| at(p, reason))?;
+    if scan.faces == 0 {
+        return Err(obj_err(if scan.statements == 0 {
+            "the OBJ is empty".into()
+        } else {
+            "the OBJ has no faces (no 'f' statement)".into()
+        }));
+    }
     // tobj 4.0.5 panics on an MTL colour with fewer than three numbers (`Kd 0.5`; found by
     // fuzz/obj_mtl). The MTL text is therefore read and checked here before tobj parses it,
     // which also lets the error name the line; the catch_unwind stays as a backstop.
     let mtl_problem = std::cell::RefCell::new(None::<String>);
+    let mtl_files = std::cell::RefCell::new(Vec::<String>::new());
     let load_mtl = |mtl: &Path| -> tobj::MTLLoadResult {
+        mtl_files.borrow_mut().push(mtl.display().to_string());
         let full = path
             .parent()
             .map_or_else(|| mtl.to_path_buf(), |d| d.join(mtl));
@@ -412,6 +439,7 @@ fn add_obj_with(b: &mut SceneBuilder, path: &Path, read: ReadText) -> Result<(Ve
             None => format!("cannot load its MTL file: {e}"),
         })
     })?;
+    objscan::check_usemtl(&scan, &materials, &mtl_files.into_inner()).map_err(|(p, r)| at(p, r))?;
     if let Some(note) = materials_note(&materials) {
         b.note(format!("'{}': {note}", path.display()));
     }
@@ -443,6 +471,13 @@ fn add_obj_with(b: &mut SceneBuilder, path: &Path, read: ReadText) -> Result<(Ve
             .material_id
             .and_then(|i| ids.get(i).copied())
             .ok_or_else(|| obj_err(format!("object '{}' has no material (usemtl)", model.name)))?;
+        // tobj divides by a `w` coordinate after the scan: that can still overflow.
+        if mesh.positions.iter().any(|c| !c.is_finite()) {
+            return Err(obj_err(format!(
+                "object '{}': a vertex divided by its w is not finite",
+                model.name
+            )));
+        }
         let positions: Vec<Vec3> = mesh
             .positions
             .chunks_exact(3)
@@ -459,41 +494,82 @@ fn add_obj_with(b: &mut SceneBuilder, path: &Path, read: ReadText) -> Result<(Ve
             .collect();
         meshes.push((model.name, positions, indices, mat));
     }
+    let diag = (hi - lo).length();
+    add_meshes(b, meshes, diag, path, &obj_text)?;
+    Ok((lo, hi))
+}
+
+/// A mesh as tobj gives it: name, positions, triangles, material.
+type ObjMesh = (String, Vec<Vec3>, Vec<[u32; 3]>, crate::scene::MaterialId);
+
+/// Adds the meshes of the OBJ file `path` (text `obj_text`, bounding-box diagonal `diag`),
+/// skipping zero-area triangles and refusing one whose area overflows, by its face line.
+fn add_meshes(
+    builder: &mut SceneBuilder,
+    meshes: Vec<ObjMesh>,
+    diag: f32,
+    path: &Path,
+    obj_text: &str,
+) -> Result<()> {
     // Exported meshes often hold a few zero-area triangles (collapsed edges); they carry no
     // light and have no normal, so they are skipped and counted rather than refused. The
-    // threshold is the scene builder's.
-    let diag = (hi - lo).length();
+    // threshold is the scene builder's. Triangles are numbered over the file (tobj's order),
+    // so that one can be traced back to its face line.
     let mut skipped = 0usize;
     let mut first_skipped = None;
+    let mut triangle = 0usize;
     for (name, positions, indices, mat) in meshes {
-        let kept: Vec<[u32; 3]> = indices
-            .into_iter()
-            .filter(|t| {
-                let v = t.map(|i| positions.get(i as usize).copied());
-                let [Some(a), Some(b), Some(c)] = v else {
-                    return true; // the builder reports the bad index
-                };
-                let cross = (b - a).cross(c - a);
-                let zero = cross.is_finite()
-                    && crate::scene::is_degenerate_area(0.5 * cross.length(), diag);
-                if zero {
-                    skipped += 1;
-                    first_skipped.get_or_insert_with(|| name.clone());
-                }
-                !zero
-            })
-            .collect();
+        let mut kept = Vec::with_capacity(indices.len());
+        for t in indices {
+            let here = triangle;
+            triangle += 1;
+            let [Some(a), Some(b), Some(c)] = t.map(|i| positions.get(i as usize).copied()) else {
+                kept.push(t); // the builder reports the bad index
+                continue;
+            };
+            let cross = (b - a).cross(c - a);
+            if !cross.is_finite() {
+                let reason = "the face's area overflows f32 (its coordinates are too large; \
+                              scale the model down)";
+                return Err(match objscan::face_of_triangle(obj_text, here) {
+                    Some(p) => Error::ObjAt {
+                        path: path.to_path_buf(),
+                        line: p.line,
+                        object: p.object.map(str::to_owned),
+                        reason: reason.into(),
+                    },
+                    None => Error::Obj {
+                        path: path.to_path_buf(),
+                        reason: format!("object '{name}': {reason}"),
+                    },
+                });
+            }
+            if crate::scene::is_degenerate_area(0.5 * cross.length(), diag) {
+                skipped += 1;
+                first_skipped.get_or_insert(here);
+            } else {
+                kept.push(t);
+            }
+        }
         if !kept.is_empty() || positions.is_empty() {
-            b.mesh(name, positions, kept, mat);
+            builder.mesh(name, positions, kept, mat);
         }
     }
-    if let Some(name) = first_skipped {
-        b.note(format!(
-            "'{}': skipped {skipped} zero-area triangle(s) (the first in object '{name}')",
+    if let Some(t) = first_skipped {
+        let first = match objscan::face_of_triangle(obj_text, t) {
+            Some(objscan::Place {
+                line,
+                object: Some(o),
+            }) => format!("line {line}, object '{o}'"),
+            Some(p) => format!("line {}", p.line),
+            None => "unknown line".into(),
+        };
+        builder.note(format!(
+            "'{}': skipped {skipped} zero-area triangle(s) (the first at {first})",
             path.display()
         ));
     }
-    Ok((lo, hi))
+    Ok(())
 }
 
 #[cfg(test)]
@@ -557,7 +633,8 @@ mod tests {
         );
         let notes = s.notes().join("\n");
         assert!(
-            notes.contains("skipped 1 zero-area triangle(s) (the first in object 'floor')"),
+            notes
+                .contains("skipped 1 zero-area triangle(s) (the first at line 11, object 'floor')"),
             "{notes}"
         );
         assert!(notes.contains("'white' ×0.950"), "{notes}");

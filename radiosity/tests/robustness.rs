@@ -446,6 +446,24 @@ fn parts_with_other_settings_are_refused_naming_the_setting() {
     radiosity::io::write_partial(&base[2], &serde_json::Value::Null, &mut buf).unwrap();
     let (back, _) = radiosity::io::read_partial(&mut buf.as_slice()).unwrap();
     assert_eq!(back, base[2]);
+    // A checksum covers header and pixels: one flipped bit of either is refused as corrupt.
+    for at in [30, buf.len() / 2, buf.len() - 9] {
+        let mut bad = buf.clone();
+        bad[at] ^= 0x04;
+        match radiosity::io::read_partial(&mut bad.as_slice()) {
+            Err(e @ radiosity::Error::Partial(_)) => {
+                assert!(e.to_string().contains("corrupt"), "byte {at}: {e}")
+            }
+            other => panic!("byte {at}: expected a refusal, got {other:?}"),
+        }
+    }
+    // The first format (no checksum) still reads.
+    let mut v1 = buf[..buf.len() - 8].to_vec();
+    v1[..8].copy_from_slice(b"IRPART01");
+    assert_eq!(
+        radiosity::io::read_partial(&mut v1.as_slice()).unwrap().0,
+        base[2]
+    );
     let mut old = base[2].clone();
     old.settings = None;
     let mut buf = Vec::new();
@@ -487,4 +505,67 @@ fn the_path_tracer_does_not_depend_on_the_thread_count() {
     assert!(a.mean.mean().x > 0.0);
     assert_eq!(a.mean, b.mean, "thread count changed the mean");
     assert_eq!(a.variance, b.variance, "thread count changed the variance");
+}
+
+/// Loads `obj` (as `box.obj`, with `m.mtl` = `mtl`) and returns the error's message.
+fn obj_error(obj: &str, mtl: &str) -> String {
+    let files = |p: &std::path::Path| -> std::io::Result<String> {
+        match p.file_name().and_then(|n| n.to_str()) {
+            Some("box.obj") => Ok(obj.into()),
+            Some("m.mtl") => Ok(mtl.into()),
+            _ => Err(std::io::ErrorKind::NotFound.into()),
+        }
+    };
+    match radiosity::loader::load_scene_with(std::path::Path::new("box.obj"), &files) {
+        Ok(_) => panic!("{obj} loaded"),
+        Err(e) => e.to_string(),
+    }
+}
+
+/// OBJ errors name the file, the OBJ line and the object (`o`/`g`), and the real cause: not
+/// the automatic camera that would fail on the bad bounds later, nor a tobj mesh index.
+#[test]
+fn obj_errors_name_the_line_the_object_and_the_cause() {
+    const MTL: &str = "newmtl white\nKd 0.5 0.5 0.5\nnewmtl lamp\nKe 1 1 1\n";
+    let head = "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\n";
+    let cases: &[(String, &str)] = &[
+        (
+            format!("{head}o tallBlock\nv 1e39 0 0\nusemtl lamp\nf 1 2 3\n"),
+            "box.obj:6 (object \"tallBlock\"): vertex 4 has a non-finite coordinate x = 1e39",
+        ),
+        (
+            format!("{head}v inf 0 0\n"),
+            "box.obj:5: vertex 4 has a non-finite",
+        ),
+        (
+            format!("{head}o lid\nusemtl nosuch\nf 1 2 3\n"),
+            "box.obj:6 (object \"lid\"): material 'nosuch' is not in the MTL file(s) m.mtl \
+             (they define: white, lamp)",
+        ),
+        (
+            format!("{head}g shortBlock\nusemtl lamp\nf 1 2 3\nf 1 2 7\n"),
+            "box.obj:8 (object \"shortBlock\"): face refers to vertex 7, but the file defines 3",
+        ),
+        (
+            format!("{head}f 1 2 3\n"),
+            "box.obj:5: face has no material",
+        ),
+        (
+            "mtllib m.mtl\nv 0 0 0\nv 1e20 0 0\nv 0 1e20 0\no big\nusemtl lamp\nf 1 2 3\n".into(),
+            "box.obj:7 (object \"big\"): the face's area overflows f32",
+        ),
+        (
+            head.into(),
+            "box.obj: cannot load the OBJ/MTL mesh: the OBJ has no faces",
+        ),
+        ("# nothing\n\n".into(), "the OBJ is empty"),
+    ];
+    for (obj, want) in cases {
+        let e = obj_error(obj, MTL);
+        assert!(e.contains(want), "{obj:?}:\n  got  {e}\n  want {want}");
+        assert!(
+            !e.contains("camera") && !e.contains("unnamed_object"),
+            "{e}"
+        );
+    }
 }

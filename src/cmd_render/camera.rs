@@ -24,7 +24,7 @@ pub struct CameraArgs {
     pub fov: Option<f32>,
 }
 
-/// clap value parser: three finite numbers separated by commas.
+/// clap value parser: three numbers that an `f32` holds, separated by commas.
 fn parse_vec3(s: &str) -> Result<[f32; 3], String> {
     let parts: Vec<&str> = s.split(',').map(str::trim).collect();
     if parts.len() != 3 {
@@ -34,7 +34,10 @@ fn parse_vec3(s: &str) -> Result<[f32; 3], String> {
     for (x, p) in v.iter_mut().zip(&parts) {
         *x = p.parse().map_err(|_| format!("'{p}' is not a number"))?;
         if !x.is_finite() {
-            return Err(format!("'{p}' is not a finite number"));
+            return Err(format!(
+                "'{p}' is out of range: coordinates must be finite and within ±{:e}",
+                f32::MAX
+            ));
         }
     }
     Ok(v)

@@ -8,9 +8,18 @@ use std::path::Path;
 
 pub(super) type RefPair = (Image, Option<Image>);
 
+/// Reads the reference `p` (and its variance image beside it), which must hold linear
+/// radiance of the render's size. A tone-mapped PNG is refused: comparing display values
+/// with radiance reports an error of tens of percent for the same image.
 pub(super) fn load_reference(p: &Path, width: usize, height: usize) -> Result<RefPair> {
-    let r = radiosity::io::read_image(p)
-        .with_context(|| format!("cannot read reference '{}'", p.display()))?;
+    let r = match radiosity::io::read_linear_image(p) {
+        Err(radiosity::Error::NotLinear { bits, .. }) => bail!(
+            "reference '{}' holds {bits}-bit tone-mapped display values, not linear radiance: \
+             pass the .exr that ir render or ir reference wrote beside it",
+            p.display()
+        ),
+        r => r.with_context(|| format!("cannot read reference '{}'", p.display()))?,
+    };
     if (r.width, r.height) != (width, height) {
         bail!(
             "reference '{}' is {}×{}, the render {width}×{height}",
@@ -21,7 +30,7 @@ pub(super) fn load_reference(p: &Path, width: usize, height: usize) -> Result<Re
     }
     let vp = p.with_extension("var.exr");
     let var = if vp.is_file() {
-        Some(radiosity::io::read_image(&vp)?)
+        Some(radiosity::io::read_linear_image(&vp)?)
     } else {
         None
     };
