@@ -59,8 +59,8 @@ impl Backend {
 pub struct CommonArgs {
     /// `cornell` (the built-in measured Cornell box), `cornell-glossy` / `cornell-glossy-sharp`
     /// (glossy tall block, roughness 0.25 / 0.1), `cornell-mirror` (mirror tall block),
-    /// `two-rooms` (two rooms joined by a door, lit from the room the camera is not in), a
-    /// scene file (.toml/.json) or an .obj.
+    /// `cornell-glass` (glass sphere), `two-rooms` (two rooms joined by a door, lit from the
+    /// room the camera is not in), a scene file (.toml/.json) or an .obj.
     #[arg(long, default_value = "cornell")]
     pub scene: String,
     /// Image width in pixels [default: 512].
@@ -549,7 +549,7 @@ pub fn run_render(a: RenderArgs) -> Result<()> {
     let cull = (a.cull || a.cull_threshold.is_some()).then(|| radiosity::cull::CullSettings {
         facing: a.cull,
         threshold: a.cull_threshold,
-        secondary: config.gather.compensate || scene.has_mirror(),
+        secondary: config.gather.compensate || scene.has_specular(),
         clamp: config.gather.clamp,
         ..Default::default()
     });

@@ -1,5 +1,5 @@
-//! BRDFs: Lambertian, a normalised (energy-conserving) modified-Phong glossy lobe, and ideal
-//! mirrors, with importance sampling.
+//! BRDFs: Lambertian, a normalised (energy-conserving) modified-Phong glossy lobe, ideal
+//! mirrors and ideal dielectrics (glass), with importance sampling.
 //!
 //! A [`Brdf`] is a diffuse part `ρd/π` plus an optional [`Specular`] part:
 //!
@@ -12,6 +12,10 @@
 //!   correspondence of Walter et al. 2007): `β = 0.25` gives `n = 30`, `β = 0.1` gives `n = 198`.
 //! * [`Specular::Mirror`]: an ideal mirror of reflectance `ρs` (a Dirac lobe; a mirror has no
 //!   diffuse part). [`Brdf::eval`] is zero for it; only [`Brdf::sample`] returns its direction.
+//! * [`Specular::Dielectric`]: an ideal dielectric interface (glass): Fresnel-weighted mirror
+//!   reflection and Snell refraction, both Dirac lobes. [`Brdf::eval`] is zero for it and
+//!   [`Brdf::sample`] returns `None`, because choosing between the lobes needs the side of the
+//!   interface the ray is on; [`crate::dielectric::sample`] does it (a glass has no diffuse part).
 //!
 //! Directions follow one convention everywhere: `wi` (towards the light) and `wo` (towards the
 //! viewer) are unit vectors pointing *away* from the surface, and `n` is the unit normal of the
@@ -41,6 +45,14 @@ pub enum Specular {
         /// Fraction of the light reflected, per channel.
         reflectance: Vec3,
     },
+    /// Ideal dielectric interface (glass), see [`crate::dielectric`].
+    Dielectric {
+        /// Index of refraction of the inside (the back side of the surface's triangles, the
+        /// front face pointing out into a medium of index 1).
+        ior: f32,
+        /// Transmission tint per channel, applied at every refraction (white: clear glass).
+        tint: Vec3,
+    },
 }
 
 impl Specular {
@@ -53,11 +65,13 @@ impl Specular {
         })
     }
 
-    /// The specular reflectance `ρs` (zero for [`Specular::None`]).
+    /// The specular reflectance `ρs` (zero for [`Specular::None`]). For a dielectric, the
+    /// fraction reflected plus transmitted, `R + T·tint`, bounded by the tint (`R + T = 1`).
     pub fn reflectance(&self) -> Vec3 {
         match *self {
             Specular::None => Vec3::ZERO,
             Specular::Glossy { reflectance, .. } | Specular::Mirror { reflectance } => reflectance,
+            Specular::Dielectric { tint, .. } => tint,
         }
     }
 }
@@ -163,6 +177,23 @@ impl Brdf {
         if matches!(self.specular, Specular::Mirror { .. }) && self.diffuse != Vec3::ZERO {
             return Err("an ideal mirror has no diffuse part (set its reflectance to 0)".into());
         }
+        if let Specular::Dielectric { ior, tint } = self.specular {
+            // R + T = 1 exactly: a clear glass loses no light, and the specular chains bound
+            // how long a path may bounce inside it, so a white tint is allowed.
+            return if !(ior.is_finite() && ior > 0.0) {
+                Err(format!(
+                    "index of refraction {ior} ('Ni' in MTL, 'glass' in a scene file) must be finite and positive"
+                ))
+            } else if self.diffuse != Vec3::ZERO {
+                Err("a glass has no diffuse part (set its reflectance to 0)".into())
+            } else if tint.max_element() > 1.0 {
+                Err(format!(
+                    "transmission tint {tint:?} must lie in [0, 1] in every channel"
+                ))
+            } else {
+                Ok(())
+            };
+        }
         let total = self.diffuse + s;
         if total.max_element() >= 1.0 {
             return Err(format!(
@@ -181,6 +212,18 @@ impl Brdf {
     /// Whether the BRDF is an ideal mirror.
     pub fn is_mirror(&self) -> bool {
         matches!(self.specular, Specular::Mirror { .. })
+    }
+
+    /// Whether the BRDF is an ideal dielectric (glass).
+    pub fn is_glass(&self) -> bool {
+        matches!(self.specular, Specular::Dielectric { .. })
+    }
+
+    /// Whether the BRDF is purely specular (an ideal mirror or glass: Dirac lobes only). Such
+    /// surfaces hold no VPL, take no next-event estimation and are followed in specular chains
+    /// ([`crate::mirror`]).
+    pub fn is_specular(&self) -> bool {
+        self.is_mirror() || self.is_glass()
     }
 
     /// Whether the BRDF has a glossy lobe.
@@ -245,10 +288,11 @@ impl Brdf {
     /// weighted for the diffuse part, `cosⁿα` around the mirror direction for the glossy lobe
     /// (the lobe chosen by rescaling `u.x`, so one 2-D point suffices, as in the walk), the
     /// mirror direction for a mirror. `None` when nothing is reflected (a black BRDF, `wo`
-    /// below the surface, or a lobe sample below the horizon, whose contribution is zero).
+    /// below the surface, or a lobe sample below the horizon, whose contribution is zero) and
+    /// for glass, whose lobes [`crate::dielectric::sample`] chooses.
     pub fn sample(&self, n: Vec3, wo: Vec3, u: Vec2) -> Option<BrdfSample> {
-        if n.dot(wo) <= 0.0 {
-            return None;
+        if n.dot(wo) <= 0.0 || self.is_glass() {
+            return None; // glass: `crate::dielectric::sample`, which knows the side
         }
         if let Specular::Mirror { reflectance } = self.specular {
             if reflectance == Vec3::ZERO {

@@ -75,12 +75,20 @@ pub fn cornell_box() -> Result<Scene> {
 }
 
 /// Names of the built-in Cornell box variants accepted by [`cornell_variant`].
-pub const CORNELL_VARIANTS: [&str; 4] = [
+pub const CORNELL_VARIANTS: [&str; 5] = [
     "cornell",
     "cornell-glossy",
     "cornell-glossy-sharp",
     "cornell-mirror",
+    "cornell-glass",
 ];
+
+/// Centre and radius (mm) of `cornell-glass`'s sphere: on the floor in front of the tall
+/// block, clear of both blocks and the red wall.
+pub const GLASS_SPHERE: (Vec3, f32) = (Vec3::new(400.0, 90.0, 140.0), 90.0);
+
+/// Index of refraction of `cornell-glass`'s sphere (a crown glass).
+pub const GLASS_IOR: f32 = 1.5;
 
 /// A built-in variant of the Cornell box, by name:
 ///
@@ -88,11 +96,15 @@ pub const CORNELL_VARIANTS: [&str; 4] = [
 /// * `cornell-glossy`: the tall block glossy, `ρd = 0.25·white`, a grey Phong lobe
 ///   `ρs = 0.6` of roughness `β = 0.25` (exponent 30);
 /// * `cornell-glossy-sharp`: the same with `β = 0.1` (exponent 198);
-/// * `cornell-mirror`: the tall block an ideal mirror of reflectance 0.9.
+/// * `cornell-mirror`: the tall block an ideal mirror of reflectance 0.9;
+/// * `cornell-glass`: the measured box with a clear glass sphere ([`GLASS_SPHERE`], index
+///   [`GLASS_IOR`], 24 × 48 facets) on the floor in front of the tall block.
 ///
 /// ```
 /// let s = radiosity::cornell::cornell_variant("cornell-mirror").unwrap();
 /// assert!(s.has_mirror() && !s.has_glossy());
+/// let g = radiosity::cornell::cornell_variant("cornell-glass").unwrap();
+/// assert!(g.has_glass() && !g.has_mirror() && !g.has_glossy());
 /// assert!(radiosity::cornell::cornell_variant("cornell-chrome").is_err());
 /// ```
 pub fn cornell_variant(name: &str) -> Result<Scene> {
@@ -106,6 +118,7 @@ pub fn cornell_variant(name: &str) -> Result<Scene> {
             Material::glossy("tall_block_glossy", 0.25 * white, Vec3::splat(0.6), 0.1)?
         }
         "cornell-mirror" => Material::mirror("tall_block_mirror", Vec3::splat(0.9)),
+        "cornell-glass" => return cornell_box_with_glass_sphere(),
         _ => {
             return Err(Error::InvalidSetting {
                 name: "scene",
@@ -121,6 +134,20 @@ pub fn cornell_variant(name: &str) -> Result<Scene> {
 
 /// The box, with the tall block's five faces given `tall_block` if set.
 fn cornell_box_with(tall_block: Option<Material>) -> Result<Scene> {
+    cornell_builder(tall_block)?.build()
+}
+
+/// The measured box with [`GLASS_SPHERE`] of glass added.
+fn cornell_box_with_glass_sphere() -> Result<Scene> {
+    let mut b = cornell_builder(None)?;
+    let glass = b.material(Material::glass("glass", GLASS_IOR));
+    let (centre, radius) = GLASS_SPHERE;
+    b.sphere("glass_sphere", centre, radius, 24, 48, glass);
+    b.build()
+}
+
+/// The box's builder, with the tall block's five faces given `tall_block` if set.
+fn cornell_builder(tall_block: Option<Material>) -> Result<SceneBuilder> {
     let bad = |e: String| Error::SceneFile {
         path: "cornell_box.json (built in)".into(),
         reason: e,
@@ -176,5 +203,5 @@ fn cornell_box_with(tall_block: Option<Material>) -> Result<Scene> {
         v3(c.up),
         c.fov_deg_derived,
     )?);
-    b.build()
+    Ok(b)
 }

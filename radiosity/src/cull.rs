@@ -4,8 +4,8 @@
 //!   dropped; exact).
 //! * **Facing away** (optional): a VPL lights only the half-space in front of its surface, and
 //!   only surfaces whose visible side faces it. A coarse grid of camera rays (following
-//!   mirrors) finds the triangles the camera sees; when the gather also evaluates the VPLs at
-//!   points the camera does not see (bias compensation, rays via mirrors), one cosine-sampled
+//!   mirror and glass chains) finds the triangles the camera sees; when the gather also evaluates the VPLs at
+//!   points the camera does not see (bias compensation, rays via mirrors or glass), one cosine-sampled
 //!   secondary ray per probe adds the triangles those land on. A VPL is dropped when no such
 //!   triangle has a vertex in front of the VPL while the VPL is in front of the triangle's seen
 //!   side. This is exact for the triangles found; a triangle smaller than the probe spacing can
@@ -195,7 +195,11 @@ fn probe(scene: &Scene, s: &CullSettings) -> Result<Vec<ProbeHit>> {
         for col in 0..res {
             let ray = frame.ray(col as f32 + 0.5, row as f32 + 0.5);
             let mut weight = Vec3::ONE;
-            let Some((hit, ray)) = crate::mirror::follow_mirrors(scene, ray, &mut weight) else {
+            let key = hash3(0x0063_6861_696e, (row * res + col) as u64, 0);
+            let radiance = crate::dielectric::Transport::Radiance;
+            let Some((hit, ray)) =
+                crate::mirror::follow_specular(scene, ray, &mut weight, radiance, key)
+            else {
                 continue;
             };
             let brdf = scene.material(hit.material).brdf();
@@ -213,7 +217,9 @@ fn probe(scene: &Scene, s: &CullSettings) -> Result<Vec<ProbeHit>> {
                     .to_world(sampling::warp::cosine_hemisphere_f32(u));
                 let r = Ray::new(offset_origin(hit.position, hit.normal, dir, eps), dir);
                 let mut w2 = Vec3::ONE;
-                if let Some((y, r)) = crate::mirror::follow_mirrors(scene, r, &mut w2) {
+                if let Some((y, r)) =
+                    crate::mirror::follow_specular(scene, r, &mut w2, radiance, key ^ 1)
+                {
                     let q = Probe {
                         position: y.position,
                         normal: y.normal,

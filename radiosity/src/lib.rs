@@ -42,6 +42,7 @@ pub mod config;
 pub mod convergence;
 pub mod cornell;
 pub mod cull;
+pub mod dielectric;
 mod error;
 pub mod gather;
 pub mod geometry;

@@ -6,8 +6,12 @@
 //! `illum 3` or `5` ("ray-traced reflection") makes an ideal mirror of reflectance `Ks` (its
 //! `Kd` is dropped: a mirror has no diffuse part). Other `illum` values (0, 1, …) are
 //! Lambertian and ignore `Ks`, as the MTL specification says. `Kd + Ks` must stay below 1.
-//! Glass (a transparency `illum` with `Ni` ≠ 1, or `d` < 1) is rendered opaque with its `Kd`,
-//! and the scene's [`Scene::notes`] say so.
+//! Glass (a transparency `illum` 4, 6, 7 or 9 with `Ni` ≠ 1, or `d` < 1) becomes an ideal
+//! dielectric ([`Material::tinted_glass`]) of index `Ni` (1.5 where only `d` < 1 marks it) and
+//! transmission tint `Tf` (white if absent); its `Kd` and `Ks` are dropped, an `Ni` that is not
+//! finite and positive fails the load, and the scene's [`Scene::notes`] list the glass
+//! materials. The mesh's faces must point out of the glass (entering and leaving are told
+//! apart by the side a ray hits).
 //!
 //! ```toml
 //! mesh = "room.obj"            # relative to the scene file
@@ -20,6 +24,7 @@
 //! specular = [0.5, 0.5, 0.5]   # glossy lobe reflectance …
 //! roughness = 0.25             # … and roughness β (or: exponent = 30.0)
 //! # mirror = [0.9, 0.9, 0.9]   # or an ideal mirror of this reflectance
+//! # glass = 1.5                # or glass of this index of refraction (faces pointing out)
 //! # reflectance = [0.2, 0.2, 0.2]  # diffuse part
 //! [render]                     # optional; command-line flags override these
 //! width = 256
@@ -69,6 +74,9 @@ pub struct MaterialSpec {
     pub exponent: Option<f32>,
     /// Make the material an ideal mirror of this reflectance (no diffuse part).
     pub mirror: Option<[f32; 3]>,
+    /// Make the material glass (an ideal dielectric) of this index of refraction (no diffuse
+    /// part; an MTL glass keeps its `Tf` tint, anything else is clear).
+    pub glass: Option<f32>,
 }
 
 impl MaterialSpec {
@@ -91,6 +99,19 @@ impl MaterialSpec {
             return Err(bad(
                 "give either 'mirror' or a glossy lobe ('specular' with 'roughness'/'exponent'), not both".into(),
             ));
+        }
+        if self.glass.is_some() && (lobe || self.mirror.is_some() || self.reflectance.is_some()) {
+            return Err(bad(
+                "'glass' has no diffuse part, mirror or glossy lobe: give it alone (with 'emission' at most)".into(),
+            ));
+        }
+        if let Some(ior) = self.glass {
+            let tint = match m.specular {
+                Specular::Dielectric { tint, .. } => tint,
+                _ => Vec3::ONE,
+            };
+            m.reflectance = Vec3::ZERO;
+            m.specular = Specular::Dielectric { ior, tint };
         }
         if let Some(r) = self.mirror {
             m.reflectance = Vec3::ZERO;
@@ -128,11 +149,16 @@ impl MaterialSpec {
     }
 }
 
-/// The material an MTL entry describes (see the module documentation for `illum`).
+/// The material an MTL entry describes (see the module documentation for `illum` and glass).
 pub fn mtl_material(m: &tobj::Material) -> Material {
     use crate::brdf::Specular;
     let kd = m.diffuse.map(Vec3::from_array).unwrap_or(Vec3::ZERO);
     let ke = m.emissive.map(Vec3::from_array).unwrap_or(Vec3::ZERO);
+    if is_glass(m) {
+        let mut out = Material::tinted_glass(m.name.clone(), glass_index(m), transmission_tint(m));
+        out.emission = ke; // a glowing glass fails validation, naming the material
+        return out;
+    }
     let ks = m.specular.map(Vec3::from_array).unwrap_or(Vec3::ZERO);
     let mut out = Material::emissive(m.name.clone(), kd, ke);
     if ks != Vec3::ZERO {
@@ -163,6 +189,9 @@ pub const MAX_REFLECTANCE: f32 = 0.95;
 /// [`MAX_REFLECTANCE`] if it reaches 1; returns the factor if it did.
 fn conserve_energy(m: &mut Material) -> Option<f32> {
     use crate::brdf::Specular;
+    if m.brdf().is_glass() {
+        return None; // R + T = 1: glass conserves energy by construction
+    }
     let total = (m.reflectance + m.specular.reflectance()).max_element();
     if !(total >= 1.0 && total.is_finite()) {
         return None;
@@ -173,7 +202,7 @@ fn conserve_energy(m: &mut Material) -> Option<f32> {
         Specular::Glossy { reflectance, .. } | Specular::Mirror { reflectance } => {
             *reflectance *= f
         }
-        Specular::None => {}
+        Specular::None | Specular::Dielectric { .. } => {}
     }
     Some(f)
 }
@@ -183,14 +212,42 @@ fn conserve_energy(m: &mut Material) -> Option<f32> {
 /// write `illum 4` with `Ni 1` and `Tf 1` on every material of opaque scenes; those are opaque.
 fn is_glass(m: &tobj::Material) -> bool {
     let transparent_model = matches!(m.illumination_model, Some(4 | 6 | 7 | 9));
-    let refracts = m.optical_density.is_some_and(|n| (n - 1.0).abs() > 1e-6);
+    // NaN counts as "not 1": such a glass must fail the load rather than turn opaque.
+    let refracts = m
+        .optical_density
+        .is_some_and(|n| n.is_nan() || (n - 1.0).abs() > 1e-6);
     let dissolves = m.dissolve.is_some_and(|d| d < 1.0);
     (transparent_model && refracts) || dissolves
 }
 
-/// One sentence on how the file's materials were read, where something was not as written:
-/// glass (no dielectric yet: rendered with its `Kd`, often black) and transparency models read
-/// as opaque. `None` when every material is shown as written.
+/// The index of refraction of an MTL glass: `Ni` where it marks the glass (a value other than
+/// 1), else 1.5, a typical crown glass, for a glass marked only by a dissolve `d` < 1. An `Ni`
+/// of 0 or below, or NaN, is kept so that building the scene fails naming the material.
+fn glass_index(m: &tobj::Material) -> f32 {
+    match m.optical_density {
+        Some(n) if (n - 1.0).abs() > 1e-6 || n.is_nan() => n,
+        _ => 1.5,
+    }
+}
+
+/// The transmission tint of an MTL glass: its `Tf` as an RGB triple (or one grey value),
+/// white when absent or given in a form this reader does not take (`Tf xyz …`,
+/// `Tf spectral …`).
+fn transmission_tint(m: &tobj::Material) -> Vec3 {
+    let Some(tf) = m.unknown_param.get("Tf") else {
+        return Vec3::ONE;
+    };
+    let v: Option<Vec<f32>> = tf.split_whitespace().map(|t| t.parse().ok()).collect();
+    match v.as_deref() {
+        Some([g]) => Vec3::splat(*g),
+        Some([r, g, b]) => Vec3::new(*r, *g, *b),
+        _ => Vec3::ONE,
+    }
+}
+
+/// One sentence on how the file's materials were read, where something was not as written
+/// or where the reading needs saying: glass (rendered as an ideal dielectric with its `Ni`)
+/// and transparency models read as opaque. `None` when every material is shown as written.
 fn materials_note(materials: &[tobj::Material]) -> Option<String> {
     let glass: Vec<&str> = materials
         .iter()
@@ -204,7 +261,8 @@ fn materials_note(materials: &[tobj::Material]) -> Option<String> {
     let mut parts = Vec::new();
     if !glass.is_empty() {
         parts.push(format!(
-            "{} glass material(s) ({}) rendered opaque with their Kd (no dielectric yet)",
+            "{} glass material(s) ({}) rendered as glass (ideal dielectric of index Ni, 1.5 \
+             where only d < 1 marks it, tinted by Tf; Kd and Ks dropped)",
             glass.len(),
             glass.join(", ")
         ));

@@ -1,9 +1,10 @@
-//! Materials: diffuse reflectance, an optional glossy lobe or ideal mirror, and emission.
+//! Materials: diffuse reflectance, an optional glossy lobe, ideal mirror or glass, and
+//! emission.
 
 use crate::error::{Error, Result};
 use glam::Vec3;
 
-/// A material: diffuse reflectance, an optional glossy lobe or ideal mirror
+/// A material: diffuse reflectance, an optional glossy lobe, ideal mirror or glass
 /// ([`crate::brdf::Specular`]) and (for luminaires) emitted radiance.
 ///
 /// Reflectors are two-sided; emission is one-sided, leaving the front face (the side of
@@ -50,6 +51,29 @@ impl Material {
     pub fn mirror(name: impl Into<String>, reflectance: Vec3) -> Self {
         Self {
             specular: crate::brdf::Specular::Mirror { reflectance },
+            ..Self::diffuse(name, Vec3::ZERO)
+        }
+    }
+
+    /// Clear glass of index of refraction `ior` (an ideal dielectric: Fresnel-weighted
+    /// reflection and refraction, see [`crate::dielectric`]; no diffuse part). The mesh's
+    /// front faces must point out of the glass. `ior` is checked when the scene is built
+    /// (finite and positive).
+    ///
+    /// ```
+    /// let g = radiosity::Material::glass("glass", 1.5);
+    /// assert!(g.brdf().is_glass() && g.brdf().check().is_ok());
+    /// assert!(radiosity::Material::glass("bad", f32::NAN).brdf().check().is_err());
+    /// ```
+    pub fn glass(name: impl Into<String>, ior: f32) -> Self {
+        Self::tinted_glass(name, ior, Vec3::ONE)
+    }
+
+    /// Glass of index `ior` whose refractions each pass the fraction `tint` (per channel, in
+    /// `[0, 1]`; MTL's `Tf`), as [`Material::glass`].
+    pub fn tinted_glass(name: impl Into<String>, ior: f32, tint: Vec3) -> Self {
+        Self {
+            specular: crate::brdf::Specular::Dielectric { ior, tint },
             ..Self::diffuse(name, Vec3::ZERO)
         }
     }
@@ -101,6 +125,9 @@ impl Material {
         }
         if self.brdf().is_mirror() && self.is_emissive() {
             return bad("an ideal mirror cannot emit (give the luminaire its own material)".into());
+        }
+        if self.brdf().is_glass() && self.is_emissive() {
+            return bad("a glass cannot emit (give the luminaire its own material)".into());
         }
         Ok(())
     }

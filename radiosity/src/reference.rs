@@ -6,10 +6,13 @@
 //! and connected with a shadow ray; the continuation direction is cosine-weighted, so the path
 //! weight only picks up the reflectance. Emission found by the continuation rays is *not* added
 //! (next-event estimation already counted it), except on the camera ray, where it is the
-//! directly seen luminaire, and after an ideal-mirror reflection (which next-event estimation
-//! cannot see through). Glossy vertices evaluate their BRDF for next-event estimation and
+//! directly seen luminaire, and after an ideal-mirror reflection or a glass interface (which
+//! next-event estimation cannot see through: glass occludes shadow rays here as in the VPL
+//! gather). Glossy vertices evaluate their BRDF for next-event estimation and
 //! importance-sample it ([`crate::brdf::Brdf::sample`]) for the continuation; mirror
-//! reflections are followed without counting as bounces. After [`RR_START`] bounces a path survives with probability equal to
+//! reflections and glass interfaces (reflected or refracted by the Fresnel probability, the
+//! path's radiance throughput × tint/η² per refraction, [`crate::dielectric`]) are followed
+//! without counting as bounces. After [`RR_START`] bounces a path survives with probability equal to
 //! its largest weight channel (at most 0.95) and is reweighted, which keeps it unbiased.
 
 use crate::camera::check_resolution;
@@ -140,8 +143,9 @@ pub fn radiance(scene: &Scene, mut ray: Ray, max_bounces: Option<u32>, rng: &mut
     let eps = scene.ray_epsilon();
     let mut l = Vec3::ZERO;
     let mut beta = Vec3::ONE;
-    // Emission found by a ray counts on the camera ray and after a mirror (where next-event
-    // estimation cannot reach); mirror reflections do not count as bounces (as in the walk).
+    // Emission found by a ray counts on the camera ray and after a mirror or glass (where
+    // next-event estimation cannot reach); specular bounces do not count as bounces (as in
+    // the walk).
     let mut count_emission = true;
     let mut mirror_run = 0u32;
     let mut depth = 0u32;
@@ -155,7 +159,8 @@ pub fn radiance(scene: &Scene, mut ray: Ray, max_bounces: Option<u32>, rng: &mut
         }
         let brdf = mat.brdf();
         if !brdf.is_lambertian() {
-            // Glossy or mirror vertex: BRDF-weighted NEE (none on a mirror), BRDF sampling.
+            // Glossy, mirror or glass vertex: BRDF-weighted NEE (none on a mirror or glass),
+            // BRDF sampling.
             let Some(next) = general_vertex(scene, &hit, &ray, &brdf, beta, rng, &mut l) else {
                 break;
             };
@@ -227,8 +232,9 @@ fn next_event(scene: &Scene, x: Vec3, n: Vec3, rng: &mut SmallRng) -> Option<(Ve
     }
 }
 
-/// Next-event estimation with the BRDF at a glossy vertex (none at a mirror), then a
-/// BRDF-sampled continuation: `(direction, f·cos/pdf, whether it is the mirror's)`.
+/// Next-event estimation with the BRDF at a glossy vertex (none at a mirror or glass), then a
+/// BRDF-sampled continuation: `(direction, f·cos/pdf, whether it is specular)`. Glass picks
+/// its reflected or refracted lobe by the Fresnel probability, carrying radiance.
 fn general_vertex(
     scene: &Scene,
     hit: &crate::scene::SurfaceHit,
@@ -240,7 +246,13 @@ fn general_vertex(
 ) -> Option<(Vec3, Vec3, bool)> {
     let (x, n) = (hit.position, hit.normal);
     let wo = -ray.dir.normalize();
-    if !brdf.is_mirror()
+    if let crate::brdf::Specular::Dielectric { ior, tint } = brdf.specular {
+        let radiance = crate::dielectric::Transport::Radiance;
+        let u: f32 = rng.random();
+        let s = crate::dielectric::sample(ior, tint, n, wo, hit.front_face, u, radiance);
+        return Some((s.dir, s.weight, true));
+    }
+    if !brdf.is_specular()
         && let Some((dir, le, g_pdf)) = next_event(scene, x, n, rng)
     {
         *l += beta * brdf.eval(n, dir, wo) * le * g_pdf;

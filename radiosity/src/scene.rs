@@ -95,6 +95,65 @@ impl SceneBuilder {
         self.mesh(name, v.to_vec(), vec![[0, 1, 2], [0, 2, 3]], material);
     }
 
+    /// Adds a sphere of `radius` about `center`, tessellated into `stacks` latitude bands and
+    /// `slices` longitude sectors (at least 2 and 3; fewer are raised to those), its front faces
+    /// pointing out (as glass needs, see [`crate::dielectric`]).
+    ///
+    /// ```
+    /// use glam::Vec3;
+    /// use radiosity::{Material, SceneBuilder};
+    /// let mut b = SceneBuilder::new();
+    /// let g = b.material(Material::glass("glass", 1.5));
+    /// b.sphere("ball", Vec3::ZERO, 1.0, 8, 16, g);
+    /// // Two caps of triangles and quads (two triangles) in between.
+    /// # let lamp = b.material(Material::emissive("lamp", Vec3::ZERO, Vec3::ONE));
+    /// # b.quad("lamp", [Vec3::new(-0.2, 3., -0.2), Vec3::new(0.2, 3., -0.2), Vec3::new(0.2, 3., 0.2), Vec3::new(-0.2, 3., 0.2)], lamp);
+    /// # b.camera(radiosity::Camera::new(Vec3::new(0., 0.5, -5.), Vec3::Z, Vec3::Y, 40.).unwrap());
+    /// let s = b.build().unwrap();
+    /// assert_eq!(s.triangle_count(), 2 * 16 + 2 * 16 * 6 + 2);
+    /// for i in 0..2 * 16 * 7 {
+    ///     assert!(s.triangle_normal(i).dot(s.triangle(i)[0]) > 0.0); // outwards
+    /// }
+    /// ```
+    pub fn sphere(
+        &mut self,
+        name: impl Into<String>,
+        center: Vec3,
+        radius: f32,
+        stacks: u32,
+        slices: u32,
+        material: MaterialId,
+    ) {
+        let (stacks, slices) = (stacks.max(2), slices.max(3));
+        // Vertex 0 is the south pole, 1 the north pole, then the rings south to north.
+        let mut positions = vec![center - Vec3::Y * radius, center + Vec3::Y * radius];
+        for i in 1..stacks {
+            let theta = std::f32::consts::PI * i as f32 / stacks as f32;
+            for j in 0..slices {
+                let phi = std::f32::consts::TAU * j as f32 / slices as f32;
+                let d = Vec3::new(
+                    theta.sin() * phi.cos(),
+                    -theta.cos(),
+                    theta.sin() * phi.sin(),
+                );
+                positions.push(center + d * radius);
+            }
+        }
+        let at = |i: u32, j: u32| 2 + (i - 1) * slices + j % slices;
+        let mut indices = Vec::new();
+        for j in 0..slices {
+            // Counter-clockwise seen from outside: the normal (v1 − v0) × (v2 − v0) points out.
+            indices.push([0, at(1, j), at(1, j + 1)]);
+            indices.push([1, at(stacks - 1, j + 1), at(stacks - 1, j)]);
+            for i in 1..stacks - 1 {
+                let (a, b, c, d) = (at(i, j), at(i, j + 1), at(i + 1, j + 1), at(i + 1, j));
+                indices.push([a, d, c]);
+                indices.push([a, c, b]);
+            }
+        }
+        self.mesh(name, positions, indices, material);
+    }
+
     /// Sets the camera.
     pub fn camera(&mut self, camera: Camera) {
         self.camera = Some(camera);
@@ -280,9 +339,26 @@ impl Scene {
         self.materials.iter().any(|m| m.brdf().is_glossy())
     }
 
-    /// Whether any material is an ideal mirror (else no specular chain is ever traced).
+    /// Whether any material is an ideal mirror.
     pub fn has_mirror(&self) -> bool {
         self.materials.iter().any(|m| m.brdf().is_mirror())
+    }
+
+    /// Whether any material is glass (an ideal dielectric).
+    pub fn has_glass(&self) -> bool {
+        self.materials.iter().any(|m| m.brdf().is_glass())
+    }
+
+    /// Whether any material is purely specular, a mirror or glass (else no specular chain is
+    /// ever traced and the integrators skip them).
+    ///
+    /// ```
+    /// let s = radiosity::cornell::cornell_variant("cornell-glass").unwrap();
+    /// assert!(s.has_glass() && s.has_specular() && !s.has_mirror());
+    /// assert!(!radiosity::cornell_box().unwrap().has_specular());
+    /// ```
+    pub fn has_specular(&self) -> bool {
+        self.materials.iter().any(|m| m.brdf().is_specular())
     }
 
     /// The material of a hit.

@@ -10,6 +10,12 @@
 //! coordinates) and their VPLs keep the incoming flux and direction; ideal mirrors leave no VPL:
 //! the path is reflected on (its flux times the mirror's reflectance) without using a coordinate
 //! or a depth, up to [`crate::mirror::MAX_MIRROR_CHAIN`] mirrors in a row (Keller's treatment).
+//! Glass is passed through the same way, reflected or refracted by the Fresnel probability
+//! ([`crate::dielectric`]); the flux a path carries is multiplied by the glass's tint on a
+//! refraction and not rescaled by `η²` (flux, unlike radiance, is not concentrated by
+//! refraction). That choice draws from a hash of the bounce's two sequence coordinates and the
+//! path index rather than from further dimensions, so the walk keeps two dimensions per
+//! bounce and independent random walks make independent choices.
 //!
 //! *Fractional absorption* (Keller 1997, §3): instead of Russian roulette, of `N` paths exactly
 //! `N_j = ⌊N·ρ̄^j⌋` reach bounce `j` — the paths with the lowest indices, so every depth uses a
@@ -231,7 +237,7 @@ pub fn generate_vpls(scene: &Scene, seq: &dyn Sequence, plan: &WalkPlan) -> Resu
     }
     let eps = scene.ray_epsilon();
     let lights = scene.lights();
-    let mirrors = scene.has_mirror();
+    let specular = scene.has_specular();
     let total = plan.max_vpls();
     let paths = plan.paths();
     let mut vpls = Vec::new();
@@ -280,8 +286,15 @@ pub fn generate_vpls(scene: &Scene, seq: &dyn Sequence, plan: &WalkPlan) -> Resu
                 }
             };
             let ray = Ray::new(offset_origin(pos, normal, dir, eps), dir);
-            let hit = if mirrors {
-                crate::mirror::follow_mirrors(scene, ray, &mut beta).map(|(h, r)| (h, r.dir))
+            let hit = if specular {
+                let key = crate::hash::hash3(
+                    u64::from(u.x.to_bits()) << 32 | u64::from(u.y.to_bits()),
+                    i,
+                    j as u64,
+                );
+                let flux = crate::dielectric::Transport::Flux;
+                crate::mirror::follow_specular(scene, ray, &mut beta, flux, key)
+                    .map(|(h, r)| (h, r.dir))
             } else {
                 scene.intersect(&ray, f32::INFINITY).map(|h| (h, dir))
             };

@@ -132,8 +132,8 @@ where
             break;
         };
         let my = scene.material(y.material);
-        if my.brdf().is_mirror() {
-            break; // the via-mirror ray carries mirror light, unclamped
+        if my.brdf().is_specular() {
+            break; // the via-mirror ray carries mirror and glass light, unclamped
         }
         let d = y.position - x;
         let r2 = d.length_squared();

@@ -1,22 +1,25 @@
 //! The CPU gatherer for scenes beyond Lambertian: glossy BRDFs at both ends of every VPL
-//! connection and ideal-mirror chains. [`crate::gather::cpu_for`] picks it only for a scene with
-//! a glossy or a mirror material; Lambertian scenes keep [`super::LambertianGather`] (which
+//! connection and specular chains (ideal mirrors and glass). [`crate::gather::cpu_for`] picks
+//! it only for a scene with a glossy, mirror or glass material; Lambertian scenes keep [`super::LambertianGather`] (which
 //! gives the same image, up to float rounding: `tests/materials.rs` checks it).
 //!
 //! Per camera ray and pass:
-//! * the ray follows mirror reflections (throughput × the mirror's reflectance, at most
-//!   [`crate::mirror::MAX_MIRROR_CHAIN`] in a row) to the first diffuse or glossy hit `x`;
+//! * the ray follows mirror reflections (throughput × the mirror's reflectance) and glass
+//!   interfaces (reflected or refracted by the Fresnel probability, throughput × the tint and
+//!   `1/η²` per refraction: camera paths carry radiance, see [`crate::dielectric`]), at most
+//!   [`crate::mirror::MAX_MIRROR_CHAIN`] in a row, to the first diffuse or glossy hit `x`;
 //! * every VPL `v` of the pass's slice contributes `f_x(ω_v, ω_o) · I_v · min(G, bound) · V`,
 //!   with `I_v = power/π + incident · f_s,v(ω_in,v, −ω_v)`: the VPL's own glossy lobe evaluated
 //!   towards `x` ("delayed last BRDF evaluation");
 //! * the light the clamp removed is added back by Kollig–Keller compensation, as in the
 //!   Lambertian gatherer but with BRDF-sampled rays and `f·cos/pdf` weights;
-//! * with mirrors in the scene, one BRDF-sampled ray per hit and pass estimates the light
-//!   arriving *via mirrors* (which no straight shadow ray to a VPL can carry): if it hits a
-//!   mirror, the chain is followed to `y` and `f cos/pdf · L_y` is added, `L_y` being the pass's
+//! * with mirrors or glass in the scene, one BRDF-sampled ray per hit and pass estimates the
+//!   light arriving *via mirrors* or through glass (which no straight shadow ray to a VPL can
+//!   carry: glass occludes shadow rays, as a mirror does): if it hits a mirror or glass, the
+//!   chain is followed to `y` and `f cos/pdf · L_y` is added, `L_y` being the pass's
 //!   VPL radiance at `y` towards the chain plus `Le/M`. This is what shows the luminaire and
-//!   its caustics in and through a mirror. Light that needs two such mirror detours (x ← mirror
-//!   ← y ← mirror ← z) is not counted.
+//!   its caustics in and through a mirror, and the luminaire and its caustics through glass.
+//!   Light that needs two such specular detours (x ← mirror ← y ← glass ← z) is not counted.
 //!
 //! It does not interleave: its [`Capabilities`] say so, and [`super::fit`] runs it with
 //! `interleave = 1`.
@@ -27,37 +30,43 @@ use super::point::{ShadeVpl, shade_point};
 use super::{Accumulation, Capabilities, GatherSettings, Gatherer, Job, Materials, Progress};
 use crate::brdf::{Brdf, Specular};
 use crate::camera::CameraFrame;
+use crate::dielectric::Transport;
 use crate::error::Result;
 use crate::gather::accumulation::RowStats;
 use crate::geometry::mean3;
 use crate::geometry::{Ray, offset_origin};
+use crate::hash::hash3;
 use crate::hash::keyed_unit2;
-use crate::mirror::follow_mirrors;
+use crate::mirror::{first_unit, follow_specular, follow_specular_from, specular_bounce};
 use crate::scene::{Scene, SurfaceHit};
 use glam::{DVec3, Vec3};
 use rayon::prelude::*;
 
 /// Salt of the via-mirror rays' hash (ASCII "mirrors!").
 const MIRROR_SALT: u64 = 0x6d69_7272_6f72_7321;
+/// Salt of the camera chains' glass decisions (ASCII "camchain").
+const CAMERA_CHAIN_SALT: u64 = 0x6361_6d63_6861_696e;
+/// Salt of the via-mirror chains' glass decisions (ASCII "viachain").
+const VIA_CHAIN_SALT: u64 = 0x7669_6163_6861_696e;
 
 /// Which parts of the general shading loop run (each is skipped where the scene does not
 /// need it; the bench switches them to measure what a skip saves).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct ShadeOptions {
-    /// Follow camera rays through mirrors and trace the via-mirror ray at each hit.
+    /// Follow camera rays through mirrors and glass and trace the via-mirror ray at each hit.
     pub specular_chains: bool,
 }
 
 impl ShadeOptions {
-    /// What `scene` needs: specular chains only if it has a mirror.
+    /// What `scene` needs: specular chains only if it has a mirror or glass.
     pub fn for_scene(scene: &Scene) -> Self {
         Self {
-            specular_chains: scene.has_mirror(),
+            specular_chains: scene.has_specular(),
         }
     }
 }
 
-/// The CPU gatherer for any material (glossy lobes, mirror chains; see the module).
+/// The CPU gatherer for any material (glossy lobes, mirror and glass chains; see the module).
 ///
 /// ```
 /// use radiosity::gather::{self, GeneralGather};
@@ -224,9 +233,11 @@ impl Shading<'_> {
         for (k, slice) in self.slices.slices.iter().enumerate() {
             let off = self.jitter.offset(pixel, shift, k);
             let ray = self.frame.ray(col as f32 + off.x, row as f32 + off.y);
+            let key = [s.seed, pixel, k as u64];
             let mut thr = Vec3::ONE;
             let found = if self.chains {
-                follow_mirrors(scene, ray, &mut thr)
+                let chain = hash3(key[0] ^ CAMERA_CHAIN_SALT, key[1], key[2]);
+                follow_specular(scene, ray, &mut thr, Transport::Radiance, chain)
             } else {
                 scene.intersect(&ray, f32::INFINITY).map(|h| (h, ray))
             };
@@ -238,11 +249,10 @@ impl Shading<'_> {
                 eacc += (thr * mat.emission).as_dvec3();
             }
             let brdf = mat.brdf();
-            if (brdf.diffuse == Vec3::ZERO && !brdf.is_glossy()) || brdf.is_mirror() {
+            if (brdf.diffuse == Vec3::ZERO && !brdf.is_glossy()) || brdf.is_specular() {
                 continue;
             }
             let wo = -ray.dir.normalize();
-            let key = [s.seed, pixel, k as u64];
             let owns = self.slices.owns_emission[k];
             if !slice.is_empty() {
                 let (acc, removed, n) = shade_point(scene, &hit, wo, &brdf, slice, bound, eps);
@@ -271,9 +281,10 @@ impl Shading<'_> {
     }
 }
 
-/// Light arriving at the hit via mirrors: one BRDF-sampled ray; if its first hit is a mirror,
-/// the chain is followed to `y` and `f cos/pdf · ρ_chain · L(y)` returned, `L(y)` being the
-/// slice's VPL radiance at `y` towards the chain plus `Le/M`.
+/// Light arriving at the hit via mirrors or through glass: one BRDF-sampled ray; if its first
+/// hit is a mirror or glass, the chain is followed to `y` and `f cos/pdf · w_chain · L(y)`
+/// returned, `w_chain` the chain's radiance throughput and `L(y)` the slice's VPL radiance at
+/// `y` towards the chain plus `Le/M`.
 #[allow(clippy::too_many_arguments)]
 fn via_mirror(
     scene: &Scene,
@@ -297,13 +308,16 @@ fn via_mirror(
     let Some(first) = scene.intersect(&ray, f32::INFINITY) else {
         return (Vec3::ZERO, 0);
     };
-    let Specular::Mirror { reflectance } = scene.material(first.material).specular else {
+    let chain = hash3(key[0] ^ VIA_CHAIN_SALT, key[1], key[2]);
+    let specular = &scene.material(first.material).specular;
+    let radiance = Transport::Radiance;
+    let Some((dir, w)) = specular_bounce(specular, &first, smp.dir, first_unit(chain), radiance)
+    else {
         return (Vec3::ZERO, 1); // straight light: the VPLs carry it
     };
-    let mut thr = smp.weight * reflectance;
-    let dir = crate::brdf::reflect(-smp.dir, first.normal);
+    let mut thr = smp.weight * w;
     let next = Ray::new(offset_origin(first.position, first.normal, dir, eps), dir);
-    let Some((y, last)) = follow_mirrors(scene, next, &mut thr) else {
+    let Some((y, last)) = follow_specular_from(scene, next, &mut thr, radiance, chain, 1) else {
         return (Vec3::ZERO, 1);
     };
     let my = scene.material(y.material);

@@ -29,7 +29,7 @@
 //! Interleaved sampling splits every pass into `n²` subsets to divide the VPLs per pixel; with
 //! a tree the cost is already sublinear in the VPLs, and `n²` subset trees would cost `n²`
 //! cuts, so its [`Capabilities`] say no and [`super::fit`] renders with interleave 1. Mirror
-//! scenes (camera chains, via-mirror rays) are refused by [`TreeGather::prepare`]: use the
+//! and glass scenes (camera chains, via-mirror rays) are refused by [`TreeGather::prepare`]: use the
 //! brute-force gatherer.
 
 use super::accumulation::RowStats;
@@ -151,10 +151,11 @@ impl Gatherer for TreeGather {
     /// compensation are not sums over VPLs: the part holding a pass's first shaded VPL adds
     /// them (the part at 0 for a pass without any), as the brute-force gathers decide.
     fn prepare(&mut self, job: &Job) -> Result<()> {
-        if job.scene.has_mirror() {
+        if job.scene.has_specular() {
             return Err(Error::Unsupported {
                 gatherer: self.name(),
-                reason: "it has no mirror chains and this scene has a mirror; use --gather brute"
+                reason: "it has no specular chains and this scene has a mirror or glass; use \
+                         --gather brute"
                     .into(),
             });
         }
@@ -331,7 +332,7 @@ impl Shading<'_> {
                 eacc += mat.emission.as_dvec3();
             }
             let brdf = mat.brdf();
-            if (brdf.diffuse == Vec3::ZERO && !brdf.is_glossy()) || brdf.is_mirror() {
+            if (brdf.diffuse == Vec3::ZERO && !brdf.is_glossy()) || brdf.is_specular() {
                 continue;
             }
             let wo = -ray.dir.normalize();

@@ -2,7 +2,7 @@
 //!
 //! A [`Gatherer`] turns a scene, a [`VplSet`], the [`GatherSettings`], a VPL range and a
 //! progress sink into an [`Accumulation`]. Three implement it: [`LambertianGather`] (the CPU
-//! fast path), [`GeneralGather`] (CPU, glossy and mirror materials) and
+//! fast path), [`GeneralGather`] (CPU, glossy, mirror and glass materials) and
 //! [`crate::gpu_gather::GpuGather`] (wgpu).
 //! [`TreeGather`] (lightcuts and stochastic lightcuts over a light tree) is the many-light one.
 //! Each states its [`Capabilities`]; [`fit`] is the one place that matches them against a scene
@@ -89,7 +89,7 @@ pub type Progress<'a> = &'a (dyn Fn(u64) + Sync);
 pub enum Materials {
     /// Lambertian (diffuse) surfaces only.
     Lambertian,
-    /// Lambertian, glossy and ideal-mirror surfaces.
+    /// Lambertian, glossy, ideal-mirror and glass surfaces.
     All,
 }
 
@@ -176,9 +176,10 @@ pub fn fit(gatherer: &dyn Gatherer, scene: &Scene, s: &GatherSettings) -> Result
         gatherer: name,
         reason: format!("{what}; {instead}"),
     };
-    if caps.materials == Materials::Lambertian && (scene.has_glossy() || scene.has_mirror()) {
+    if caps.materials == Materials::Lambertian && (scene.has_glossy() || scene.has_specular()) {
         return Err(refuse(
-            "it shades Lambertian surfaces only and this scene has glossy or mirror materials",
+            "it shades Lambertian surfaces only and this scene has glossy, mirror or glass \
+             materials",
             "use the CPU backend",
         ));
     }
@@ -236,9 +237,9 @@ pub fn run(
 }
 
 /// The CPU gatherer `scene` needs: [`LambertianGather`] for a Lambertian scene, else
-/// [`GeneralGather`] (with the mirror chains only if the scene has a mirror).
+/// [`GeneralGather`] (with the specular chains only if the scene has a mirror or glass).
 pub fn cpu_for(scene: &Scene) -> Box<dyn Gatherer + Send> {
-    if scene.has_glossy() || scene.has_mirror() {
+    if scene.has_glossy() || scene.has_specular() {
         Box::new(GeneralGather::for_scene(scene))
     } else {
         Box::new(LambertianGather)
@@ -246,7 +247,7 @@ pub fn cpu_for(scene: &Scene) -> Box<dyn Gatherer + Send> {
 }
 
 /// Gathers on the CPU with the gatherer `scene` needs ([`cpu_for`]), its settings [`fit`]
-/// (a glossy or mirror scene runs without interleaving).
+/// (a glossy, mirror or glass scene runs without interleaving).
 ///
 /// ```
 /// use radiosity::{RenderConfig, WalkSettings, cornell_box, gather, walk};

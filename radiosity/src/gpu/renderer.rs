@@ -35,7 +35,7 @@ impl fmt::Debug for GpuRenderer {
     }
 }
 
-/// Refuses what the GPU gather does not do: bias compensation, glossy or mirror materials,
+/// Refuses what the GPU gather does not do: bias compensation, glossy, mirror or glass materials,
 /// per-pixel stratified anti-aliasing.
 fn check_supported(scene: &Scene, s: &GatherSettings) -> Result<()> {
     if s.compensate {
@@ -44,11 +44,11 @@ fn check_supported(scene: &Scene, s: &GatherSettings) -> Result<()> {
             reason: "the GPU backend has no bias compensation (it is CPU-only); turn it off".into(),
         });
     }
-    if scene.has_glossy() || scene.has_mirror() {
+    if scene.has_glossy() || scene.has_specular() {
         return Err(Error::InvalidSetting {
             name: "backend",
-            reason: "the GPU backend shades Lambertian surfaces only; this scene has glossy \
-                     or mirror materials (use the CPU backend)"
+            reason: "the GPU backend shades Lambertian surfaces only; this scene has glossy, \
+                     mirror or glass materials (use the CPU backend)"
                 .into(),
         });
     }
