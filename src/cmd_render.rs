@@ -539,6 +539,7 @@ pub fn run_render(a: RenderArgs) -> Result<()> {
     let mut record = RenderRecord {
         command: "render",
         settings: &settings,
+        triangles: scene.triangle_count(),
         vpl_count: r.vpl_count,
         depth_counts: &r.depth_counts,
         vpl_range: r.range.as_ref().map(|r| [r.start, r.end]),

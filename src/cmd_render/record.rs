@@ -80,6 +80,7 @@ impl From<&radiosity::cull::CullReport> for CullRecord {
 pub(super) struct RenderRecord<'a> {
     pub(super) command: &'static str,
     pub(super) settings: &'a SettingsRecord,
+    pub(super) triangles: usize,
     pub(super) vpl_count: usize,
     pub(super) depth_counts: &'a [u64],
     pub(super) vpl_range: Option<[usize; 2]>,
