@@ -1,7 +1,8 @@
 //! The default clamp follows the scene's local scale: in a long tunnel (diagonal 30 times its
 //! cross-section) the classic bound `10/D²` removes nearly all of the VPL light and leaves it
-//! to the noisy compensation paths; the default raises the bound until a pilot estimates the
-//! removed share at 10 %, which keeps the image's mean and cuts its noise.
+//! to the noisy compensation paths; the default raises the bound where a pilot estimates the
+//! removed share above 10 % (to an estimated 7 %), which keeps the image's mean and cuts its
+//! noise.
 
 mod common;
 use common::{ir, s, scratch};

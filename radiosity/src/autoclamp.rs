@@ -16,7 +16,7 @@
 //! next to a pilot point has an unbounded `G`), so the estimate is the median of the ratios
 //! of nine interleaved sub-grids of points (median of means), which one such pair cannot
 //! move. The requested bound is kept if its estimated share is within the limit, else raised
-//! to the smallest bound whose estimated share is the limit.
+//! to the smallest bound whose estimated share is [`RAISE_MARGIN`] times the limit.
 //! The pilot reads only the scene, the camera and the whole VPL set, so every part of a
 //! render split by VPL range resolves the same bound and the parts still merge exactly.
 //!
@@ -32,6 +32,12 @@ use rayon::prelude::*;
 
 /// The default limit on the share of the VPL light the clamp may remove.
 pub const DEFAULT_CLAMP_SHARE: f64 = 0.10;
+
+/// Where the bound is raised, the share it aims at, as a fraction of the limit: the pilot's
+/// estimate and the gather's share differ by up to a third seed to seed (tunnel of
+/// `tests/clamp_cli.rs`: 8.8–13.6 % removed for an estimate of 10 %), so aiming below the
+/// limit keeps the share that is removed within it.
+pub const RAISE_MARGIN: f64 = 0.7;
 
 /// Side of the pilot's grid of image points (a multiple of 3: see [`GROUPS`]).
 const PILOT_GRID: usize = 33;
@@ -49,7 +55,8 @@ pub struct ClampChoice {
     pub requested: f32,
     /// The pilot's estimate of the share of the VPL light the requested bound removes.
     pub requested_share: f64,
-    /// The pilot's estimate of the share the chosen bound removes (≤ the limit).
+    /// The pilot's estimate of the share the chosen bound removes (≤ the limit; where the
+    /// bound was raised, [`RAISE_MARGIN`] times it).
     pub share: f64,
     /// Visible, facing VPL–point pairs the estimate rests on.
     pub pairs: usize,
@@ -62,9 +69,10 @@ impl ClampChoice {
     }
 }
 
-/// The clamp bound (in units of `1/D²`) at least `clamp`, raised where needed so that the
-/// pilot estimate of the share of the VPL light it removes is at most `limit`, for an image
-/// of `width × height` seen through the scene's camera.
+/// The clamp bound (in units of `1/D²`) at least `clamp`, raised where the pilot estimates
+/// that it removes more than `limit` of the VPL light — to the bound estimated to remove
+/// [`RAISE_MARGIN`]` · limit` — for an image of `width × height` seen through the scene's
+/// camera.
 ///
 /// ```
 /// use radiosity::{autoclamp::limit_clamp_share, cornell_box, walk, RenderConfig};
@@ -73,7 +81,7 @@ impl ClampChoice {
 /// cfg.walk.paths = 256;
 /// let vpls = walk(&scene, &cfg)?;
 /// let c = limit_clamp_share(&scene, &vpls, 64, 64, 10.0, 0.01)?;
-/// assert!(c.clamp >= 10.0 && c.share <= 0.01 + 1e-9);
+/// assert!(c.clamp >= 10.0 && c.share <= 0.01);
 /// // A looser limit never asks for a larger bound.
 /// let loose = limit_clamp_share(&scene, &vpls, 64, 64, 10.0, 0.5)?;
 /// assert!(loose.clamp <= c.clamp);
@@ -114,7 +122,7 @@ pub fn limit_clamp_share(
     if requested_share <= limit {
         return Ok(choice);
     }
-    let b = bound_for_share(&groups, requested, limit);
+    let b = bound_for_share(&groups, requested, RAISE_MARGIN * limit);
     // Round up in f32 so that the bound the gather uses is no tighter than the one found.
     let units = (b / unit) as f32;
     choice.clamp = if f64::from(units) * unit < b {
