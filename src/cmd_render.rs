@@ -36,7 +36,7 @@ pub enum Backend {
     /// Multi-threaded CPU renderer (rayon).
     Cpu,
     /// wgpu: a shadow-mapped render pass per group of VPLs, accumulated in f32 and folded
-    /// into f64 (a real GPU, else lavapipe, else GL). Lambertian scenes; no bias compensation.
+    /// into f64 (a real GPU, else lavapipe, else GL). Lambertian scenes; the bias compensation runs on the CPU meanwhile.
     Gpu,
 }
 
@@ -52,7 +52,9 @@ impl Backend {
     fn gatherer(self, scene: &Scene) -> Result<Box<dyn Gatherer + Send>> {
         Ok(match self {
             Backend::Cpu => gather::cpu_for(scene),
-            Backend::Gpu => Box::new(radiosity::gpu_gather::GpuGather::new(Default::default())?),
+            Backend::Gpu => Box::new(radiosity::gpu_compensated::GpuCompensatedGather::new(
+                radiosity::gpu_gather::GpuGather::new(Default::default())?,
+            )),
         })
     }
 }
@@ -565,6 +567,7 @@ pub fn run_render(a: RenderArgs) -> Result<()> {
         target: target_record,
         cull: r.cull_report.as_ref().map(CullRecord::from),
         lightcuts: method::TreeRecord::of(&a.method, r.gatherer.as_ref(), &acc),
+        gather_parts_s: r.gatherer.part_times().into_iter().collect(),
         compare: None,
     };
     let out = match dest {

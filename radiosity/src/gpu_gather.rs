@@ -1,6 +1,6 @@
 //! The GPU gatherer: [`crate::gpu::GpuRenderer`] (shadow-mapped hemicubes, additive passes)
 //! behind the [`Gatherer`] interface. Lambertian scenes, whole-image sub-pixel offsets,
-//! interleaving; no bias compensation.
+//! interleaving; no bias compensation (see [`crate::gpu_compensated`] for it).
 //!
 //! It lives beside the `gpu` module rather than in `gather`, because the GPU code itself
 //! builds on `gather` (its settings, accumulation and pass slicing): `gather` knows no

@@ -48,6 +48,7 @@ mod error;
 pub mod gather;
 pub mod geometry;
 pub mod gpu;
+pub mod gpu_compensated;
 pub mod gpu_gather;
 mod hash;
 pub mod image;

@@ -100,6 +100,9 @@ pub(super) struct RenderRecord<'a> {
     pub(super) cull: Option<CullRecord>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub(super) lightcuts: Option<super::method::TreeRecord>,
+    /// Seconds of a gather's concurrent parts (the GPU gather and the CPU compensation).
+    #[serde(skip_serializing_if = "std::collections::BTreeMap::is_empty")]
+    pub(super) gather_parts_s: std::collections::BTreeMap<&'static str, f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub(super) compare: Option<Value>,
 }

@@ -50,8 +50,28 @@ impl Gatherer for LambertianGather {
     }
 
     fn gather(&mut self, job: &Job, progress: Progress) -> Result<Accumulation> {
-        gather(job, progress)
+        gather(job, progress, Terms::All)
     }
+}
+
+/// What a Lambertian gather adds up.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Terms {
+    /// The VPL sums, the emission seen directly and the compensation.
+    All,
+    /// Only the Kollig–Keller compensation, for a gatherer that sums the VPLs elsewhere (the
+    /// GPU): the same camera rays, subsets and filter as [`Terms::All`], so that the two
+    /// parts add up to the whole.
+    Compensation,
+}
+
+/// The Kollig–Keller compensation of the clamp alone, as [`LambertianGather`] computes it
+/// (same camera rays, interleaving subsets and filter): the accumulation holds the
+/// compensation in `vpl_sum`, no emission and no kept or clamped energy, so that it adds to
+/// an uncompensated gather of the same VPLs and settings. Shadow rays are those of the
+/// compensation paths.
+pub(crate) fn gather_compensation(job: &Job, progress: Progress) -> Result<Accumulation> {
+    gather(job, progress, Terms::Compensation)
 }
 
 /// Per pass and interleaving subset: the VPLs of the range, and whether this part of a
@@ -114,11 +134,12 @@ struct Shading<'a> {
     eps: f32,
     plane_tol: f32,
     passes: usize,
+    terms: Terms,
 }
 
 /// Gathers the VPLs into an image. Deterministic: every pixel is computed independently in a
 /// fixed order, so the result does not depend on the thread count.
-fn gather(job: &Job, progress: Progress) -> Result<Accumulation> {
+fn gather(job: &Job, progress: Progress, terms: Terms) -> Result<Accumulation> {
     let (scene, s) = (job.scene, job.settings);
     let diag = scene.bounds().diagonal();
     let ctx = Shading {
@@ -131,6 +152,7 @@ fn gather(job: &Job, progress: Progress) -> Result<Accumulation> {
         eps: scene.ray_epsilon(),
         plane_tol: 1e-3 * diag,
         passes: s.passes as usize,
+        terms,
     };
     let il = s.interleave as usize;
     let w = s.width;
@@ -210,7 +232,7 @@ impl Shading<'_> {
         for (k, (pass, hit)) in self.subsets.slices.iter().zip(hits.iter()).enumerate() {
             let Some(hit) = hit else { continue };
             let mat = scene.material(hit.material);
-            if hit.front_face {
+            if hit.front_face && self.terms == Terms::All {
                 eacc += mat.emission.as_dvec3();
             }
             asum += mat.reflectance;
@@ -223,8 +245,12 @@ impl Shading<'_> {
                 if slice.is_empty() && !(compensating && owns) {
                     continue;
                 }
-                let (acc, removed, nrays) =
-                    gather_point(scene, hit.position, hit.normal, slice, self.bound, self.eps);
+                let (acc, removed, nrays) = match self.terms {
+                    Terms::All => {
+                        gather_point(scene, hit.position, hit.normal, slice, self.bound, self.eps)
+                    }
+                    Terms::Compensation => (Vec3::ZERO, Vec3::ZERO, 0),
+                };
                 st.3 += nrays;
                 // Lambertian BRDF ρ/π at x, VPL radiant intensity power·cos/π.
                 let mut c = (acc * f).as_dvec3() * scale;

@@ -67,6 +67,7 @@ pub use accumulation::{Accumulation, PartSettings};
 pub use general::{GeneralGather, ShadeOptions};
 pub(crate) use interleave::InterleaveGeometry;
 pub use lambertian::LambertianGather;
+pub(crate) use lambertian::gather_compensation;
 pub use lightcuts::{DEFAULT_STOCHASTIC_SAMPLES, TreeGather, TreeMethod, TreeStats};
 pub(crate) use offsets::pass_offsets;
 pub use passes::{PassSlicing, pass_of};
@@ -149,6 +150,12 @@ pub trait Gatherer {
     /// gatherer without a tree.
     fn tree_stats(&self) -> Option<TreeStats> {
         None
+    }
+
+    /// Seconds the last gather spent in each of its concurrent parts (a GPU gather and a
+    /// CPU compensation, …), for the record; empty for a gatherer of one part.
+    fn part_times(&self) -> Vec<(&'static str, f64)> {
+        Vec::new()
     }
 
     /// Gathers `job.range` of the VPLs; calls `progress` as image rows finish.

@@ -1,0 +1,115 @@
+//! The GPU gather with the clamp's bias compensation: the GPU sums the VPLs (shadow maps,
+//! [`GpuGather`]) while the CPU computes the Kollig–Keller compensation of the same pixels
+//! concurrently ([`crate::gather::LambertianGather`]'s camera rays, interleaving subsets and
+//! filter, without its VPL sums), and the two accumulations are added.
+//!
+//! The compensation adds back the light the clamp removed: `∫ f·L·(G − min(G, b))`, by short
+//! cosine-sampled paths from each camera hit that recurse only where the clamp acts. Both
+//! parts are linear in the pixel sums and use the same sub-pixel offsets, subsets and
+//! geometry-aware filter weights, so their sum is the compensated render; the compensation's
+//! rays need a ray tracer, which the CPU has, while the VPL sum is what the GPU's rasteriser
+//! does best. On a real GPU the two overlap; on a software rasteriser (lavapipe) they compete
+//! for the same cores, and [`Gatherer::part_times`] tells how long each took.
+
+use crate::error::Result;
+use crate::gather::{
+    Accumulation, Capabilities, GatherSettings, Gatherer, Job, PartSettings, Progress,
+    gather_compensation,
+};
+use crate::gpu_gather::GpuGather;
+use std::time::Instant;
+
+/// [`GpuGather`] plus the CPU's bias compensation, run concurrently.
+///
+/// ```no_run
+/// use radiosity::gather;
+/// use radiosity::gpu_compensated::GpuCompensatedGather;
+/// use radiosity::gpu_gather::GpuGather;
+/// use radiosity::{RenderConfig, cornell_box, walk};
+/// let scene = cornell_box()?;
+/// let cfg = RenderConfig::default(); // compensation on
+/// let vpls = walk(&scene, &cfg)?;
+/// let mut g = GpuCompensatedGather::new(GpuGather::new(Default::default())?);
+/// let acc = gather::run(&mut g, &scene, &vpls, &cfg.gather, &|_| {})?;
+/// assert!(acc.compensated_fraction() > 0.9);
+/// # Ok::<(), radiosity::Error>(())
+/// ```
+pub struct GpuCompensatedGather {
+    /// The GPU part.
+    pub gpu: GpuGather,
+    /// Seconds of the last gather: GPU part, CPU compensation, both together (wall).
+    times: Option<(f64, f64, f64)>,
+}
+
+impl GpuCompensatedGather {
+    /// Wraps a GPU gatherer.
+    pub fn new(gpu: GpuGather) -> Self {
+        Self { gpu, times: None }
+    }
+}
+
+impl Gatherer for GpuCompensatedGather {
+    fn name(&self) -> &'static str {
+        "gpu"
+    }
+
+    fn capabilities(&self) -> Capabilities {
+        Capabilities {
+            compensation: true,
+            ..self.gpu.capabilities()
+        }
+    }
+
+    fn device(&self) -> Option<String> {
+        self.gpu.device()
+    }
+
+    fn part_times(&self) -> Vec<(&'static str, f64)> {
+        self.times.map_or_else(Vec::new, |(g, c, w)| {
+            vec![("gpu_gather", g), ("cpu_compensation", c), ("both", w)]
+        })
+    }
+
+    fn gather(&mut self, job: &Job, progress: Progress) -> Result<Accumulation> {
+        let compensating = job.settings.compensate && job.settings.clamp.is_some();
+        let gpu_settings = GatherSettings {
+            compensate: false,
+            ..job.settings.clone()
+        };
+        let gpu_job = Job {
+            settings: &gpu_settings,
+            ..job.clone()
+        };
+        let gpu = &mut self.gpu;
+        let t0 = Instant::now();
+        let ((vpls, t_gpu), comp) = rayon::join(
+            || {
+                let t = Instant::now();
+                (gpu.gather(&gpu_job, progress), t.elapsed().as_secs_f64())
+            },
+            || {
+                compensating.then(|| {
+                    let t = Instant::now();
+                    (gather_compensation(job, &|_| {}), t.elapsed().as_secs_f64())
+                })
+            },
+        );
+        let wall = t0.elapsed().as_secs_f64();
+        let mut acc = vpls?;
+        let t_comp = match comp {
+            Some((c, t)) => {
+                let c = c?;
+                for (a, b) in acc.vpl_sum.iter_mut().zip(&c.vpl_sum) {
+                    *a += *b;
+                }
+                acc.compensated_energy += c.compensated_energy;
+                acc.shadow_rays += c.shadow_rays;
+                t
+            }
+            None => 0.0,
+        };
+        acc.settings = Some(PartSettings::of(job.settings));
+        self.times = Some((t_gpu, t_comp, wall));
+        Ok(acc)
+    }
+}
