@@ -218,6 +218,7 @@ impl RenderDefaults {
             spp: self.spp.unwrap_or(d.spp),
             seed: self.seed.unwrap_or(d.seed),
             max_bounces: d.max_bounces,
+            mirror_nee: d.mirror_nee,
         }
     }
 

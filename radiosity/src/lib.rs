@@ -59,6 +59,7 @@ pub mod material;
 pub mod memory;
 pub mod metrics;
 pub mod mirror;
+pub mod mirror_nee;
 mod objscan;
 mod occluders;
 pub mod reference;

@@ -12,14 +12,20 @@
 //! importance-sample it ([`crate::brdf::Brdf::sample`]) for the continuation; mirror
 //! reflections and glass interfaces (reflected or refracted by the Fresnel probability, the
 //! path's radiance throughput × tint/η² per refraction, [`crate::dielectric`]) are followed
-//! without counting as bounces. After [`RR_START`] bounces a path survives with probability equal to
+//! without counting as bounces. Light from a luminaire via one planar mirror (a caustic path
+//! that cosine sampling finds only by chance) is also sampled directly at Lambertian vertices
+//! through the luminaires' virtual images ([`crate::mirror_nee`]), and the continuation that
+//! reaches a luminaire after exactly that one mirror is weighted by the balance heuristic
+//! (Veach 1997) against it. After [`RR_START`] bounces a path survives with probability equal to
 //! its largest weight channel (at most 0.95) and is reweighted, which keeps it unbiased.
 
+use crate::brdf::Specular;
 use crate::camera::check_resolution;
 use crate::error::{Error, Result};
 use crate::geometry::{Frame, Ray, offset_origin};
 use crate::hash::hash3;
 use crate::image::Image;
+use crate::mirror_nee::MirrorImages;
 use crate::scene::Scene;
 use glam::{DVec3, Vec2, Vec3};
 use rand::rngs::SmallRng;
@@ -47,6 +53,11 @@ pub struct ReferenceSettings {
     /// Largest number of bounces after the camera hit (`None`: unbounded, the unbiased
     /// estimate). `Some(0)` is direct light only; it matches `ir render --bounces B`.
     pub max_bounces: Option<u32>,
+    /// Next-event estimation through one planar mirror as well ([`crate::mirror_nee`]): the
+    /// luminaires' virtual images in every ideal-mirror triangle are sampled at Lambertian
+    /// vertices and combined with the continuation rays by the balance heuristic. `false`
+    /// leaves that light to the continuation rays alone (the same expectation, far noisier).
+    pub mirror_nee: bool,
 }
 
 impl Default for ReferenceSettings {
@@ -57,6 +68,7 @@ impl Default for ReferenceSettings {
             spp: 256,
             seed: 0,
             max_bounces: None,
+            mirror_nee: true,
         }
     }
 }
@@ -87,6 +99,11 @@ pub fn path_trace(
     }
     let frame = scene.camera().frame(s.width, s.height)?;
     let w = s.width;
+    let mirrors = if s.mirror_nee {
+        MirrorImages::new(scene)
+    } else {
+        MirrorImages::default()
+    };
     let mut mean = vec![Vec3::ZERO; w * s.height];
     let mut var = vec![Vec3::ZERO; w * s.height];
     mean.par_chunks_mut(w)
@@ -104,6 +121,7 @@ pub fn path_trace(
                         scene,
                         frame.ray(col as f32 + ox, row as f32 + oy),
                         s.max_bounces,
+                        &mirrors,
                         &mut rng,
                     )
                     .as_dvec3();
@@ -137,8 +155,15 @@ pub fn path_trace(
 }
 
 /// One path-traced radiance sample along a camera ray, with at most `max_bounces` bounces
-/// after the camera hit (`None`: unbounded).
-pub fn radiance(scene: &Scene, mut ray: Ray, max_bounces: Option<u32>, rng: &mut SmallRng) -> Vec3 {
+/// after the camera hit (`None`: unbounded), sampling the luminaires' images in `mirrors`
+/// (empty: none; see [`MirrorImages::new`]).
+pub fn radiance(
+    scene: &Scene,
+    mut ray: Ray,
+    max_bounces: Option<u32>,
+    mirrors: &MirrorImages,
+    rng: &mut SmallRng,
+) -> Vec3 {
     let last = max_bounces.map_or(MAX_DEPTH, |b| b.min(MAX_DEPTH - 1) + 1);
     let eps = scene.ray_epsilon();
     let mut l = Vec3::ZERO;
@@ -149,13 +174,38 @@ pub fn radiance(scene: &Scene, mut ray: Ray, max_bounces: Option<u32>, rng: &mut
     let mut count_emission = true;
     let mut mirror_run = 0u32;
     let mut depth = 0u32;
+    // A continuation from a Lambertian vertex whose one-mirror light was also sampled through
+    // the mirror images: its MIS weight if it reaches a luminaire after exactly one mirror.
+    let mut via: Option<Via> = None;
     while depth < last {
         let Some(hit) = scene.intersect(&ray, f32::INFINITY) else {
             break;
         };
         let mat = scene.material(hit.material);
+        let dist = hit.t * ray.dir.length();
+        let mut w_emission = 1.0;
+        match via.take() {
+            Some(v) if v.mirrored => {
+                let cos_light = -ray.dir.normalize().dot(hit.normal);
+                w_emission = MirrorImages::continuation_weight(
+                    scene,
+                    hit.triangle,
+                    v.cos_x,
+                    cos_light,
+                    v.unfolded + dist,
+                );
+            }
+            Some(v) if matches!(mat.specular, Specular::Mirror { .. }) => {
+                via = Some(Via {
+                    cos_x: v.cos_x,
+                    unfolded: dist,
+                    mirrored: true,
+                });
+            }
+            _ => {}
+        }
         if count_emission && hit.front_face {
-            l += beta * mat.emission;
+            l += beta * mat.emission * w_emission;
         }
         let brdf = mat.brdf();
         if !brdf.is_lambertian() {
@@ -198,6 +248,11 @@ pub fn radiance(scene: &Scene, mut ray: Ray, max_bounces: Option<u32>, rng: &mut
         if let Some((_, le, g_pdf)) = next_event(scene, x, n, rng) {
             l += beta * rho / PI * le * g_pdf;
         }
+        // ... and through each planar mirror, where the continuation could still count it.
+        let through_mirrors = !mirrors.is_empty() && depth + 1 < last;
+        if through_mirrors {
+            l += beta * rho / PI * mirrors.sample(scene, x, n, true, rng);
+        }
         // Continue with a cosine-weighted direction: weight × ρ.
         beta *= rho;
         if depth + 1 >= RR_START {
@@ -209,10 +264,29 @@ pub fn radiance(scene: &Scene, mut ray: Ray, max_bounces: Option<u32>, rng: &mut
         }
         let u = Vec2::new(rng.random(), rng.random());
         let dir = Frame::from_normal(n).to_world(sampling::warp::cosine_hemisphere_f32(u));
+        if through_mirrors {
+            via = Some(Via {
+                cos_x: n.dot(dir),
+                unfolded: 0.0,
+                mirrored: false,
+            });
+        }
         ray = Ray::new(offset_origin(x, n, dir, eps), dir);
         depth += 1;
     }
     l
+}
+
+/// The state of a cosine-sampled continuation from a Lambertian vertex whose light via one
+/// mirror was also sampled through the mirror images ([`crate::mirror_nee`]).
+#[derive(Clone, Copy, Debug)]
+struct Via {
+    /// Cosine at the vertex (its direction's pdf is `cos_x / π`).
+    cos_x: f32,
+    /// Distance travelled to the mirror.
+    unfolded: f32,
+    /// Whether the first hit was a mirror (then the next hit, if a luminaire, is weighted).
+    mirrored: bool,
 }
 
 /// One light point sampled by area for next-event estimation at `x` (unit normal `n`): the

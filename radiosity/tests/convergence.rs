@@ -25,6 +25,7 @@ fn unclamped_ir_converges_to_the_path_traced_reference() {
             spp: 4096,
             seed: 11,
             max_bounces: None,
+            mirror_nee: true,
         },
         &|_| {},
     )

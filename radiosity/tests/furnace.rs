@@ -19,6 +19,7 @@ fn path_tracer_furnace() {
         spp: 256,
         seed: 1,
         max_bounces: None,
+        mirror_nee: true,
     };
     let r = path_trace(&scene, &s, &|_| {}).unwrap();
     let expect = f64::from(le / (1.0 - rho));

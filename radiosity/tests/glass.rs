@@ -276,6 +276,7 @@ fn glass_furnace_conserves_energy() {
             spp: 512,
             seed: 4,
             max_bounces: None,
+            mirror_nee: true,
         },
         &|_| {},
     )
@@ -342,6 +343,7 @@ fn glass_box_agrees_with_path_tracer() {
             spp: 4096,
             seed: 9,
             max_bounces: None,
+            mirror_nee: true,
         },
         &|_| {},
     )

@@ -73,6 +73,7 @@ fn compare_with_reference(name: &str, compensate: bool) -> Vec<(String, f64, f64
             spp: 4096,
             seed: 9,
             max_bounces: None,
+            mirror_nee: true,
         },
         &|_| {},
     )
@@ -171,6 +172,7 @@ fn uncompensated_bias_is_the_clamped_energy_the_render_reports() {
                 spp: 2048,
                 seed: 77,
                 max_bounces: None,
+                mirror_nee: true,
             },
             &|_| {},
         )
@@ -348,6 +350,7 @@ fn path_tracer_sees_the_luminaire_in_the_mirror() {
         spp: 64,
         seed: 1,
         max_bounces: None,
+        mirror_nee: true,
     };
     let tall = region(&mirror, 8, "tall_block");
     assert!(tall.iter().any(|&b| b));

@@ -69,6 +69,7 @@ fn default_pipeline_agrees_with_the_path_tracer_on_every_surface() {
             spp: 2048,
             seed: 4242,
             max_bounces: None,
+            mirror_nee: true,
         },
         &|_| {},
     )

@@ -513,6 +513,7 @@ fn the_path_tracer_does_not_depend_on_the_thread_count() {
         spp: 8,
         seed: 5,
         max_bounces: None,
+        mirror_nee: true,
     };
     let run = |t: usize| {
         rayon::ThreadPoolBuilder::new()

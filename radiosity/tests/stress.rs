@@ -413,6 +413,7 @@ fn one_pixel_images_render_and_see_the_centre_ray() {
             spp: 16,
             seed: 3,
             max_bounces: None,
+            mirror_nee: true,
         },
         &|_| {},
     )
