@@ -92,12 +92,25 @@ pub fn follow_specular(
 /// made the first bounce itself continues the same chain of decisions).
 pub(crate) fn follow_specular_from(
     scene: &Scene,
-    mut ray: Ray,
+    ray: Ray,
     throughput: &mut Vec3,
     transport: Transport,
     key: u64,
     done: u32,
 ) -> Option<(SurfaceHit, Ray)> {
+    follow_specular_counted(scene, ray, throughput, transport, key, done).map(|(h, r, _)| (h, r))
+}
+
+/// [`follow_specular_from`], also returning how many specular bounces the whole chain made
+/// (the `done` ones included).
+pub(crate) fn follow_specular_counted(
+    scene: &Scene,
+    mut ray: Ray,
+    throughput: &mut Vec3,
+    transport: Transport,
+    key: u64,
+    done: u32,
+) -> Option<(SurfaceHit, Ray, u32)> {
     let eps = scene.ray_epsilon();
     for step in done..=MAX_MIRROR_CHAIN {
         let hit = scene.intersect(&ray, f32::INFINITY)?;
@@ -108,7 +121,7 @@ pub(crate) fn follow_specular_from(
             0.0
         };
         let Some((dir, weight)) = specular_bounce(specular, &hit, ray.dir, u, transport) else {
-            return Some((hit, ray));
+            return Some((hit, ray, step));
         };
         *throughput *= weight;
         ray = Ray::new(offset_origin(hit.position, hit.normal, dir, eps), dir);

@@ -112,6 +112,40 @@ impl MirrorImages {
         sum
     }
 
+    /// The light of point lights on the luminaires (the Instant Radiosity walk's depth-0
+    /// VPLs: `(position, normal, power)`, radiant intensity `power/π · cosθ`) reaching `x`
+    /// (unit normal `n`, BRDF `brdf` towards `wo`) via one mirror: each light's image in each
+    /// mirror is a virtual VPL, `f_x · ρ_mirror · power/π · min(G, bound)` with the unfolded
+    /// `G` and visibility through the reflection point. Returns the clamped sum, the light
+    /// the clamp removed and the shadow rays of the connections that passed the geometric tests
+    /// and were found unoccluded (two each).
+    #[allow(clippy::too_many_arguments)]
+    pub fn point_lights(
+        &self,
+        scene: &Scene,
+        x: Vec3,
+        n: Vec3,
+        wo: Vec3,
+        brdf: &crate::brdf::Brdf,
+        lights: &[(Vec3, Vec3, Vec3)],
+        bound: f32,
+    ) -> (Vec3, Vec3, u64) {
+        let (mut acc, mut removed, mut rays) = (Vec3::ZERO, Vec3::ZERO, 0u64);
+        for m in &self.mirrors {
+            for &(y, ny, power) in lights {
+                let Some(c) = m.connect(scene, x, n, y, ny) else {
+                    continue;
+                };
+                rays += 2;
+                let e = brdf.eval(n, c.dir, wo) * m.reflectance * power * (1.0 / PI);
+                let gc = c.g.min(bound);
+                acc += e * gc;
+                removed += e * (c.g - gc);
+            }
+        }
+        (acc, removed, rays)
+    }
+
     /// The balance-heuristic weight of a cosine-sampled continuation from a Lambertian point
     /// that reflected once off a planar mirror and hit the front of luminaire triangle
     /// `light`: `pdf_bsdf / (pdf_bsdf + pdf_image)`, with `cos_x` the cosine at the point,
@@ -139,6 +173,8 @@ impl MirrorImages {
 
 /// A valid connection `x → p → y` through one mirror (unfolded quantities).
 struct Connection {
+    /// Unit direction from `x` towards the reflection point.
+    dir: Vec3,
     /// `G = cosθ_x cosθ_y / r²`.
     g: f32,
     /// Squared unfolded distance.
@@ -180,6 +216,7 @@ impl PlanarMirror {
             return None;
         }
         Some(Connection {
+            dir: d / r,
             g: cos_x * cos_light / r2,
             r2,
             cos_x,

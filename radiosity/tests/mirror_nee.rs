@@ -1,7 +1,11 @@
 //! Next-event estimation through planar mirrors (`radiosity::mirror_nee`) in the path tracer:
 //! the same expectation as leaving the mirror-reflected luminaire to the continuation rays,
-//! with far less variance where the luminaire's reflection lights the room.
+//! with far less variance where the luminaire's reflection lights the room; and the general
+//! IR gather's virtual images of the luminaire VPLs against the path tracer.
 
+mod common;
+
+use common::{masked_mean, mean_se, reference_mean_se};
 use glam::Vec3;
 use radiosity::image::Image;
 use radiosity::mirror_nee::MirrorImages;
@@ -142,4 +146,91 @@ fn the_mirror_box_has_mirror_triangles() {
     let scene = radiosity::cornell::cornell_variant("cornell-mirror").unwrap();
     let images = MirrorImages::new(&scene);
     assert!(images.len() >= 10, "{} mirror triangles", images.len());
+}
+
+/// The IR render (general gather, luminaire VPLs' mirror images) of the mirror box.
+fn ir_config(seed: u64, size: usize) -> radiosity::RenderConfig {
+    radiosity::RenderConfig {
+        walk: radiosity::WalkSettings {
+            paths: 1024,
+            max_bounces: None,
+            absorption: None,
+        },
+        // i.i.d. paths: independent seeds give honest error bars.
+        sequence: sampling::SequenceKind::Random,
+        seed,
+        gather: radiosity::GatherSettings {
+            width: size,
+            height: size,
+            passes: 8,
+            aa: radiosity::AntiAliasing::Hammersley,
+            clamp: Some(radiosity::gather::DEFAULT_CLAMP),
+            seed,
+            vpl_range: None,
+            compensate: true,
+            interleave: 1,
+        },
+    }
+}
+
+#[test]
+fn ir_mirror_images_match_the_path_tracer() {
+    let scene = radiosity::cornell::cornell_variant("cornell-mirror").unwrap();
+    let size = 24;
+    let k = 12;
+    let mask = reflection_mask(&scene, size);
+    let mut vals = Vec::new();
+    let mut irs = Vec::new();
+    for seed in 0..k {
+        let (_, acc) = radiosity::render::render(&scene, &ir_config(200 + seed, size)).unwrap();
+        let im = acc.image();
+        vals.push(masked_mean(&im, &mask));
+        irs.push(im);
+    }
+    let r = path_trace(
+        &scene,
+        &ReferenceSettings {
+            width: size,
+            height: size,
+            spp: 2048,
+            seed: 21,
+            max_bounces: None,
+            mirror_nee: true,
+        },
+        &|_| {},
+    )
+    .unwrap();
+    let (ir, se_ir) = mean_se(&vals);
+    let (pt, se_pt) = reference_mean_se(&r, &mask);
+    let se = (se_ir * se_ir + se_pt * se_pt).sqrt();
+    // Per-pixel relative RMSE of one walk over the reflection pixels (speckle shows here).
+    let (mut e2, mut p2) = (0.0f64, 0.0f64);
+    for im in &irs {
+        for ((a, b), &m) in im.pixels.iter().zip(&r.mean.pixels).zip(&mask) {
+            if m {
+                e2 += (mean3(*a) - mean3(*b)).powi(2);
+                p2 += mean3(*b).powi(2);
+            }
+        }
+    }
+    let rmse = (e2 / p2).sqrt();
+    eprintln!(
+        "reflection pixels: IR {ir:.4} ± {se_ir:.4}, PT {pt:.4} ± {se_pt:.4} ({:+.2}σ); \
+         one walk's relative RMSE {:.1}%",
+        (ir - pt) / se,
+        100.0 * rmse
+    );
+    // IR misses the light that needs two mirror detours (luminaire → mirror → floor → mirror
+    // → x), which the path tracer has: measured −5.6 % ± 0.8 % here, and the same with or
+    // without the mirror images (800 walks with the via-mirror rays alone: 0.1289 ± 0.0016,
+    // 48 with the images: 0.1289 ± 0.0004 on a 16² mask), so that bias is bounded, not
+    // tested to zero.
+    let rel = (ir - pt) / pt;
+    assert!(se / pt < 0.03, "test too weak: relative se {}", se / pt);
+    assert!(
+        rel > -0.09 && rel < 4.0 * se / pt,
+        "IR {ir} vs PT {pt} ± {se}: {rel:+.4}"
+    );
+    // Without the images one walk's error here is ~150 % (speckles).
+    assert!(rmse < 0.2, "relative RMSE {rmse}");
 }

@@ -20,6 +20,11 @@
 //!   VPL radiance at `y` towards the chain plus `Le/M`. This is what shows the luminaire and
 //!   its caustics in and through a mirror, and the luminaire and its caustics through glass.
 //!   Light that needs two such specular detours (x ← mirror ← y ← glass ← z) is not counted.
+//! * the luminaire's direct light via one planar mirror is not left to that ray: every
+//!   depth-0 VPL (on a luminaire) of the pass has a virtual image in each ideal-mirror
+//!   triangle, shaded as a VPL with visibility through the reflection point
+//!   ([`crate::mirror_nee`]), and the via-mirror ray drops `Le/M` after exactly one mirror
+//!   bounce. This turns the speckled caustic of the luminaire's reflection into smooth light.
 //!
 //! It does not interleave: its [`Capabilities`] say so, and [`super::fit`] runs it with
 //! `interleave = 1`.
@@ -37,7 +42,8 @@ use crate::geometry::mean3;
 use crate::geometry::{Ray, offset_origin};
 use crate::hash::hash3;
 use crate::hash::keyed_unit2;
-use crate::mirror::{first_unit, follow_specular, follow_specular_from, specular_bounce};
+use crate::mirror::{first_unit, follow_specular, follow_specular_counted, specular_bounce};
+use crate::mirror_nee::MirrorImages;
 use crate::scene::{Scene, SurfaceHit};
 use glam::{DVec3, Vec3};
 use rayon::prelude::*;
@@ -112,7 +118,13 @@ impl Gatherer for GeneralGather {
     }
 
     fn gather(&mut self, job: &Job, progress: Progress) -> Result<Accumulation> {
-        let slices = Slices::new(job);
+        let chains = self.options.specular_chains;
+        let mirrors = if chains {
+            MirrorImages::new(job.scene)
+        } else {
+            MirrorImages::default()
+        };
+        let slices = Slices::new(job, !mirrors.is_empty());
         let s = job.settings;
         let diag = job.scene.bounds().diagonal();
         let ctx = Shading {
@@ -123,7 +135,8 @@ impl Gatherer for GeneralGather {
             slices: &slices,
             bound: s.clamp.map_or(f32::INFINITY, |c| c / (diag * diag)),
             eps: job.scene.ray_epsilon(),
-            chains: self.options.specular_chains,
+            chains,
+            mirrors,
             passes: s.passes as usize,
         };
         let w = s.width;
@@ -161,15 +174,19 @@ struct Slices {
     /// one part of a VPL-range split adds them per pass, the part holding the pass's first
     /// shaded VPL, or the part at 0 for a pass without any.
     owns_emission: Vec<bool>,
+    /// Per pass, the depth-0 VPLs (on the luminaires) as `(position, normal, power)`, whose
+    /// virtual images in the planar mirrors are shaded as VPLs too (empty without mirrors).
+    images: Vec<Vec<(Vec3, Vec3, Vec3)>>,
 }
 
 impl Slices {
-    fn new(job: &Job) -> Self {
+    fn new(job: &Job, mirrors: bool) -> Self {
         let (scene, vpls, range) = (job.scene, job.vpls, &job.range);
         let shaded = |v: &crate::vpl::Vpl| v.power != Vec3::ZERO || v.incident != Vec3::ZERO;
         let m = job.slicing.passes();
         let mut slices: Vec<Vec<ShadeVpl>> = vec![Vec::new(); m];
         let mut owns_emission = vec![range.start == 0; m];
+        let mut images = vec![Vec::new(); m];
         for (k, pass) in job.slicing.iter() {
             if let Some(&first) = pass.iter().find(|&&i| shaded(&vpls.vpls[i as usize])) {
                 owns_emission[k] = range.contains(&(first as usize));
@@ -178,6 +195,9 @@ impl Slices {
                 let v = &vpls.vpls[i as usize];
                 if !range.contains(&(i as usize)) || !shaded(v) {
                     continue;
+                }
+                if mirrors && v.depth == 0 && v.power != Vec3::ZERO {
+                    images[k].push((v.position, v.normal, v.power));
                 }
                 let (lobe_reflectance, lobe_exponent) =
                     match scene.materials().get(v.material as usize) {
@@ -204,6 +224,7 @@ impl Slices {
         Self {
             slices,
             owns_emission,
+            images,
         }
     }
 }
@@ -218,6 +239,8 @@ struct Shading<'a> {
     bound: f32,
     eps: f32,
     chains: bool,
+    /// The planar mirrors, for the luminaire VPLs' virtual images (empty: none).
+    mirrors: MirrorImages,
     passes: usize,
 }
 
@@ -269,9 +292,31 @@ impl Shading<'_> {
                     st.2 += (comp.x + comp.y + comp.z) / 3.0;
                     c += comp;
                 }
+                let images = &self.slices.images[k];
+                if !images.is_empty() {
+                    // Unclamped, as the via-mirror ray's emission term these images replace:
+                    // the clamp's loss would need its own compensation through the mirror.
+                    let (acc, removed, n) = self.mirrors.point_lights(
+                        scene,
+                        hit.position,
+                        hit.normal,
+                        wo,
+                        &brdf,
+                        images,
+                        f32::INFINITY,
+                    );
+                    st.3 += n;
+                    st.0 += f64::from(mean3(thr * acc));
+                    st.1 += f64::from(mean3(thr * removed));
+                    c += (thr * acc).as_dvec3();
+                }
                 vacc += c;
             }
             if self.chains {
+                let owns = Emission {
+                    owns,
+                    one_mirror: self.mirrors.is_empty(),
+                };
                 let (l, n) = via_mirror(scene, &hit, wo, &brdf, slice, bound, eps, m, owns, key);
                 st.3 += n;
                 vacc += (thr * l).as_dvec3();
@@ -281,10 +326,21 @@ impl Shading<'_> {
     }
 }
 
+/// Which emission the via-mirror ray of a pass adds.
+#[derive(Clone, Copy, Debug)]
+struct Emission {
+    /// This part of a VPL-range split adds the pass's emission terms.
+    owns: bool,
+    /// Whether emission reached after exactly one planar-mirror bounce counts (`false` where
+    /// the luminaire VPLs' mirror images already carry that light).
+    one_mirror: bool,
+}
+
 /// Light arriving at the hit via mirrors or through glass: one BRDF-sampled ray; if its first
 /// hit is a mirror or glass, the chain is followed to `y` and `f cos/pdf · w_chain · L(y)`
 /// returned, `w_chain` the chain's radiance throughput and `L(y)` the slice's VPL radiance at
-/// `y` towards the chain plus `Le/M`.
+/// `y` towards the chain plus `Le/M` (left out after a single mirror bounce when the mirror
+/// images of the luminaire VPLs carry it, see [`crate::mirror_nee`]).
 #[allow(clippy::too_many_arguments)]
 fn via_mirror(
     scene: &Scene,
@@ -295,7 +351,7 @@ fn via_mirror(
     bound: f32,
     eps: f32,
     passes: usize,
-    emission: bool,
+    emission: Emission,
     key: [u64; 3],
 ) -> (Vec3, u64) {
     let Some(smp) = brdf.sample(hit.normal, wo, keyed_unit2(key, 0, MIRROR_SALT)) else {
@@ -317,12 +373,14 @@ fn via_mirror(
     };
     let mut thr = smp.weight * w;
     let next = Ray::new(offset_origin(first.position, first.normal, dir, eps), dir);
-    let Some((y, last)) = follow_specular_from(scene, next, &mut thr, radiance, chain, 1) else {
+    let Some((y, last, steps)) = follow_specular_counted(scene, next, &mut thr, radiance, chain, 1)
+    else {
         return (Vec3::ZERO, 1);
     };
     let my = scene.material(y.material);
     let mut ly = Vec3::ZERO;
-    if emission && y.front_face {
+    let single_mirror = steps == 1 && matches!(specular, Specular::Mirror { .. });
+    if emission.owns && y.front_face && (emission.one_mirror || !single_mirror) {
         ly += my.emission / passes as f32;
     }
     let mut rays = 1;
