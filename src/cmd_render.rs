@@ -439,9 +439,20 @@ pub fn run_render(a: RenderArgs) -> Result<()> {
     config.gather.vpl_range = range.clone();
     let (width, height) = (config.gather.width, config.gather.height);
     radiosity::camera::check_resolution(width, height)?;
-    let selection = a.sampling.settings()?;
+    let sampling = a.sampling.settings(config.walk.paths)?;
+    let selection = sampling.selection();
     let plan = WalkPlan::new(&scene, &vpl_sampling::candidate_walk(&config, selection)?)?;
-    let total_vpls = plan.max_vpls();
+    let total_vpls = match sampling.metropolis() {
+        // About as many VPLs per stored path as per walk path (Russian roulette by ρ̄).
+        Some(m) => {
+            let chain = radiosity::WalkSettings {
+                paths: m.chain_length.saturating_add(1),
+                ..config.walk
+            };
+            WalkPlan::new(&scene, &chain)?.max_vpls()
+        }
+        None => plan.max_vpls(),
+    };
     let trees = match a.method.gather {
         GatherMethod::Brute => 0,
         _ => radiosity::lighttree::LightTree::planned_bytes(total_vpls as usize),
@@ -514,6 +525,8 @@ pub fn run_render(a: RenderArgs) -> Result<()> {
         clamp_choice: None,
         selection,
         selection_report: None,
+        metropolis: sampling.metropolis(),
+        metropolis_report: None,
         t_walk: 0.0,
         t_gather: 0.0,
         vpl_count: 0,
@@ -553,7 +566,12 @@ pub fn run_render(a: RenderArgs) -> Result<()> {
         compensated_energy_fraction: acc.compensated_fraction(),
         vpl_sampling: selection
             .zip(r.selection_report)
-            .map(|(s, rep)| vpl_sampling::SamplingRecord::new(&s, &rep)),
+            .map(|(s, rep)| vpl_sampling::SamplingRecord::new(&s, &rep))
+            .or_else(|| {
+                r.metropolis
+                    .zip(r.metropolis_report)
+                    .map(|(m, rep)| vpl_sampling::SamplingRecord::chain(&m, &rep))
+            }),
         clamp_pilot: r
             .clamp_choice
             .zip(r.clamp_limit)

@@ -527,6 +527,67 @@ fn a_bare_obj_box_opening_towards_plus_z_is_seen_through_its_opening() {
 }
 
 #[test]
+fn metropolis_vpl_sampling_records_its_chain_and_refuses_bad_parameters() {
+    let dir = scratch("metropolis");
+    let out = dir.join("m.exr");
+    let base = [
+        "render",
+        "--scene",
+        "two-rooms",
+        "--width",
+        "16",
+        "--height",
+        "16",
+        "--passes",
+        "4",
+        "--paths",
+        "64",
+        "-q",
+        "-o",
+    ];
+    let mut args = base.to_vec();
+    args.extend([
+        s(&out),
+        "--vpl-sampling",
+        "metropolis",
+        "--camera-grid",
+        "8",
+    ]);
+    let r = ir(&args);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let rec: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.with_extension("json")).unwrap())
+            .unwrap();
+    let v = &rec["vpl_sampling"];
+    assert_eq!(v["method"], "metropolis", "{v}");
+    assert_eq!(v["chain_length"], 64, "{v}");
+    assert_eq!(v["camera_grid"], 8, "{v}");
+    assert_eq!(rec["vpl_count"], v["vpls"], "{v}");
+    let acc = v["acceptance_rate"].as_f64().unwrap();
+    assert!(acc > 0.0 && acc <= 1.0, "{v}");
+    assert!(v["normalisation"].as_f64().unwrap() > 0.0, "{v}");
+    for bad in [
+        vec!["--vpl-sampling", "metropolis", "--chain-length", "0"],
+        vec!["--vpl-sampling", "metropolis", "--large-step", "0"],
+        vec!["--vpl-sampling", "metropolis", "--large-step", "1.5"],
+        vec!["--vpl-sampling", "metropolis", "--mutation-size", "0"],
+        vec!["--vpl-sampling", "metropolis", "--mutation-size", "nan"],
+        vec!["--chain-length", "64"],
+        vec!["--vpl-sampling", "bidirectional", "--large-step", "0.5"],
+    ] {
+        let mut args = base.to_vec();
+        args.push(s(&out));
+        args.extend(bad.iter().copied());
+        let r = ir(&args);
+        let err = String::from_utf8_lossy(&r.stderr);
+        assert!(!r.status.success(), "{bad:?} was accepted");
+        assert!(!err.contains("panicked"), "{bad:?}: {err}");
+        assert!(err.trim().lines().count() <= 2, "{bad:?}: {err}");
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
 fn bidirectional_vpl_sampling_records_its_selection_and_refuses_bad_parameters() {
     let dir = scratch("bidirectional");
     let out = dir.join("b.exr");
@@ -572,7 +633,7 @@ fn bidirectional_vpl_sampling_records_its_selection_and_refuses_bad_parameters()
         vec!["--vpl-sampling", "bidirectional", "--uniform-share", "0"],
         vec!["--vpl-sampling", "bidirectional", "--camera-grid", "1000"],
         vec!["--candidates", "4"],
-        vec!["--vpl-sampling", "metropolis"],
+        vec!["--vpl-sampling", "metropolis", "--candidates", "4"],
     ] {
         let mut args = base.to_vec();
         args.push(s(&out));

@@ -58,6 +58,7 @@ pub mod loader;
 pub mod material;
 pub mod memory;
 pub mod metrics;
+pub mod metropolis;
 pub mod mirror;
 mod objscan;
 mod occluders;

@@ -25,7 +25,8 @@
 use crate::error::{Error, Result};
 use crate::geometry::{mean3, offset_origin};
 use crate::scene::Scene;
-use crate::vpl::VplSet;
+use crate::vpl::{Vpl, VplSet};
+use glam::Vec3;
 use rand::{Rng, SeedableRng, rngs::SmallRng};
 use rayon::prelude::*;
 
@@ -172,66 +173,97 @@ pub fn select(
     Ok((set, report))
 }
 
-/// `φᵢ` of every candidate, and the number of camera-visible grid points. The geometry term
-/// is capped at `1000/D²` (points closer than 3 % of the scene's diagonal) so that a candidate
-/// next to one grid point does not take the draws that a candidate lighting many should get.
+/// `φᵢ` of every candidate, and the number of camera-visible grid points.
 fn importance(
     scene: &Scene,
     candidates: &VplSet,
     aspect: f32,
     s: &SelectionSettings,
 ) -> Result<(Vec<f64>, usize)> {
-    // The grid spans the image, whatever its resolution: a nominal frame of the right aspect.
-    let (w, h) = if aspect >= 1.0 {
-        (1024, ((1024.0 / aspect).round() as usize).max(1))
-    } else {
-        (((1024.0 * aspect).round() as usize).max(1), 1024)
-    };
-    let frame = scene.camera().frame(w, h)?;
-    let n = s.grid as usize;
-    let mut rng = SmallRng::seed_from_u64(s.seed ^ 0x5e1e_c710_4b1d_u64);
-    let eps = scene.ray_epsilon();
-    let mut points = Vec::with_capacity(n * n);
-    for k in 0..n * n {
-        let (i, j) = (k % n, k / n);
-        let x = (i as f32 + rng.random::<f32>()) / n as f32 * w as f32;
-        let y = (j as f32 + rng.random::<f32>()) / n as f32 * h as f32;
-        let Some(hit) = scene.intersect(&frame.ray(x, y), f32::INFINITY) else {
-            continue;
-        };
-        let rho = scene.material(hit.material).reflectance;
-        if rho != glam::Vec3::ZERO {
-            points.push((hit.position, hit.normal, rho));
-        }
-    }
-    let diag = scene.bounds().diagonal();
-    let cap = 1000.0 / (diag * diag);
+    let points = CameraPoints::new(scene, aspect, s.grid, s.seed)?;
     let phi = candidates
         .vpls
         .par_iter()
-        .map(|v| {
-            let mut sum = 0.0f64;
-            let light = v.power + v.incident;
-            for &(x, nx, rho) in &points {
-                let d = v.position - x;
-                let (cx, cy) = (nx.dot(d), -v.normal.dot(d));
-                if cx <= 0.0 || cy <= 0.0 {
-                    continue;
-                }
-                let r2 = d.length_squared();
-                let g = ((cx / r2) * (cy / r2)).min(cap);
-                if !g.is_finite() {
-                    continue;
-                }
-                let origin = offset_origin(x, nx, nx, eps);
-                if !scene.segment_occluded(origin, v.position + v.normal * eps) {
-                    sum += f64::from(mean3(light * rho) * g);
-                }
-            }
-            sum
-        })
+        .map(|v| points.importance(scene, v))
         .collect();
     Ok((phi, points.len()))
+}
+
+/// The surfaces the camera sees, as the first vertices of camera rays through a jittered grid
+/// of image points (Segovia et al. 2006's camera paths), on which a VPL's importance — its
+/// light on them — is measured. Shared by the selection and the Metropolis chain
+/// ([`crate::metropolis`]).
+pub(crate) struct CameraPoints {
+    /// Position, normal and reflectance of each camera-visible, non-black grid point.
+    points: Vec<(Vec3, Vec3, Vec3)>,
+    /// The cap on the geometry term.
+    cap: f32,
+}
+
+impl CameraPoints {
+    /// The points of a `grid × grid` jittered grid over an image of aspect `aspect`, jittered
+    /// by `seed`. The geometry term is capped at `1000/D²` (points closer than 3 % of the
+    /// scene's diagonal) so that a VPL next to one grid point does not outweigh a VPL lighting
+    /// many.
+    pub(crate) fn new(scene: &Scene, aspect: f32, grid: u32, seed: u64) -> Result<Self> {
+        // The grid spans the image, whatever its resolution: a nominal frame of the right aspect.
+        let (w, h) = if aspect >= 1.0 {
+            (1024, ((1024.0 / aspect).round() as usize).max(1))
+        } else {
+            (((1024.0 * aspect).round() as usize).max(1), 1024)
+        };
+        let frame = scene.camera().frame(w, h)?;
+        let n = grid as usize;
+        let mut rng = SmallRng::seed_from_u64(seed ^ 0x5e1e_c710_4b1d_u64);
+        let mut points = Vec::with_capacity(n * n);
+        for k in 0..n * n {
+            let (i, j) = (k % n, k / n);
+            let x = (i as f32 + rng.random::<f32>()) / n as f32 * w as f32;
+            let y = (j as f32 + rng.random::<f32>()) / n as f32 * h as f32;
+            let Some(hit) = scene.intersect(&frame.ray(x, y), f32::INFINITY) else {
+                continue;
+            };
+            let rho = scene.material(hit.material).reflectance;
+            if rho != Vec3::ZERO {
+                points.push((hit.position, hit.normal, rho));
+            }
+        }
+        let diag = scene.bounds().diagonal();
+        Ok(Self {
+            points,
+            cap: 1000.0 / (diag * diag),
+        })
+    }
+
+    /// Number of camera-visible grid points.
+    pub(crate) fn len(&self) -> usize {
+        self.points.len()
+    }
+
+    /// `φ` of one VPL: its light on the points (clamped geometry term, shadow rays, the
+    /// receivers' reflectance).
+    pub(crate) fn importance(&self, scene: &Scene, v: &Vpl) -> f64 {
+        let eps = scene.ray_epsilon();
+        let mut sum = 0.0f64;
+        let light = v.power + v.incident;
+        for &(x, nx, rho) in &self.points {
+            let d = v.position - x;
+            let (cx, cy) = (nx.dot(d), -v.normal.dot(d));
+            if cx <= 0.0 || cy <= 0.0 {
+                continue;
+            }
+            let r2 = d.length_squared();
+            let g = ((cx / r2) * (cy / r2)).min(self.cap);
+            if !g.is_finite() {
+                continue;
+            }
+            let origin = offset_origin(x, nx, nx, eps);
+            if !scene.segment_occluded(origin, v.position + v.normal * eps) {
+                sum += f64::from(mean3(light * rho) * g);
+            }
+        }
+        sum
+    }
 }
 
 /// Systematic resampling: `draws` draws from the distribution `p` (summing to 1) with one

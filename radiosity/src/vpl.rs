@@ -235,9 +235,6 @@ pub fn generate_vpls(scene: &Scene, seq: &dyn Sequence, plan: &WalkPlan) -> Resu
             ),
         });
     }
-    let eps = scene.ray_epsilon();
-    let lights = scene.lights();
-    let specular = scene.has_specular();
     let total = plan.max_vpls();
     let paths = plan.paths();
     let mut vpls = Vec::new();
@@ -249,89 +246,126 @@ pub fn generate_vpls(scene: &Scene, seq: &dyn Sequence, plan: &WalkPlan) -> Resu
             name: "paths",
             reason: format!("the walk's {total} VPLs ({paths} paths) do not fit in memory"),
         })?;
+    let divisors: Vec<f32> = counts.iter().map(|&n| n as f32).collect();
+    let specular = scene.has_specular();
     for i in 0..paths {
         // Depth of path i: the deepest j with i < N_j (the counts decrease, so a prefix).
         let depth = counts.iter().take_while(|&&n| i < n).count() - 1;
-        let ls = lights.sample(Vec2::new(seq.sample_f32(i, 0), seq.sample_f32(i, 1)));
-        // β: the flux this path carries, π·Le/pdf; E[β] = Φ, the luminaires' flux.
-        let mut beta = PI * ls.emission / ls.pdf_area;
-        let mut pos = ls.position;
-        let mut normal = ls.normal;
-        // On a glossy vertex: the flux that arrived, its direction and the BRDF to sample.
-        let mut glossy: Option<(Vec3, Vec3, crate::brdf::Brdf)> = None;
-        vpls.push(Vpl {
-            position: pos,
-            normal,
-            incoming: Vec3::ZERO,
-            power: beta / counts[0] as f32,
-            incident: Vec3::ZERO,
-            material: scene.triangle_material(ls.triangle as usize),
-            path: i as u32,
-            depth: 0,
-        });
-        for j in 0..depth {
-            let u = Vec2::new(seq.sample_f32(i, 2 * j + 2), seq.sample_f32(i, 2 * j + 3));
-            let dir = match glossy {
-                Some((incident, incoming, brdf)) => {
-                    let Some(s) = brdf.sample(normal, incoming, u) else {
-                        break; // sampled below the horizon: the path carries nothing on
-                    };
-                    beta = incident * s.weight;
-                    s.dir
-                }
-                // Cosine sampling cancels the cosine and π of the Lambertian BRDF, so the
-                // flux only picks up the reflectance at the next vertex.
-                None => {
-                    Frame::from_normal(normal).to_world(sampling::warp::cosine_hemisphere_f32(u))
-                }
-            };
-            let ray = Ray::new(offset_origin(pos, normal, dir, eps), dir);
-            let hit = if specular {
-                let key = crate::hash::hash3(
-                    u64::from(u.x.to_bits()) << 32 | u64::from(u.y.to_bits()),
-                    i,
-                    j as u64,
-                );
-                let flux = crate::dielectric::Transport::Flux;
-                crate::mirror::follow_specular(scene, ray, &mut beta, flux, key)
-                    .map(|(h, r)| (h, r.dir))
-            } else {
-                scene.intersect(&ray, f32::INFINITY).map(|h| (h, dir))
-            };
-            let Some((hit, last_dir)) = hit else {
-                break; // escaped through the open side: contributes nothing further
-            };
-            let incident = beta;
-            let mat = scene.material(hit.material);
-            beta *= mat.reflectance;
-            pos = hit.position;
-            normal = hit.normal;
-            let n_j = counts[j + 1] as f32;
-            let power = beta / n_j;
-            let brdf = mat.brdf();
-            glossy = brdf.is_glossy().then(|| (incident, -last_dir, brdf));
-            vpls.push(Vpl {
-                position: pos,
-                normal,
-                incoming: -last_dir,
-                power,
-                incident: if glossy.is_some() {
-                    incident / n_j
-                } else {
-                    Vec3::ZERO
-                },
-                material: hit.material,
-                path: i as u32,
-                depth: j as u32 + 1,
-            });
-            if beta == Vec3::ZERO && glossy.is_none_or(|(f, _, _)| f == Vec3::ZERO) {
-                break; // a black surface ends the path (its VPLs would carry nothing)
-            }
-        }
+        let path = PathSpec {
+            key: i,
+            index: i as u32,
+            bounces: depth,
+            divisors: &divisors,
+            specular,
+        };
+        trace_path(scene, &|d| seq.sample_f32(i, d), &path, &mut vpls);
     }
     Ok(VplSet {
         vpls,
         depth_counts: counts.clone(),
         absorption,
     })
+}
+
+/// What [`trace_path`] needs besides the coordinates: one light path's identity and weights.
+pub(crate) struct PathSpec<'a> {
+    /// Mixed into the hash that makes a glass's reflect-or-refract choice (with the bounce's
+    /// coordinates), so independent paths make independent choices.
+    pub key: u64,
+    /// The path index the VPLs record.
+    pub index: u32,
+    /// Reflections to follow (the path stops earlier if it escapes or turns black).
+    pub bounces: usize,
+    /// What a depth-`j` VPL's flux is divided by (`N_j` in the walk); `bounces + 1` entries.
+    pub divisors: &'a [f32],
+    /// Whether the scene has mirrors or glass ([`Scene::has_specular`], asked once).
+    pub specular: bool,
+}
+
+/// Traces one light path whose sequence coordinates are `coord(d)` (see the module
+/// documentation for which coordinate does what) and appends its VPLs to `out`: the walk's
+/// per-path step, shared with the Metropolis chain ([`crate::metropolis`]), which traces a path
+/// from any point of the primary sample space.
+pub(crate) fn trace_path(
+    scene: &Scene,
+    coord: &dyn Fn(usize) -> f32,
+    p: &PathSpec,
+    vpls: &mut Vec<Vpl>,
+) {
+    let eps = scene.ray_epsilon();
+    let (i, depth, specular) = (p.key, p.bounces, p.specular);
+    let ls = scene.lights().sample(Vec2::new(coord(0), coord(1)));
+    // β: the flux this path carries, π·Le/pdf; E[β] = Φ, the luminaires' flux.
+    let mut beta = PI * ls.emission / ls.pdf_area;
+    let mut pos = ls.position;
+    let mut normal = ls.normal;
+    // On a glossy vertex: the flux that arrived, its direction and the BRDF to sample.
+    let mut glossy: Option<(Vec3, Vec3, crate::brdf::Brdf)> = None;
+    vpls.push(Vpl {
+        position: pos,
+        normal,
+        incoming: Vec3::ZERO,
+        power: beta / p.divisors[0],
+        incident: Vec3::ZERO,
+        material: scene.triangle_material(ls.triangle as usize),
+        path: p.index,
+        depth: 0,
+    });
+    for j in 0..depth {
+        let u = Vec2::new(coord(2 * j + 2), coord(2 * j + 3));
+        let dir = match glossy {
+            Some((incident, incoming, brdf)) => {
+                let Some(s) = brdf.sample(normal, incoming, u) else {
+                    break; // sampled below the horizon: the path carries nothing on
+                };
+                beta = incident * s.weight;
+                s.dir
+            }
+            // Cosine sampling cancels the cosine and π of the Lambertian BRDF, so the
+            // flux only picks up the reflectance at the next vertex.
+            None => Frame::from_normal(normal).to_world(sampling::warp::cosine_hemisphere_f32(u)),
+        };
+        let ray = Ray::new(offset_origin(pos, normal, dir, eps), dir);
+        let hit = if specular {
+            let key = crate::hash::hash3(
+                u64::from(u.x.to_bits()) << 32 | u64::from(u.y.to_bits()),
+                i,
+                j as u64,
+            );
+            let flux = crate::dielectric::Transport::Flux;
+            crate::mirror::follow_specular(scene, ray, &mut beta, flux, key)
+                .map(|(h, r)| (h, r.dir))
+        } else {
+            scene.intersect(&ray, f32::INFINITY).map(|h| (h, dir))
+        };
+        let Some((hit, last_dir)) = hit else {
+            break; // escaped through the open side: contributes nothing further
+        };
+        let incident = beta;
+        let mat = scene.material(hit.material);
+        beta *= mat.reflectance;
+        pos = hit.position;
+        normal = hit.normal;
+        let n_j = p.divisors[j + 1];
+        let power = beta / n_j;
+        let brdf = mat.brdf();
+        glossy = brdf.is_glossy().then(|| (incident, -last_dir, brdf));
+        vpls.push(Vpl {
+            position: pos,
+            normal,
+            incoming: -last_dir,
+            power,
+            incident: if glossy.is_some() {
+                incident / n_j
+            } else {
+                Vec3::ZERO
+            },
+            material: hit.material,
+            path: p.index,
+            depth: j as u32 + 1,
+        });
+        if beta == Vec3::ZERO && glossy.is_none_or(|(f, _, _)| f == Vec3::ZERO) {
+            break; // a black surface ends the path (its VPLs would carry nothing)
+        }
+    }
 }

@@ -4,6 +4,7 @@ use anyhow::Result;
 use radiosity::autoclamp::{ClampChoice, limit_clamp_share};
 use radiosity::convergence::shard::Shard;
 use radiosity::gather::{self, Gatherer};
+use radiosity::metropolis::{MetropolisReport, MetropolisSettings, metropolis};
 use radiosity::selection::{SelectionReport, SelectionSettings, select};
 use radiosity::{Accumulation, RenderConfig, Scene, VplSet, WalkPlan};
 use std::ops::Range;
@@ -31,6 +32,10 @@ pub(super) struct Renderer<'a> {
     pub(super) selection: Option<SelectionSettings>,
     /// The last batch's selection.
     pub(super) selection_report: Option<SelectionReport>,
+    /// Sample the light paths with a Metropolis chain instead of the walk (`None`: the walk).
+    pub(super) metropolis: Option<MetropolisSettings>,
+    /// The last batch's chain.
+    pub(super) metropolis_report: Option<MetropolisReport>,
     pub(super) t_walk: f64,
     pub(super) t_gather: f64,
     pub(super) vpl_count: usize,
@@ -54,9 +59,16 @@ impl Renderer<'_> {
         config.gather.seed = seed;
         let t1 = Instant::now();
         let (scene, plan) = (self.scene, self.plan);
-        let mut vpls: VplSet = self
-            .pool
-            .install(|| radiosity::walk_planned(scene, &config, plan))?;
+        let mut vpls: VplSet = if let Some(m) = self.metropolis {
+            let aspect = config.gather.width as f32 / config.gather.height as f32;
+            let m = MetropolisSettings { seed, ..m };
+            let (set, report) = self.pool.install(|| metropolis(scene, plan, aspect, &m))?;
+            self.metropolis_report = Some(report);
+            set
+        } else {
+            self.pool
+                .install(|| radiosity::walk_planned(scene, &config, plan))?
+        };
         if let Some(sel) = self.selection {
             vpls = self.select(&config, &vpls, SelectionSettings { seed, ..sel })?;
         }

@@ -1,7 +1,9 @@
-//! `--vpl-sampling`: Keller's walk as it is, or light-path candidates kept by their estimated
-//! contribution to what the camera sees (`radiosity::selection`), and what the record says.
+//! `--vpl-sampling`: Keller's walk as it is, light-path candidates kept by their estimated
+//! contribution to what the camera sees (`radiosity::selection`), or light paths sampled by a
+//! Metropolis chain in proportion to it (`radiosity::metropolis`), and what the record says.
 
 use anyhow::{Result, bail};
+use radiosity::metropolis::{MetropolisReport, MetropolisSettings};
 use radiosity::selection::{SelectionReport, SelectionSettings};
 use serde::Serialize;
 
@@ -14,13 +16,46 @@ pub enum VplSamplingMethod {
     /// proportion to their light on camera-visible points (Segovia et al. 2006's selection);
     /// unbiased.
     Bidirectional,
+    /// Light paths sampled by a Metropolis–Hastings chain in proportion to their light on
+    /// camera-visible points (Segovia et al. 2007), reweighted to the standard walk's
+    /// expectation.
+    Metropolis,
+}
+
+/// The checked VPL-sampling choice.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) enum Sampling {
+    /// Keller's walk.
+    Standard,
+    /// Walk candidates kept where the camera looks.
+    Bidirectional(SelectionSettings),
+    /// The Metropolis chain.
+    Metropolis(MetropolisSettings),
+}
+
+impl Sampling {
+    /// The selection settings, for the bidirectional method.
+    pub(super) fn selection(&self) -> Option<SelectionSettings> {
+        match self {
+            Sampling::Bidirectional(s) => Some(*s),
+            _ => None,
+        }
+    }
+
+    /// The chain's settings, for the Metropolis method.
+    pub(super) fn metropolis(&self) -> Option<MetropolisSettings> {
+        match self {
+            Sampling::Metropolis(m) => Some(*m),
+            _ => None,
+        }
+    }
 }
 
 /// The VPL-sampling options of `ir render`.
 #[derive(clap::Args, Debug, Clone)]
 pub struct VplSamplingArgs {
-    /// Where the VPLs come from: standard (Keller's walk) or bidirectional (walk candidates
-    /// kept where the camera looks).
+    /// Where the VPLs come from: standard (Keller's walk), bidirectional (walk candidates
+    /// kept where the camera looks) or metropolis (light paths sampled where the camera looks).
     #[arg(long, value_enum, default_value = "standard")]
     pub vpl_sampling: VplSamplingMethod,
     /// Bidirectional: candidates per kept VPL, in 1..=64 [default: 8].
@@ -30,36 +65,70 @@ pub struct VplSamplingArgs {
     /// (keeps the estimate unbiased where the importance misses light) [default: 0.2].
     #[arg(long, value_name = "F")]
     pub uniform_share: Option<f64>,
-    /// Bidirectional: side of the jittered grid of camera rays the importance is measured
+    /// Bidirectional and metropolis: side of the jittered grid of camera rays the importance is measured
     /// on, in 1..=256 [default: 16].
     #[arg(long, value_name = "N")]
     pub camera_grid: Option<u32>,
+    /// Metropolis: steps of the chain (each stores at most one light path), in
+    /// 1..=16777216 [default: --paths].
+    #[arg(long, value_name = "S")]
+    pub chain_length: Option<u32>,
+    /// Metropolis: probability of a large step (an independent uniform path), in (0, 1]
+    /// [default: 0.3].
+    #[arg(long, value_name = "P")]
+    pub large_step: Option<f64>,
+    /// Metropolis: largest small-step perturbation of a primary-sample coordinate, in
+    /// (0, 0.5] (Kelemen et al. 2002) [default: 0.015625].
+    #[arg(long, value_name = "S")]
+    pub mutation_size: Option<f64>,
 }
 
 impl VplSamplingArgs {
-    /// The selection settings (`None`: the standard walk), checked; refuses selection flags
-    /// without `--vpl-sampling bidirectional`.
-    pub(super) fn settings(&self) -> Result<Option<SelectionSettings>> {
-        if self.vpl_sampling == VplSamplingMethod::Standard {
-            if self.candidates.is_some()
-                || self.uniform_share.is_some()
-                || self.camera_grid.is_some()
-            {
-                bail!(
-                    "--candidates, --uniform-share and --camera-grid need --vpl-sampling bidirectional"
-                );
-            }
-            return Ok(None);
+    /// The checked choice; `paths` is `--paths`, the chain length's default. Refuses a
+    /// method's flags without that method.
+    pub(super) fn settings(&self, paths: u32) -> Result<Sampling> {
+        let method = self.vpl_sampling;
+        let selection_flags = self.candidates.is_some() || self.uniform_share.is_some();
+        let chain_flags = self.chain_length.is_some()
+            || self.large_step.is_some()
+            || self.mutation_size.is_some();
+        if selection_flags && method != VplSamplingMethod::Bidirectional {
+            bail!("--candidates and --uniform-share need --vpl-sampling bidirectional");
         }
-        let d = SelectionSettings::default();
-        let s = SelectionSettings {
-            candidates: self.candidates.unwrap_or(d.candidates),
-            uniform: self.uniform_share.unwrap_or(d.uniform),
-            grid: self.camera_grid.unwrap_or(d.grid),
-            seed: 0,
-        };
-        s.check()?;
-        Ok(Some(s))
+        if chain_flags && method != VplSamplingMethod::Metropolis {
+            bail!(
+                "--chain-length, --large-step and --mutation-size need --vpl-sampling metropolis"
+            );
+        }
+        if self.camera_grid.is_some() && method == VplSamplingMethod::Standard {
+            bail!("--camera-grid needs --vpl-sampling bidirectional or metropolis");
+        }
+        match method {
+            VplSamplingMethod::Standard => Ok(Sampling::Standard),
+            VplSamplingMethod::Bidirectional => {
+                let d = SelectionSettings::default();
+                let s = SelectionSettings {
+                    candidates: self.candidates.unwrap_or(d.candidates),
+                    uniform: self.uniform_share.unwrap_or(d.uniform),
+                    grid: self.camera_grid.unwrap_or(d.grid),
+                    seed: 0,
+                };
+                s.check()?;
+                Ok(Sampling::Bidirectional(s))
+            }
+            VplSamplingMethod::Metropolis => {
+                let d = MetropolisSettings::default();
+                let m = MetropolisSettings {
+                    chain_length: self.chain_length.unwrap_or(paths),
+                    large_step: self.large_step.unwrap_or(d.large_step),
+                    mutation_size: self.mutation_size.unwrap_or(d.mutation_size),
+                    grid: self.camera_grid.unwrap_or(d.grid),
+                    ..d
+                };
+                m.check()?;
+                Ok(Sampling::Metropolis(m))
+            }
+        }
     }
 }
 
@@ -86,7 +155,17 @@ pub(super) fn candidate_walk(
 
 /// The `vpl_sampling` part of the record.
 #[derive(Serialize)]
-pub(super) struct SamplingRecord {
+#[serde(untagged)]
+pub(super) enum SamplingRecord {
+    /// The bidirectional selection.
+    Bidirectional(SelectionRecord),
+    /// The Metropolis chain.
+    Metropolis(MetropolisRecord),
+}
+
+/// The record of a bidirectional selection.
+#[derive(Serialize)]
+pub(super) struct SelectionRecord {
     pub(super) method: &'static str,
     pub(super) candidates_per_vpl: u32,
     pub(super) uniform_share: f64,
@@ -101,10 +180,33 @@ pub(super) struct SamplingRecord {
     pub(super) kept_reaching_camera: f64,
 }
 
+/// The record of a Metropolis chain (the last batch's).
+#[derive(Serialize)]
+pub(super) struct MetropolisRecord {
+    pub(super) method: &'static str,
+    pub(super) chain_length: usize,
+    pub(super) large_step: f64,
+    pub(super) mutation_size: f64,
+    pub(super) camera_grid: u32,
+    pub(super) camera_points: usize,
+    /// Share of the proposals accepted.
+    pub(super) acceptance_rate: f64,
+    /// The estimate of `b = E_uniform[f]`, the target's normalisation.
+    pub(super) normalisation: f64,
+    /// Uniform paths it was estimated from (the pilot and the large steps).
+    pub(super) normalisation_samples: usize,
+    pub(super) pilot_paths: usize,
+    /// Light paths stored (chain states and weighted rejected proposals).
+    pub(super) paths: usize,
+    pub(super) vpls: usize,
+    /// Share of the VPLs whose light reaches a camera-visible grid point.
+    pub(super) vpls_reaching_camera: f64,
+}
+
 impl SamplingRecord {
     /// The record of a selection with settings `s` (the last batch's report).
     pub(super) fn new(s: &SelectionSettings, r: &SelectionReport) -> Self {
-        Self {
+        Self::Bidirectional(SelectionRecord {
             method: "bidirectional",
             candidates_per_vpl: s.candidates,
             uniform_share: s.uniform,
@@ -115,6 +217,25 @@ impl SamplingRecord {
             kept: r.kept,
             candidates_reaching_camera: r.candidates_reaching,
             kept_reaching_camera: r.kept_reaching,
-        }
+        })
+    }
+
+    /// The record of a chain with settings `m` (the last batch's report).
+    pub(super) fn chain(m: &MetropolisSettings, r: &MetropolisReport) -> Self {
+        Self::Metropolis(MetropolisRecord {
+            method: "metropolis",
+            chain_length: r.chain_length,
+            large_step: m.large_step,
+            mutation_size: m.mutation_size,
+            camera_grid: m.grid,
+            camera_points: r.camera_points,
+            acceptance_rate: r.acceptance,
+            normalisation: r.normalisation,
+            normalisation_samples: r.normalisation_samples,
+            pilot_paths: r.pilot,
+            paths: r.paths,
+            vpls: r.vpls,
+            vpls_reaching_camera: r.vpls_reaching,
+        })
     }
 }
