@@ -50,6 +50,9 @@ pub struct MetropolisSettings {
     /// Uniform pilot paths (the start state, the defensive constant and part of `b`);
     /// `None`: `max(S/4, 32)`.
     pub pilot: Option<u32>,
+    /// Independent chains the steps are shared among (each started from the pilot), in
+    /// `1..=4096`: more chains, less correlation between the stored paths.
+    pub chains: u32,
     /// `δ`: the weight of the defensive term relative to the mean importance.
     pub defensive: f64,
     /// Side of the jittered grid of image points the importance is measured on.
@@ -65,6 +68,7 @@ impl Default for MetropolisSettings {
             large_step: 0.3,
             mutation_size: 1.0 / 64.0,
             pilot: None,
+            chains: 16,
             defensive: 0.2,
             grid: 16,
             seed: 0,
@@ -77,7 +81,8 @@ pub const MAX_CHAIN_LENGTH: u32 = 1 << 24;
 
 impl MetropolisSettings {
     /// Checks the settings: `S` in `1..=2²⁴`, `p_large` in `(0, 1]`, `s₂` in `(0, 0.5]`, a
-    /// pilot of `1..=2²⁰` paths, `δ` in `(0, 1]`, a grid side in `1..=256`.
+    /// pilot of `1..=2²⁰` paths, `1..=4096` chains, `δ` in `(0, 1]`, a grid side in
+    /// `1..=256`.
     pub fn check(&self) -> Result<()> {
         let bad = |name: &'static str, reason: String| Err(Error::InvalidSetting { name, reason });
         if !(1..=MAX_CHAIN_LENGTH).contains(&self.chain_length) {
@@ -105,6 +110,9 @@ impl MetropolisSettings {
             && !(1..=1 << 20).contains(&p)
         {
             return bad("pilot", format!("{p} must lie in 1..={}", 1 << 20));
+        }
+        if !(1..=4096).contains(&self.chains) {
+            return bad("chains", format!("{} must lie in 1..=4096", self.chains));
         }
         if !(self.defensive > 0.0 && self.defensive <= 1.0) {
             return bad(
@@ -188,7 +196,7 @@ fn perturb(x: f64, s2: f64, rng: &mut SmallRng) -> f64 {
     if y < 1.0 { y } else { 0.0 }
 }
 
-/// Runs the Metropolis–Hastings chain on `[0,1)^dims` with the target `f = φ + c·λ` of the
+/// Runs the Metropolis–Hastings chains on `[0,1)^dims` with the target `f = φ + c·λ` of the
 /// module documentation, `eval` giving each primary sample's item and [`Target`]; returns the
 /// splats (with Veach and Guibas 1997's expected values) and the estimate of `b`. No splats
 /// when the pilot finds `f = 0` everywhere (nothing to sample: the estimate is zero).
@@ -198,15 +206,14 @@ pub(crate) fn run_chain<T: Send>(
     eval: &(dyn Fn(&[f32]) -> (T, Target) + Sync),
 ) -> ChainOutput<T> {
     let mut rng = SmallRng::seed_from_u64(s.seed ^ 0x3e7a_0b01_1500_u64);
-    let to_f32 = |u: &[f64]| -> Vec<f32> { u.iter().map(|&x| (x as f32).min(BELOW_ONE)).collect() };
     let pilot_n = s.pilot_paths() as usize;
     let pilot_u: Vec<Vec<f64>> = (0..pilot_n)
         .map(|_| (0..dims).map(|_| rng.random::<f64>()).collect())
         .collect();
-    let mut pilot: Vec<(T, Target)> = pilot_u.par_iter().map(|u| eval(&to_f32(u))).collect();
+    let pilot: Vec<Target> = pilot_u.par_iter().map(|u| eval(&to_f32(u)).1).collect();
     let n = pilot_n as f64;
-    let phi_mean = pilot.iter().map(|p| p.1.phi).sum::<f64>() / n;
-    let light_mean = pilot.iter().map(|p| p.1.light).sum::<f64>() / n;
+    let phi_mean = pilot.iter().map(|p| p.phi).sum::<f64>() / n;
+    let light_mean = pilot.iter().map(|p| p.light).sum::<f64>() / n;
     // c·λ̄ = δ·φ̄: the defensive part holds a share δ of the importance's mean; where the grid
     // sees no light at all, the chain samples by flux alone.
     let c = match (phi_mean > 0.0, light_mean > 0.0) {
@@ -214,35 +221,90 @@ pub(crate) fn run_chain<T: Send>(
         (true, true) => s.defensive * phi_mean / light_mean,
         (false, true) => 1.0,
     };
-    let f_of = |t: Target| t.phi + c * t.light;
-    let pilot_f: Vec<f64> = pilot.iter().map(|p| f_of(p.1)).collect();
-    let mut b_sum: f64 = pilot_f.iter().sum();
-    let mut b_samples = pilot_n;
+    let f_of = move |t: Target| t.phi + c * t.light;
+    let mut cdf = Vec::with_capacity(pilot_n);
+    let mut b_sum = 0.0f64;
+    for t in &pilot {
+        b_sum += f_of(*t);
+        cdf.push(b_sum);
+    }
     let mut out = ChainOutput {
         splats: Vec::new(),
         b: 0.0,
-        b_samples,
+        b_samples: pilot_n,
         accepted: 0,
     };
     if b_sum <= 0.0 || !b_sum.is_finite() {
         return out;
     }
-    // The start state: a pilot path drawn in proportion to f.
-    let pick = rng.random::<f64>() * b_sum;
-    let mut acc = 0.0;
-    let mut start = pilot_n - 1;
-    for (i, &f) in pilot_f.iter().enumerate() {
-        acc += f;
-        if pick < acc && f > 0.0 {
-            start = i;
-            break;
-        }
+    // Each chain starts from a pilot path drawn in proportion to f (a zero-f path has no width
+    // in the cdf, so it is never drawn), with its own seed.
+    let chains = s.chains.min(s.chain_length) as usize;
+    let starts: Vec<(usize, u64)> = (0..chains)
+        .map(|_| {
+            let pick = rng.random::<f64>() * b_sum;
+            let i = cdf.partition_point(|&x| x <= pick).min(pilot_n - 1);
+            (i, rng.random::<u64>())
+        })
+        .collect();
+    let total = s.chain_length as usize;
+    let runs: Vec<OneChain<T>> = starts
+        .into_par_iter()
+        .enumerate()
+        .map(|(k, (start, seed))| {
+            let steps = total / chains + usize::from(k < total % chains);
+            one_chain(dims, s, eval, &f_of, &pilot_u[start], steps, seed)
+        })
+        .collect();
+    let mut b_samples = pilot_n;
+    for r in runs {
+        out.splats.extend(r.splats);
+        b_sum += r.b_sum;
+        b_samples += r.b_samples;
+        out.accepted += r.accepted;
     }
-    let mut u = pilot_u[start].clone();
-    let mut cur_f = pilot_f[start];
-    let mut cur_item = pilot.swap_remove(start).0;
+    out.b = b_sum / b_samples as f64;
+    out.b_samples = b_samples;
+    out
+}
+
+/// A primary sample as the walk's `f32` coordinates, each kept below 1.
+fn to_f32(u: &[f64]) -> Vec<f32> {
+    u.iter().map(|&x| (x as f32).min(BELOW_ONE)).collect()
+}
+
+/// What one chain made: its splats, and its large steps' sum of `f` and count.
+struct OneChain<T> {
+    splats: Vec<Splat<T>>,
+    b_sum: f64,
+    b_samples: usize,
+    accepted: usize,
+}
+
+/// One chain of `steps` steps from `start` (Kelemen et al. 2002's mutations, Veach and
+/// Guibas 1997's expected values: the current state is splatted with `1 − a`, the proposal
+/// with `a`; consecutive splats of one state are merged).
+fn one_chain<T>(
+    dims: usize,
+    s: &MetropolisSettings,
+    eval: &(dyn Fn(&[f32]) -> (T, Target) + Sync),
+    f_of: &(dyn Fn(Target) -> f64 + Sync),
+    start: &[f64],
+    steps: usize,
+    seed: u64,
+) -> OneChain<T> {
+    let mut rng = SmallRng::seed_from_u64(seed);
+    let mut out = OneChain {
+        splats: Vec::new(),
+        b_sum: 0.0,
+        b_samples: 0,
+        accepted: 0,
+    };
+    let mut u = start.to_vec();
+    let (mut cur_item, t) = eval(&to_f32(&u));
+    let mut cur_f = f_of(t);
     let mut cur_w = 0.0f64;
-    for _ in 0..s.chain_length {
+    for _ in 0..steps {
         let large = rng.random::<f64>() < s.large_step;
         let v: Vec<f64> = if large {
             (0..dims).map(|_| rng.random::<f64>()).collect()
@@ -254,8 +316,8 @@ pub(crate) fn run_chain<T: Send>(
         let (item, t) = eval(&to_f32(&v));
         let f = f_of(t);
         if large {
-            b_sum += f;
-            b_samples += 1;
+            out.b_sum += f;
+            out.b_samples += 1;
         }
         let a = if f > 0.0 { (f / cur_f).min(1.0) } else { 0.0 };
         cur_w += 1.0 - a;
@@ -283,8 +345,6 @@ pub(crate) fn run_chain<T: Send>(
             weight: cur_w,
         });
     }
-    out.b = b_sum / b_samples as f64;
-    out.b_samples = b_samples;
     out
 }
 
@@ -451,7 +511,10 @@ mod tests {
             let y = perturb(x, 1.0 / 64.0, &mut rng);
             assert!((0.0..1.0).contains(&y), "{x} → {y}");
             let d = (y - x).abs().min(1.0 - (y - x).abs());
-            assert!((1.0 / 1024.0 - 1e-12..=1.0 / 64.0 + 1e-12).contains(&d), "{d}");
+            assert!(
+                (1.0 / 1024.0 - 1e-12..=1.0 / 64.0 + 1e-12).contains(&d),
+                "{d}"
+            );
         }
     }
 
@@ -487,6 +550,7 @@ mod tests {
                 defensive: 0.0,
                 ..d
             },
+            MetropolisSettings { chains: 0, ..d },
             MetropolisSettings { grid: 0, ..d },
         ] {
             assert!(s.check().is_err(), "{s:?}");
