@@ -360,7 +360,8 @@ fn one_chain<T>(
 /// let s = MetropolisSettings { chain_length: 64, grid: 4, ..Default::default() };
 /// let (set, report) = metropolis(&scene, &plan, 1.0, &s)?;
 /// assert_eq!(report.vpls, set.vpls.len());
-/// assert!(report.normalisation > 0.0 && report.paths <= 65);
+/// // Each step stores at most one new path; each chain one more (its start).
+/// assert!(report.normalisation > 0.0 && report.paths <= 64 + s.chains as usize);
 /// # Ok::<(), radiosity::Error>(())
 /// ```
 pub fn metropolis(
