@@ -59,6 +59,7 @@ pub mod loader;
 pub mod material;
 pub mod memory;
 pub mod metrics;
+pub mod metropolis;
 pub mod mirror;
 pub mod mirror_nee;
 mod objscan;
