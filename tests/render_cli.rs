@@ -526,11 +526,12 @@ fn a_bare_obj_box_opening_towards_plus_z_is_seen_through_its_opening() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
-#[test]
-fn metropolis_vpl_sampling_records_its_chain_and_refuses_bad_parameters() {
-    let dir = scratch("metropolis");
-    let out = dir.join("m.exr");
-    let base = [
+/// A 16² render of the two rooms with 64 paths and `extra` flags: its record, or its stderr
+/// (asserting that the failure is short and no panic) if `ok` is false.
+fn two_rooms_vpl_sampling(name: &str, extra: &[&str], ok: bool) -> serde_json::Value {
+    let dir = scratch(name);
+    let out = dir.join("v.exr");
+    let mut args = vec![
         "render",
         "--scene",
         "two-rooms",
@@ -544,20 +545,31 @@ fn metropolis_vpl_sampling_records_its_chain_and_refuses_bad_parameters() {
         "64",
         "-q",
         "-o",
-    ];
-    let mut args = base.to_vec();
-    args.extend([
         s(&out),
-        "--vpl-sampling",
-        "metropolis",
-        "--camera-grid",
-        "8",
-    ]);
+    ];
+    args.extend(extra.iter().copied());
     let r = ir(&args);
-    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
-    let rec: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.with_extension("json")).unwrap())
-            .unwrap();
+    let err = String::from_utf8_lossy(&r.stderr).to_string();
+    if !ok {
+        assert!(!r.status.success(), "{extra:?} was accepted");
+        assert!(!err.contains("panicked"), "{extra:?}: {err}");
+        assert!(err.trim().lines().count() <= 2, "{extra:?}: {err}");
+        return serde_json::Value::String(err);
+    }
+    assert!(r.status.success(), "{err}");
+    let rec = serde_json::from_str(&std::fs::read_to_string(out.with_extension("json")).unwrap())
+        .unwrap();
+    std::fs::remove_dir_all(&dir).ok();
+    rec
+}
+
+#[test]
+fn metropolis_vpl_sampling_records_its_chain_and_refuses_bad_parameters() {
+    let rec = two_rooms_vpl_sampling(
+        "metropolis",
+        &["--vpl-sampling", "metropolis", "--camera-grid", "8"],
+        true,
+    );
     let v = &rec["vpl_sampling"];
     assert_eq!(v["method"], "metropolis", "{v}");
     assert_eq!(v["chain_length"], 64, "{v}");
@@ -567,58 +579,25 @@ fn metropolis_vpl_sampling_records_its_chain_and_refuses_bad_parameters() {
     assert!(acc > 0.0 && acc <= 1.0, "{v}");
     assert!(v["normalisation"].as_f64().unwrap() > 0.0, "{v}");
     for bad in [
-        vec!["--vpl-sampling", "metropolis", "--chain-length", "0"],
-        vec!["--vpl-sampling", "metropolis", "--large-step", "0"],
-        vec!["--vpl-sampling", "metropolis", "--large-step", "1.5"],
-        vec!["--vpl-sampling", "metropolis", "--mutation-size", "0"],
-        vec!["--vpl-sampling", "metropolis", "--mutation-size", "nan"],
-        vec!["--chain-length", "64"],
-        vec!["--vpl-sampling", "bidirectional", "--large-step", "0.5"],
+        &["--vpl-sampling", "metropolis", "--chain-length", "0"][..],
+        &["--vpl-sampling", "metropolis", "--large-step", "0"],
+        &["--vpl-sampling", "metropolis", "--large-step", "1.5"],
+        &["--vpl-sampling", "metropolis", "--mutation-size", "0"],
+        &["--vpl-sampling", "metropolis", "--mutation-size", "nan"],
+        &["--chain-length", "64"],
+        &["--vpl-sampling", "bidirectional", "--large-step", "0.5"],
     ] {
-        let mut args = base.to_vec();
-        args.push(s(&out));
-        args.extend(bad.iter().copied());
-        let r = ir(&args);
-        let err = String::from_utf8_lossy(&r.stderr);
-        assert!(!r.status.success(), "{bad:?} was accepted");
-        assert!(!err.contains("panicked"), "{bad:?}: {err}");
-        assert!(err.trim().lines().count() <= 2, "{bad:?}: {err}");
+        two_rooms_vpl_sampling("metropolis-bad", bad, false);
     }
-    std::fs::remove_dir_all(&dir).ok();
 }
 
 #[test]
 fn bidirectional_vpl_sampling_records_its_selection_and_refuses_bad_parameters() {
-    let dir = scratch("bidirectional");
-    let out = dir.join("b.exr");
-    let base = [
-        "render",
-        "--scene",
-        "two-rooms",
-        "--width",
-        "16",
-        "--height",
-        "16",
-        "--passes",
-        "4",
-        "--paths",
-        "64",
-        "-q",
-        "-o",
-    ];
-    let mut args = base.to_vec();
-    args.extend([
-        s(&out),
-        "--vpl-sampling",
+    let rec = two_rooms_vpl_sampling(
         "bidirectional",
-        "--candidates",
-        "4",
-    ]);
-    let r = ir(&args);
-    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
-    let rec: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.with_extension("json")).unwrap())
-            .unwrap();
+        &["--vpl-sampling", "bidirectional", "--candidates", "4"],
+        true,
+    );
     let v = &rec["vpl_sampling"];
     assert_eq!(v["method"], "bidirectional");
     assert_eq!(v["candidates_per_vpl"], 4);
@@ -629,18 +608,12 @@ fn bidirectional_vpl_sampling_records_its_selection_and_refuses_bad_parameters()
     assert_eq!(draws, candidates / 4, "{v}");
     assert_eq!(rec["vpl_count"], v["kept"], "{v}");
     for bad in [
-        vec!["--vpl-sampling", "bidirectional", "--candidates", "0"],
-        vec!["--vpl-sampling", "bidirectional", "--uniform-share", "0"],
-        vec!["--vpl-sampling", "bidirectional", "--camera-grid", "1000"],
-        vec!["--candidates", "4"],
-        vec!["--vpl-sampling", "metropolis", "--candidates", "4"],
+        &["--vpl-sampling", "bidirectional", "--candidates", "0"][..],
+        &["--vpl-sampling", "bidirectional", "--uniform-share", "0"],
+        &["--vpl-sampling", "bidirectional", "--camera-grid", "1000"],
+        &["--candidates", "4"],
+        &["--vpl-sampling", "metropolis", "--candidates", "4"],
     ] {
-        let mut args = base.to_vec();
-        args.push(s(&out));
-        args.extend(bad.iter().copied());
-        let r = ir(&args);
-        let err = String::from_utf8_lossy(&r.stderr);
-        assert!(!r.status.success(), "{bad:?} was accepted");
-        assert!(!err.contains("panicked"), "{bad:?}: {err}");
+        two_rooms_vpl_sampling("bidirectional-bad", bad, false);
     }
 }
