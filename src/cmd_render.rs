@@ -21,6 +21,7 @@ use std::time::Instant;
 
 mod camera;
 mod compare;
+mod cutmap;
 mod method;
 mod record;
 mod renderer;
@@ -433,6 +434,8 @@ pub fn run_render(a: RenderArgs) -> Result<()> {
     let t0 = Instant::now();
     let range = a.vpl_range.as_deref().map(parse_range).transpose()?;
     let dest = Destination::new(&a.output, range.is_some() || a.shard.is_some())?;
+    a.method
+        .check_outputs(range.is_some() || a.shard.is_some(), a.compare.is_some())?;
     let (mut scene, file, scene_name) = load(&a.common.scene)?;
     a.common.camera.apply(&mut scene)?;
     let t_scene = t0.elapsed().as_secs_f64();
@@ -583,7 +586,11 @@ pub fn run_render(a: RenderArgs) -> Result<()> {
     let image = acc.image();
     camera::warn_if_black(&image);
     if let Some((r, var)) = &reference {
-        record.compare = Some(compare(&scene, &image, r, var.as_ref())?);
+        let threshold = a.method.compare_threshold();
+        record.compare = Some(compare(&scene, &image, r, var.as_ref(), threshold)?);
+    }
+    if let (Some(p), Some(t)) = (&a.method.cut_map, &mut record.lightcuts) {
+        t.cut_map = Some(cutmap::write(p, r.gatherer.as_ref(), width, height)?);
     }
     write_images(
         &out,

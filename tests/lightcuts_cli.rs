@@ -139,3 +139,85 @@ fn tree_memory_is_checked_before_the_build() {
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// `--cut-map` writes a PNG of the render's size and the values beside it, the record states
+/// the scale, and the options that cannot go together are one clear line each; `--compare`
+/// records the fraction of pixels over the lightcut error.
+#[test]
+fn a_cut_map_is_written_and_its_scale_recorded() {
+    let dir = std::env::temp_dir().join(format!("ir-lightcuts-map-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = |n: &str| dir.join(n).to_str().unwrap().to_owned();
+    let (out, map, brute) = (path("l.exr"), path("map.png"), path("b.exr"));
+    let base = [
+        "render", "--width", "12", "--height", "8", "--paths", "200", "--passes", "2", "-q",
+    ];
+    let run = |extra: &[&str]| ir(&[&base[..], extra].concat());
+    let o = run(&["--interleave", "1", "-o", &brute]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = run(&[
+        "--gather",
+        "lightcuts",
+        "--lightcut-error",
+        "0.05",
+        "--cut-map",
+        &map,
+        "--compare",
+        &brute,
+        "-o",
+        &out,
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let (w, h) = image_size(&std::fs::read(&map).unwrap());
+    assert_eq!((w, h), (12, 8));
+    assert!(dir.join("map.exr").is_file());
+    let rec: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.join("l.json")).unwrap()).unwrap();
+    let m = &rec["lightcuts"]["cut_map"];
+    assert_eq!(m["scale"], "log", "{m}");
+    assert_eq!(m["min"], 1.0, "{m}");
+    let max = m["max"].as_f64().unwrap();
+    assert!(max >= 1.0 && max <= rec["lightcuts"]["largest_cut_size"].as_f64().unwrap());
+    assert_eq!(m["file"], map.as_str());
+    let over = &rec["compare"]["pixels_over_threshold"];
+    assert_eq!(over["threshold"], 0.05, "{over}");
+    let f = over["fraction"].as_f64().unwrap();
+    assert!((0.0..=1.0).contains(&f), "{over}");
+    let refused: &[(&[&str], &str)] = &[
+        (&["--cut-map", &map], "--gather lightcuts or stochastic"),
+        (
+            &["--gather", "lightcuts", "--cut-map", &path("map.jpg")],
+            ".png",
+        ),
+        (
+            &["--gather", "lightcuts", "--cut-map", &map, "--shard", "1/2"],
+            "whole render",
+        ),
+        (&["--compare-threshold", "0.1"], "--compare"),
+        (
+            &["--compare", &brute, "--compare-threshold", "-1"],
+            "positive",
+        ),
+    ];
+    let part = path("l.irpart");
+    for (extra, want) in refused {
+        let dest = if extra.contains(&"--shard") {
+            &part
+        } else {
+            &out
+        };
+        let o = run(&[&["-o", dest][..], extra].concat());
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success(), "{extra:?} succeeded");
+        assert!(err.contains(want), "{extra:?}: {err}");
+        assert_eq!(err.trim_end().lines().count(), 1, "{extra:?}: {err}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Width and height from a PNG's IHDR chunk (bytes 16..24, big-endian).
+fn image_size(png: &[u8]) -> (u32, u32) {
+    assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
+    let be = |i: usize| u32::from_be_bytes(png[i..i + 4].try_into().unwrap());
+    (be(16), be(20))
+}

@@ -47,6 +47,22 @@ pub fn write_png(im: &Image, exposure: f32, out: &mut dyn Write) -> Result<()> {
         .map_err(img_err)
 }
 
+/// Encodes `width × height` 8-bit RGB samples (`[r, g, b, r, …]`, already display-encoded)
+/// as a PNG: false-colour maps whose colours are chosen, not tone-mapped from radiance.
+pub fn write_rgb8_png(width: usize, height: usize, rgb: &[u8], out: &mut dyn Write) -> Result<()> {
+    if rgb.len() != width * height * 3 {
+        return Err(img_err(format!(
+            "{} samples for a {width}×{height} RGB image",
+            rgb.len()
+        )));
+    }
+    let w = u32::try_from(width).map_err(img_err)?;
+    let h = u32::try_from(height).map_err(img_err)?;
+    image::codecs::png::PngEncoder::new(out)
+        .write_image(rgb, w, h, ExtendedColorType::Rgb8)
+        .map_err(img_err)
+}
+
 /// Reads an image file (EXR for linear data; any format the `image` crate decodes) as linear
 /// f32 RGB. Note that 8-bit formats are read as their encoded values, not linearised; where
 /// the values must be radiance, [`read_linear_image`] refuses them instead.

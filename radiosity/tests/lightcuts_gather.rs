@@ -147,3 +147,50 @@ fn tree_gatherers_refuse_interleave_and_mirrors_and_merge_parts() {
     let merged = radiosity::Accumulation::merge(&parts).unwrap();
     assert!(merged.is_complete() && merged.image().is_finite());
 }
+
+#[test]
+fn per_pixel_cut_sizes_add_up_to_the_recorded_mean() {
+    // The same cuts counted two ways: per pixel (sum over its passes / passes) and over the
+    // whole gather (sum / cuts). A pass whose ray hits the black-BRDF luminaire takes no cut,
+    // so the per-pixel mean is the recorded one times the share of passes that took a cut.
+    let (scene, vpls, s) = setup("cornell", 6_000, 24, 2);
+    let mut lc = TreeGather::new(TreeMethod::Lightcut(CutSettings::default()));
+    assert!(lc.pixel_cut_sizes().is_none());
+    render(&mut lc, &scene, &vpls, &s);
+    let st = lc.stats();
+    let sizes = lc
+        .pixel_cut_sizes()
+        .expect("a gather records its cut sizes");
+    let n = sizes.len();
+    assert_eq!(n, s.width * s.height);
+    let mean = sizes.iter().map(|&c| f64::from(c)).sum::<f64>() / n as f64;
+    let taken = st.cuts as f64 / (n as f64 * f64::from(s.passes));
+    eprintln!(
+        "per-pixel mean {mean:.3}, recorded {:.3} over {} cuts ({:.1} % of pixel passes), \
+         largest {}",
+        st.mean_cut,
+        st.cuts,
+        100.0 * taken,
+        st.max_cut
+    );
+    assert!(taken > 0.9 && taken <= 1.0, "{taken}");
+    assert!(
+        (mean - st.mean_cut * taken).abs() < 1e-5 * st.mean_cut,
+        "{mean} vs {} · {taken}",
+        st.mean_cut
+    );
+    // Outside the luminaire and its border every pass shades a diffuse surface, a cut of at
+    // least one cluster each, except at the image corners, whose rays pass the box's front
+    // edges into the void.
+    let mask = luminaire_mask(&scene, s.width, s.height, 1).unwrap();
+    let (w, h) = (s.width, s.height);
+    let corner = |i: usize| [0, w - 1].contains(&(i % w)) && [0, h - 1].contains(&(i / w));
+    for (i, (&c, &m)) in sizes.iter().zip(&mask).enumerate() {
+        assert!(!m || c >= 1.0 || corner(i), "pixel {i}: mean cut {c}");
+    }
+    assert!(
+        sizes
+            .iter()
+            .all(|&c| (0.0..=st.max_cut as f32).contains(&c))
+    );
+}

@@ -8,6 +8,9 @@ use radiosity::lighttree::{CutSettings, DEFAULT_ERROR, DEFAULT_MAX_CUT};
 use radiosity::{Accumulation, Scene};
 use serde::Serialize;
 
+/// The `--compare-threshold` of a render that is not a lightcut: lightcuts' default ε.
+const DEFAULT_COMPARE_THRESHOLD: f64 = 0.02;
+
 /// How the VPLs are gathered at a shading point.
 #[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
 pub enum GatherMethod {
@@ -45,9 +48,49 @@ pub struct MethodArgs {
     /// (stochastic) [default: 64].
     #[arg(long, value_name = "K")]
     pub max_cut: Option<usize>,
+    /// Lightcuts and stochastic: also write FILE.png, each pixel's mean cut size over its
+    /// passes in viridis on a log scale from 1 to the largest (stated in the record), and the
+    /// values themselves in FILE.exr.
+    #[arg(long, value_name = "FILE.png")]
+    pub cut_map: Option<std::path::PathBuf>,
+    /// With --compare: the per-pixel relative error above which a pixel counts in
+    /// `compare.pixels_over_threshold` [default: the --lightcut-error with --gather
+    /// lightcuts, else 0.02].
+    #[arg(long, value_name = "F", allow_negative_numbers = true)]
+    pub compare_threshold: Option<f64>,
 }
 
 impl MethodArgs {
+    /// Refuses the output options that do not fit the render: `--cut-map` without a whole
+    /// tree render, `--compare-threshold` without `--compare` or not positive.
+    pub(super) fn check_outputs(&self, partial: bool, compare: bool) -> Result<()> {
+        let tree = self.gather != GatherMethod::Brute;
+        super::cutmap::check(self.cut_map.as_deref(), tree, partial)?;
+        if let Some(t) = self.compare_threshold {
+            if !compare {
+                bail!("--compare-threshold needs --compare REF.exr");
+            }
+            if !(t > 0.0 && t.is_finite()) {
+                bail!("--compare-threshold {t}: must be a positive number");
+            }
+        }
+        Ok(())
+    }
+
+    /// The relative error of `compare.pixels_over_threshold`: `--compare-threshold`, else
+    /// the lightcut error ε (the bound each cluster was refined to), else 0.02.
+    pub(super) fn compare_threshold(&self) -> f64 {
+        match (self.compare_threshold, self.gather) {
+            (Some(t), _) => t,
+            // ε is an f32: its shortest decimal, so that 0.02 is 0.02 and not 0.0199999995….
+            (None, GatherMethod::Lightcuts) => {
+                let e = self.lightcut_error.unwrap_or(DEFAULT_ERROR);
+                e.to_string().parse().unwrap_or(f64::from(e))
+            }
+            _ => DEFAULT_COMPARE_THRESHOLD,
+        }
+    }
+
     /// The gatherer for `backend`, `scene` and these options; one clear error for options
     /// that do not go together.
     pub(super) fn gatherer(
@@ -99,6 +142,9 @@ pub(super) struct TreeRecord {
     pub(super) shadow_rays_per_pixel: f64,
     pub(super) tree_build_s: f64,
     pub(super) tree_bytes: usize,
+    /// The `--cut-map` written (after the record is built, so filled in then).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(super) cut_map: Option<super::cutmap::CutMapRecord>,
 }
 
 impl TreeRecord {
@@ -124,6 +170,7 @@ impl TreeRecord {
             shadow_rays_per_pixel: shadow_rays as f64 / pixels.max(1) as f64,
             tree_build_s: stats.build_seconds,
             tree_bytes: stats.bytes,
+            cut_map: None,
         }
     }
 }

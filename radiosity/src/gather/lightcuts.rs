@@ -108,6 +108,9 @@ pub struct TreeGather {
     method: TreeMethod,
     trees: Vec<PassTree>,
     stats: TreeStats,
+    /// Per pixel of the last gather: the sum of its cut sizes over the passes, divided by
+    /// the passes (see [`TreeGather::pixel_cut_sizes`]).
+    pixel_cuts: Option<Vec<f32>>,
 }
 
 impl TreeGather {
@@ -117,12 +120,23 @@ impl TreeGather {
             method,
             trees: Vec::new(),
             stats: TreeStats::default(),
+            pixel_cuts: None,
         }
     }
 
     /// The statistics of the last prepare and gather.
     pub fn stats(&self) -> TreeStats {
         self.stats
+    }
+
+    /// The mean cut size of every pixel of the last gather, row-major: the sum of the sizes
+    /// of the pixel's cuts over its passes divided by the passes, so a pass whose camera ray
+    /// shades nothing (a miss, an emitter without a BRDF) counts 0. `None` before a gather.
+    /// Where every pass shades, their mean over the pixels is [`TreeStats::mean_cut`]
+    /// (Walter et al. 2005 show such false-colour cut-size images: the cut grows where many
+    /// clusters matter, in shadow boundaries and glossy highlights).
+    pub fn pixel_cut_sizes(&self) -> Option<&[f32]> {
+        self.pixel_cuts.as_deref()
     }
 }
 
@@ -145,6 +159,10 @@ impl Gatherer for TreeGather {
 
     fn tree_stats(&self) -> Option<TreeStats> {
         Some(self.stats)
+    }
+
+    fn pixel_cut_sizes(&self) -> Option<&[f32]> {
+        TreeGather::pixel_cut_sizes(self)
     }
 
     /// Builds one tree per pass over the pass's VPLs in the job's range. The emission terms of
@@ -190,6 +208,7 @@ impl Gatherer for TreeGather {
             });
         }
         self.trees = trees;
+        self.pixel_cuts = None;
         self.stats = TreeStats {
             build_seconds: t0.elapsed().as_secs_f64(),
             bytes,
@@ -217,16 +236,21 @@ impl Gatherer for TreeGather {
         let w = s.width;
         let mut vpl_sum = vec![DVec3::ZERO; w * s.height];
         let mut emitted_sum = vec![DVec3::ZERO; w * s.height];
+        let mut pixel_cuts = vec![0.0f32; w * s.height];
+        let passes = self.trees.len().max(1) as f64;
         let rows: Vec<(RowStats, CutTally)> = vpl_sum
             .par_chunks_mut(w)
             .zip(emitted_sum.par_chunks_mut(w))
+            .zip(pixel_cuts.par_chunks_mut(w))
             .enumerate()
-            .map(|(row, (vrow, erow))| {
+            .map(|(row, ((vrow, erow), crow))| {
                 let mut st = (0.0f64, 0.0f64, 0.0f64, 0u64);
                 let mut tally = CutTally::default();
                 let mut scratch = CutScratch::new();
                 for col in 0..w {
+                    let before = tally.size_sum;
                     (vrow[col], erow[col]) = ctx.pixel(row, col, &mut scratch, &mut st, &mut tally);
+                    crow[col] = ((tally.size_sum - before) as f64 / passes) as f32;
                 }
                 progress(1);
                 (st, tally)
@@ -245,6 +269,7 @@ impl Gatherer for TreeGather {
         } else {
             0.0
         };
+        self.pixel_cuts = Some(pixel_cuts);
         Ok(Accumulation::from_rows(
             s,
             job.range.clone(),

@@ -152,6 +152,12 @@ pub trait Gatherer {
         None
     }
 
+    /// The mean cut size of every pixel of the last gather of a many-light gatherer
+    /// ([`TreeGather::pixel_cut_sizes`]); `None` for a gatherer without a tree.
+    fn pixel_cut_sizes(&self) -> Option<&[f32]> {
+        None
+    }
+
     /// Seconds the last gather spent in each of its concurrent parts (a GPU gather and a
     /// CPU compensation, …), for the record; empty for a gatherer of one part.
     fn part_times(&self) -> Vec<(&'static str, f64)> {
