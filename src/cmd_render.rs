@@ -167,7 +167,8 @@ pub struct RenderArgs {
     #[arg(short, long, default_value = "cornell.exr")]
     pub output: PathBuf,
     /// Compare with a reference EXR (from `ir reference`; its .var.exr is used if present) and
-    /// record the relative RMSE outside the luminaire and its one-pixel border.
+    /// record the relative RMSE outside the luminaire and its one-pixel border, and the fraction
+    /// of those pixels off by more than --compare-threshold.
     #[arg(long, value_name = "REF.exr")]
     pub compare: Option<PathBuf>,
 }
@@ -434,8 +435,9 @@ pub fn run_render(a: RenderArgs) -> Result<()> {
     let t0 = Instant::now();
     let range = a.vpl_range.as_deref().map(parse_range).transpose()?;
     let dest = Destination::new(&a.output, range.is_some() || a.shard.is_some())?;
+    let partial = range.is_some() || a.shard.is_some();
     a.method
-        .check_outputs(range.is_some() || a.shard.is_some(), a.compare.is_some())?;
+        .check_outputs(&a.output, partial, a.compare.is_some())?;
     let (mut scene, file, scene_name) = load(&a.common.scene)?;
     a.common.camera.apply(&mut scene)?;
     let t_scene = t0.elapsed().as_secs_f64();

@@ -193,6 +193,10 @@ fn a_cut_map_is_written_and_its_scale_recorded() {
             &["--gather", "lightcuts", "--cut-map", &map, "--shard", "1/2"],
             "whole render",
         ),
+        (
+            &["--gather", "stochastic", "--cut-map", &path("l.png")],
+            "overwrite",
+        ),
         (&["--compare-threshold", "0.1"], "--compare"),
         (
             &["--compare", &brute, "--compare-threshold", "-1"],

@@ -65,7 +65,7 @@ pub(super) fn compare(
 /// The fraction of the pixels in `mask` with a nonzero reference whose relative error
 /// `‖x − r‖ / ‖r‖` (RGB norm, the per-pixel term of the relative RMSE) exceeds `threshold`,
 /// and how many pixels were counted. Lightcuts bound each cluster's error by ε of the pixel
-/// estimate (Walter et al. 2005, §4), so with `threshold` = ε this says how often the cut's
+/// estimate (Walter et al. 2005), so with `threshold` = ε this says how often the cut's
 /// summed errors leave a whole pixel off by more than its clusters were allowed.
 pub(super) fn fraction_over(
     x: &Image,

@@ -61,8 +61,9 @@ pub(super) struct CutMapRecord {
     scale: &'static str,
 }
 
-/// Refuses `--cut-map` where no whole-image tree gather runs, and a file that is not a PNG.
-pub(super) fn check(path: Option<&Path>, tree: bool, partial: bool) -> Result<()> {
+/// Refuses `--cut-map` where no whole-image tree gather runs, a file that is not a PNG, and
+/// one whose PNG or EXR would be the render's own (`output`, whose PNG and EXR share a stem).
+pub(super) fn check(path: Option<&Path>, output: &Path, tree: bool, partial: bool) -> Result<()> {
     let Some(p) = path else { return Ok(()) };
     if !tree {
         bail!("--cut-map needs --gather lightcuts or stochastic (brute force takes no cuts)");
@@ -73,6 +74,12 @@ pub(super) fn check(path: Option<&Path>, tree: bool, partial: bool) -> Result<()
     let png = p.extension().is_some_and(|e| e.eq_ignore_ascii_case("png"));
     if !png {
         bail!("--cut-map '{}': must name a .png file", p.display());
+    }
+    if p.with_extension("") == output.with_extension("") {
+        bail!(
+            "--cut-map '{}' would overwrite the render's own images: give it another name",
+            p.display()
+        );
     }
     Ok(())
 }

@@ -7,6 +7,7 @@ use radiosity::gather::{self, Gatherer, TreeGather, TreeMethod, TreeStats};
 use radiosity::lighttree::{CutSettings, DEFAULT_ERROR, DEFAULT_MAX_CUT};
 use radiosity::{Accumulation, Scene};
 use serde::Serialize;
+use std::path::Path;
 
 /// The `--compare-threshold` of a render that is not a lightcut: lightcuts' default ε.
 const DEFAULT_COMPARE_THRESHOLD: f64 = 0.02;
@@ -62,10 +63,11 @@ pub struct MethodArgs {
 
 impl MethodArgs {
     /// Refuses the output options that do not fit the render: `--cut-map` without a whole
-    /// tree render, `--compare-threshold` without `--compare` or not positive.
-    pub(super) fn check_outputs(&self, partial: bool, compare: bool) -> Result<()> {
+    /// tree render or over the render's own images (`output`), `--compare-threshold` without
+    /// `--compare` or not positive.
+    pub(super) fn check_outputs(&self, output: &Path, partial: bool, compare: bool) -> Result<()> {
         let tree = self.gather != GatherMethod::Brute;
-        super::cutmap::check(self.cut_map.as_deref(), tree, partial)?;
+        super::cutmap::check(self.cut_map.as_deref(), output, tree, partial)?;
         if let Some(t) = self.compare_threshold {
             if !compare {
                 bail!("--compare-threshold needs --compare REF.exr");

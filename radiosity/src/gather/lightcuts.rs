@@ -134,7 +134,7 @@ impl TreeGather {
     /// shades nothing (a miss, an emitter without a BRDF) counts 0. `None` before a gather.
     /// Where every pass shades, their mean over the pixels is [`TreeStats::mean_cut`]
     /// (Walter et al. 2005 show such false-colour cut-size images: the cut grows where many
-    /// clusters matter, in shadow boundaries and glossy highlights).
+    /// clusters matter, as in shadows, where occluded clusters' bounds stay large).
     pub fn pixel_cut_sizes(&self) -> Option<&[f32]> {
         self.pixel_cuts.as_deref()
     }
