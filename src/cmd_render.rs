@@ -21,6 +21,7 @@ use std::time::Instant;
 
 mod camera;
 mod compare;
+mod cutmap;
 mod method;
 mod record;
 mod renderer;
@@ -166,7 +167,8 @@ pub struct RenderArgs {
     #[arg(short, long, default_value = "cornell.exr")]
     pub output: PathBuf,
     /// Compare with a reference EXR (from `ir reference`; its .var.exr is used if present) and
-    /// record the relative RMSE outside the luminaire and its one-pixel border.
+    /// record the relative RMSE outside the luminaire and its one-pixel border, and the fraction
+    /// of those pixels off by more than --compare-threshold.
     #[arg(long, value_name = "REF.exr")]
     pub compare: Option<PathBuf>,
 }
@@ -433,6 +435,9 @@ pub fn run_render(a: RenderArgs) -> Result<()> {
     let t0 = Instant::now();
     let range = a.vpl_range.as_deref().map(parse_range).transpose()?;
     let dest = Destination::new(&a.output, range.is_some() || a.shard.is_some())?;
+    let partial = range.is_some() || a.shard.is_some();
+    a.method
+        .check_outputs(&a.output, partial, a.compare.is_some())?;
     let (mut scene, file, scene_name) = load(&a.common.scene)?;
     a.common.camera.apply(&mut scene)?;
     let t_scene = t0.elapsed().as_secs_f64();
@@ -601,7 +606,11 @@ pub fn run_render(a: RenderArgs) -> Result<()> {
     let image = acc.image();
     camera::warn_if_black(&image);
     if let Some((r, var)) = &reference {
-        record.compare = Some(compare(&scene, &image, r, var.as_ref())?);
+        let threshold = a.method.compare_threshold();
+        record.compare = Some(compare(&scene, &image, r, var.as_ref(), threshold)?);
+    }
+    if let (Some(p), Some(t)) = (&a.method.cut_map, &mut record.lightcuts) {
+        t.cut_map = Some(cutmap::write(p, r.gatherer.as_ref(), width, height)?);
     }
     write_images(
         &out,
