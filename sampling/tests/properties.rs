@@ -152,6 +152,29 @@ fn cell(x: f64, cells: u64) -> u64 {
     (x * cells as f64) as u64
 }
 
+/// The cells among `cells` equal intervals of [0, 1) that `x` may stand for: its own and,
+/// within 1e-9 of an edge, the neighbour across it. The outputs are exact values rounded once,
+/// so an exact edge `j/b^k` can come out just below it (base 19: `fl(1806/6859)·6859 <
+/// 1806`), while a value truly below an edge can lie closer to it than one rounding
+/// (index 2^53 − 2 in base 2 is 1/2 − 2^-53): the cell is only known up to that.
+fn cells_near(x: f64, cells: u64) -> (u64, u64) {
+    let y = x * cells as f64;
+    let cell = |v: f64| (v.max(0.0) as u64).min(cells - 1);
+    (cell(y - 1e-9), cell(y + 1e-9))
+}
+
+/// Whether the points (by [`cells_near`]) can be put one per cell: earliest-deadline-first
+/// over the candidate ranges, which finds a matching whenever one exists.
+fn one_per_cell(points: &mut [(u64, u64)], cells: u64) -> Result<(), u64> {
+    points.sort_unstable_by_key(|&(lo, hi)| (hi, lo));
+    let mut used = vec![false; cells as usize];
+    for &(lo, hi) in points.iter() {
+        let free = (lo..=hi).find(|&c| !used[c as usize]).ok_or(lo)?;
+        used[free as usize] = true;
+    }
+    Ok(())
+}
+
 proptest! {
     #![proptest_config(ProptestConfig { cases: 256, ..ProptestConfig::default() })]
 
@@ -247,15 +270,13 @@ proptest! {
         // scrambled values stay in one b-adic interval of length b^-k.
         let i = m.min(u64::MAX - t * bk);
         let j = i + t * bk;
-        prop_assert_eq!(cell(h.sample(i, dim), bk), cell(h.sample(j, dim), bk), "base {} level {}: {} vs {}", b, bk, i, j);
+        let (ci, cj) = (cells_near(h.sample(i, dim), bk), cells_near(h.sample(j, dim), bk));
+        prop_assert!(ci.0 <= cj.1 && cj.0 <= ci.1, "base {} level {}: {} vs {}: {:?} {:?}", b, bk, i, j, ci, cj);
         // Bijective: an aligned block of b^k indices lands one per interval.
         let start = (m / bk).saturating_sub(1) * bk;
-        let mut seen = vec![false; bk as usize];
-        for i in start..start + bk {
-            let c = cell(h.sample(i, dim), bk) as usize;
-            prop_assert!(!seen[c], "base {} level {}: two of the block at {} in cell {}", b, bk, start, c);
-            seen[c] = true;
-        }
+        let mut block: Vec<_> = (start..start + bk).map(|i| cells_near(h.sample(i, dim), bk)).collect();
+        let placed = one_per_cell(&mut block, bk);
+        prop_assert!(placed.is_ok(), "base {} level {}: the block at {} has no point for cell {:?}", b, bk, start, placed);
     }
 
     #[test]
@@ -426,4 +447,28 @@ fn the_owen_statistics_reject_a_digital_shift_and_the_identity() {
         assert!(st.pair >= 30.0 && st.prefix >= 8.0, "{name}: {st:?}");
     }
     assert!(identity.bit >= 30.0 && identity.pair >= 30.0 && identity.prefix >= 8.0);
+}
+
+/// The cases that showed cells must allow for one rounding: the first `b^k ≤ 2^14` points of
+/// plain Halton fall one per b-adic interval in every one of the first 24 bases.
+#[test]
+fn plain_halton_blocks_fill_every_cell_once() {
+    let h = Halton::scrambled(24, Randomizer::None).unwrap();
+    for (dim, &b) in h.bases().iter().enumerate() {
+        let b = u64::from(b);
+        let mut bk = b;
+        while bk * b <= 1 << 14 {
+            bk *= b;
+        }
+        let mut block: Vec<_> = (0..bk).map(|i| cells_near(h.sample(i, dim), bk)).collect();
+        assert_eq!(one_per_cell(&mut block, bk), Ok(()), "base {b}, {bk} cells");
+        // And the edge case at 2^53 in base 2.
+        if b == 2 {
+            let top = 1u64 << 53;
+            let mut pair: Vec<_> = (top - 2..top)
+                .map(|i| cells_near(h.sample(i, dim), 2))
+                .collect();
+            assert_eq!(one_per_cell(&mut pair, 2), Ok(()));
+        }
+    }
 }
