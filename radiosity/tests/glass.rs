@@ -183,34 +183,9 @@ fn sampling_the_interface_chooses_by_fresnel_and_scales_only_radiance() {
 /// sphere of index `ior` (centre (0.6, 0.55, 0.8), radius 0.13) in the view of the camera at
 /// the cube's centre.
 fn glass_furnace(rho: f32, le: f32, ior: f32) -> Scene {
-    let mut b = SceneBuilder::new();
-    let m = b.material(Material::emissive(
-        "furnace",
-        Vec3::splat(rho),
-        Vec3::splat(le),
-    ));
-    let p = |x: f32, y: f32, z: f32| Vec3::new(x, y, z);
-    let faces = [
-        [p(0., 0., 0.), p(1., 0., 0.), p(1., 0., 1.), p(0., 0., 1.)],
-        [p(0., 1., 0.), p(0., 1., 1.), p(1., 1., 1.), p(1., 1., 0.)],
-        [p(0., 0., 0.), p(0., 0., 1.), p(0., 1., 1.), p(0., 1., 0.)],
-        [p(1., 0., 0.), p(1., 1., 0.), p(1., 1., 1.), p(1., 0., 1.)],
-        [p(0., 0., 0.), p(0., 1., 0.), p(1., 1., 0.), p(1., 0., 0.)],
-        [p(0., 0., 1.), p(1., 0., 1.), p(1., 1., 1.), p(0., 1., 1.)],
-    ];
-    for (i, mut f) in faces.into_iter().enumerate() {
-        if (f[1] - f[0])
-            .cross(f[2] - f[0])
-            .dot(Vec3::splat(0.5) - f[0])
-            < 0.0
-        {
-            f.reverse();
-        }
-        b.quad(format!("face{i}"), f, m);
-    }
+    let mut b = common::furnace_builder(rho, le);
     let g = b.material(Material::glass("glass", ior));
     b.sphere("ball", Vec3::new(0.6, 0.55, 0.8), 0.13, 12, 24, g);
-    b.camera(Camera::new(Vec3::splat(0.5), Vec3::Z, Vec3::Y, 60.0).unwrap());
     b.build().unwrap()
 }
 

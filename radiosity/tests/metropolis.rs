@@ -2,34 +2,10 @@
 //! standard walk's expectation (Segovia et al. 2007 with Veach and Guibas 1997's estimator).
 
 use radiosity::metropolis::{MetropolisSettings, metropolis};
-use radiosity::{RenderConfig, Scene, VplSet, WalkPlan, builtin, gather, walk};
+use radiosity::{RenderConfig, Scene, VplSet, WalkPlan, gather, walk};
 
-fn scene(name: &str) -> Scene {
-    builtin::scene(name).unwrap().expect("built in").0
-}
-
-fn config(paths: u32, seed: u64, size: usize) -> RenderConfig {
-    let mut cfg = RenderConfig {
-        sequence: sampling::SequenceKind::Random,
-        seed,
-        ..Default::default()
-    };
-    cfg.walk.paths = paths;
-    cfg.gather.width = size;
-    cfg.gather.height = size;
-    cfg.gather.passes = 4;
-    cfg.gather.seed = seed;
-    cfg
-}
-
-/// Mean and standard error over seeds of `render`'s values.
-fn mean_over_seeds(seeds: u64, mut render: impl FnMut(u64) -> f64) -> (f64, f64) {
-    let v: Vec<f64> = (0..seeds).map(&mut render).collect();
-    let n = v.len() as f64;
-    let m = v.iter().sum::<f64>() / n;
-    let var = v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1.0);
-    (m, (var / n).sqrt())
-}
+mod common;
+use common::{builtin_scene, mean_over_seeds, random_config};
 
 fn chain(scene: &Scene, cfg: &RenderConfig) -> VplSet {
     let plan = WalkPlan::new(scene, &cfg.walk).unwrap();
@@ -45,32 +21,25 @@ fn chain(scene: &Scene, cfg: &RenderConfig) -> VplSet {
     set
 }
 
-fn image_mean(scene: &Scene, cfg: &RenderConfig, vpls: &VplSet) -> f64 {
+fn render_mean(scene: &Scene, cfg: &RenderConfig, vpls: &VplSet) -> f64 {
     let im = gather::cpu(scene, vpls, &cfg.gather, &|_| {})
         .unwrap()
         .image();
-    let px: Vec<f64> = (0..im.height)
-        .flat_map(|y| (0..im.width).map(move |x| (x, y)))
-        .map(|(x, y)| {
-            let p = im.get(x, y);
-            f64::from(p.x + p.y + p.z) / 3.0
-        })
-        .collect();
-    px.iter().sum::<f64>() / px.len() as f64
+    common::image_mean(&im)
 }
 
 #[test]
 fn metropolis_vpls_render_the_standard_walks_expectation() {
     for name in ["cornell", "two-rooms"] {
-        let scene = scene(name);
+        let scene = builtin_scene(name);
         let seeds = 32;
         let (ms, ss) = mean_over_seeds(seeds, |s| {
-            let cfg = config(1024, s, 12);
-            image_mean(&scene, &cfg, &walk(&scene, &cfg).unwrap())
+            let cfg = random_config(1024, s, 12);
+            render_mean(&scene, &cfg, &walk(&scene, &cfg).unwrap())
         });
         let (mm, sm) = mean_over_seeds(seeds, |s| {
-            let cfg = config(1024, 1000 + s, 12);
-            image_mean(&scene, &cfg, &chain(&scene, &cfg))
+            let cfg = random_config(1024, 1000 + s, 12);
+            render_mean(&scene, &cfg, &chain(&scene, &cfg))
         });
         let se = (ss * ss + sm * sm).sqrt();
         assert!(
@@ -85,8 +54,8 @@ fn metropolis_vpls_render_the_standard_walks_expectation() {
 
 #[test]
 fn every_chain_path_falls_in_one_pass_and_the_passes_partition_them() {
-    let scene = scene("two-rooms");
-    let cfg = config(64, 3, 8);
+    let scene = builtin_scene("two-rooms");
+    let cfg = random_config(64, 3, 8);
     let set = chain(&scene, &cfg);
     let slicing = gather::PassSlicing::new(&set, 4).unwrap();
     assert_eq!(slicing.counts().sum::<usize>(), set.vpls.len());

@@ -2,30 +2,15 @@
 //! and renders from selected VPLs have the standard walk's expectation.
 
 use radiosity::selection::{SelectionSettings, select};
-use radiosity::{RenderConfig, Scene, builtin, gather, walk};
+use radiosity::{RenderConfig, Scene, gather, walk};
 
-fn scene(name: &str) -> Scene {
-    builtin::scene(name).unwrap().expect("built in").0
-}
-
-fn config(paths: u32, seed: u64, size: usize) -> RenderConfig {
-    let mut cfg = RenderConfig {
-        sequence: sampling::SequenceKind::Random,
-        seed,
-        ..Default::default()
-    };
-    cfg.walk.paths = paths;
-    cfg.gather.width = size;
-    cfg.gather.height = size;
-    cfg.gather.passes = 4;
-    cfg.gather.seed = seed;
-    cfg
-}
+mod common;
+use common::{builtin_scene, mean_over_seeds, random_config};
 
 #[test]
 fn each_candidates_expected_kept_power_is_its_own() {
-    let scene = scene("two-rooms");
-    let candidates = walk(&scene, &config(128, 7, 8)).unwrap();
+    let scene = builtin_scene("two-rooms");
+    let candidates = walk(&scene, &random_config(128, 7, 8)).unwrap();
     let m = candidates.vpls.len();
     let draws = m / 8;
     let seeds = 300u64;
@@ -62,16 +47,7 @@ fn each_candidates_expected_kept_power_is_its_own() {
     }
 }
 
-/// Mean and standard error over seeds of the image mean of renders made by `render`.
-fn mean_over_seeds(seeds: u64, mut render: impl FnMut(u64) -> f64) -> (f64, f64) {
-    let v: Vec<f64> = (0..seeds).map(&mut render).collect();
-    let n = v.len() as f64;
-    let m = v.iter().sum::<f64>() / n;
-    let var = v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1.0);
-    (m, (var / n).sqrt())
-}
-
-fn image_mean(scene: &Scene, cfg: &RenderConfig, bidirectional: bool) -> f64 {
+fn render_mean(scene: &Scene, cfg: &RenderConfig, bidirectional: bool) -> f64 {
     let mut vpls = walk(scene, &{
         let mut c = cfg.clone();
         if bidirectional {
@@ -92,24 +68,19 @@ fn image_mean(scene: &Scene, cfg: &RenderConfig, bidirectional: bool) -> f64 {
     let im = gather::cpu(scene, &vpls, &cfg.gather, &|_| {})
         .unwrap()
         .image();
-    let px: Vec<f64> = (0..im.height)
-        .flat_map(|y| (0..im.width).map(move |x| (x, y)))
-        .map(|(x, y)| {
-            let p = im.get(x, y);
-            f64::from(p.x + p.y + p.z) / 3.0
-        })
-        .collect();
-    px.iter().sum::<f64>() / px.len() as f64
+    common::image_mean(&im)
 }
 
 #[test]
 fn selected_vpls_render_the_standard_walks_expectation() {
     for name in ["cornell", "two-rooms"] {
-        let scene = scene(name);
+        let scene = builtin_scene(name);
         let seeds = 12;
-        let (ms, ss) = mean_over_seeds(seeds, |s| image_mean(&scene, &config(128, s, 12), false));
+        let (ms, ss) = mean_over_seeds(seeds, |s| {
+            render_mean(&scene, &random_config(128, s, 12), false)
+        });
         let (mb, sb) = mean_over_seeds(seeds, |s| {
-            image_mean(&scene, &config(128, 1000 + s, 12), true)
+            render_mean(&scene, &random_config(128, 1000 + s, 12), true)
         });
         let se = (ss * ss + sb * sb).sqrt();
         assert!(

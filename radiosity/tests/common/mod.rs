@@ -8,6 +8,20 @@ use radiosity::{Camera, Image, Material, Scene, SceneBuilder};
 /// A closed unit cube whose six faces all reflect `rho` and emit `le` towards the inside
 /// (quads wound so the front faces point inwards), seen from its centre.
 pub fn furnace(rho: f32, le: f32) -> Scene {
+    let s = furnace_builder(rho, le).build().expect("furnace scene");
+    // Sanity: every face emits inwards (the centre is on the front side of every triangle).
+    for i in 0..s.triangle_count() {
+        let t = s.triangle(i);
+        assert!(
+            s.triangle_normal(i).dot(Vec3::splat(0.5) - t[0]) > 0.0,
+            "face {i} faces outwards"
+        );
+    }
+    s
+}
+
+/// [`furnace`]'s cube and camera, not yet built (for a furnace with something inside).
+pub fn furnace_builder(rho: f32, le: f32) -> SceneBuilder {
     let mut b = SceneBuilder::new();
     let m = b.material(Material::emissive(
         "furnace",
@@ -35,16 +49,7 @@ pub fn furnace(rho: f32, le: f32) -> Scene {
         b.quad(format!("face{i}"), f, m);
     }
     b.camera(Camera::new(Vec3::splat(0.5), Vec3::Z, Vec3::Y, 60.0).expect("camera"));
-    let s = b.build().expect("furnace scene");
-    // Sanity: every face emits inwards (the centre is on the front side of every triangle).
-    for i in 0..s.triangle_count() {
-        let t = s.triangle(i);
-        assert!(
-            s.triangle_normal(i).dot(Vec3::splat(0.5) - t[0]) > 0.0,
-            "face {i} faces outwards"
-        );
-    }
-    s
+    b
 }
 
 /// The channel-mean radiance of `im` over `mask`.
@@ -81,4 +86,39 @@ pub fn reference_mean_se(r: &ReferenceImage, mask: &[bool]) -> (f64, f64) {
         .sum::<f64>()
         / (n * n);
     (masked_mean(&r.mean, mask), var.sqrt())
+}
+
+/// A built-in scene by name.
+pub fn builtin_scene(name: &str) -> Scene {
+    radiosity::builtin::scene(name)
+        .unwrap()
+        .expect("built in")
+        .0
+}
+
+/// A render configuration driven by pseudo-random walks (independent between seeds):
+/// `paths` paths, `size`², 4 passes, `seed` for the walk and the jitter.
+pub fn random_config(paths: u32, seed: u64, size: usize) -> radiosity::RenderConfig {
+    let mut cfg = radiosity::RenderConfig {
+        sequence: sampling::SequenceKind::Random,
+        seed,
+        ..Default::default()
+    };
+    cfg.walk.paths = paths;
+    cfg.gather.width = size;
+    cfg.gather.height = size;
+    cfg.gather.passes = 4;
+    cfg.gather.seed = seed;
+    cfg
+}
+
+/// The channel-mean radiance of `im` over all its pixels.
+pub fn image_mean(im: &Image) -> f64 {
+    masked_mean(im, &vec![true; im.pixels.len()])
+}
+
+/// Mean and standard error of `value(seed)` over the seeds `0..seeds`.
+pub fn mean_over_seeds(seeds: u64, value: impl FnMut(u64) -> f64) -> (f64, f64) {
+    let v: Vec<f64> = (0..seeds).map(value).collect();
+    mean_se(&v)
 }
