@@ -28,7 +28,7 @@ mod renderer;
 mod vpl_sampling;
 use compare::{compare, load_reference};
 pub use method::{GatherMethod, MethodArgs};
-use record::{ClampRecord, CullRecord, RenderRecord, SettingsRecord, TargetRecord, Times};
+use record::{CullRecord, RenderRecord, SettingsRecord, TargetRecord, Times};
 use renderer::{OPEN_END, Renderer};
 
 /// Compute backend of the gathering phase.
@@ -430,12 +430,45 @@ fn render_to_target(
     Ok((out.mean, record))
 }
 
+/// The settings part of the record, as the render runs them (`config` already fit to the
+/// gatherer; the clamp is the requested one until the pilot has chosen).
+fn settings_record(
+    a: &RenderArgs,
+    scene: &Scene,
+    scene_name: String,
+    gatherer: &dyn Gatherer,
+    adapter: Option<String>,
+    config: &RenderConfig,
+    plan: &WalkPlan,
+) -> SettingsRecord {
+    SettingsRecord {
+        scene: scene_name,
+        camera: scene.camera().into(),
+        backend: a.backend.name(),
+        gatherer: gatherer.name(),
+        gather_method: a.method.gather.name(),
+        adapter,
+        width: config.gather.width,
+        height: config.gather.height,
+        paths: config.walk.paths,
+        bounces: config.walk.max_bounces,
+        absorption: plan.absorption,
+        sequence: config.sequence.name(),
+        clamp: config.gather.clamp,
+        aa: config.gather.aa.name(),
+        passes: config.gather.passes,
+        interleave: config.gather.interleave,
+        compensation: config.gather.compensate,
+        seed: config.seed,
+    }
+}
+
 /// Runs `ir render`.
 pub fn run_render(a: RenderArgs) -> Result<()> {
     let t0 = Instant::now();
     let range = a.vpl_range.as_deref().map(parse_range).transpose()?;
-    let dest = Destination::new(&a.output, range.is_some() || a.shard.is_some())?;
     let partial = range.is_some() || a.shard.is_some();
+    let dest = Destination::new(&a.output, partial)?;
     a.method
         .check_outputs(&a.output, partial, a.compare.is_some())?;
     let (mut scene, file, scene_name) = load(&a.common.scene)?;
@@ -449,32 +482,8 @@ pub fn run_render(a: RenderArgs) -> Result<()> {
     let sampling = a.sampling.settings(config.walk.paths)?;
     let selection = sampling.selection();
     let plan = WalkPlan::new(&scene, &vpl_sampling::candidate_walk(&config, selection)?)?;
-    let total_vpls = match sampling.metropolis() {
-        // About as many VPLs per stored path as per walk path (Russian roulette by ρ̄).
-        Some(m) => {
-            let chain = radiosity::WalkSettings {
-                paths: m.chain_length.saturating_add(1),
-                ..config.walk
-            };
-            WalkPlan::new(&scene, &chain)?.max_vpls()
-        }
-        None => plan.max_vpls(),
-    };
-    let trees = match a.method.gather {
-        GatherMethod::Brute => 0,
-        _ => radiosity::lighttree::LightTree::planned_bytes(total_vpls as usize),
-    };
-    crate::limits::check_memory(
-        radiosity::memory::gather_bytes(width, height, total_vpls).saturating_add(trees),
-        &format!(
-            "a {width}×{height} render of {total_vpls} VPLs{}",
-            if trees > 0 {
-                " with its light trees"
-            } else {
-                ""
-            }
-        ),
-    )?;
+    let total_vpls = sampling.planned_vpls(&scene, &config.walk, &plan)?;
+    a.method.check_memory(width, height, total_vpls)?;
     let reference = match &a.compare {
         Some(p) => Some(load_reference(p, width, height)?),
         None => None,
@@ -493,26 +502,15 @@ pub fn run_render(a: RenderArgs) -> Result<()> {
         }
     }
     config.gather = fitted.settings;
-    let mut settings = SettingsRecord {
-        scene: scene_name,
-        camera: scene.camera().into(),
-        backend: a.backend.name(),
-        gatherer: gatherer.name(),
-        gather_method: a.method.gather.name(),
+    let mut settings = settings_record(
+        &a,
+        &scene,
+        scene_name,
+        gatherer.as_ref(),
         adapter,
-        width,
-        height,
-        paths: config.walk.paths,
-        bounces: config.walk.max_bounces,
-        absorption: plan.absorption,
-        sequence: config.sequence.name(),
-        clamp: config.gather.clamp,
-        aa: config.gather.aa.name(),
-        passes: config.gather.passes,
-        interleave: config.gather.interleave,
-        compensation: config.gather.compensate,
-        seed: config.seed,
-    };
+        &config,
+        &plan,
+    );
     let cull = (a.cull || a.cull_threshold.is_some()).then(|| radiosity::cull::CullSettings {
         facing: a.cull,
         threshold: a.cull_threshold,
@@ -572,18 +570,8 @@ pub fn run_render(a: RenderArgs) -> Result<()> {
         },
         clamped_energy_fraction: acc.clamped_fraction(),
         compensated_energy_fraction: acc.compensated_fraction(),
-        vpl_sampling: selection
-            .zip(r.selection_report)
-            .map(|(s, rep)| vpl_sampling::SamplingRecord::new(&s, &rep))
-            .or_else(|| {
-                r.metropolis
-                    .zip(r.metropolis_report)
-                    .map(|(m, rep)| vpl_sampling::SamplingRecord::chain(&m, &rep))
-            }),
-        clamp_pilot: r
-            .clamp_choice
-            .zip(r.clamp_limit)
-            .map(|(c, l)| ClampRecord::new(&c, l)),
+        vpl_sampling: r.sampling_record(),
+        clamp_pilot: r.clamp_record(),
         shadow_rays: acc.shadow_rays,
         ns_per_vpl_pixel: r.t_gather * 1e9 * threads as f64
             / (r.vpl_count.max(1) as f64 * (width * height) as f64),

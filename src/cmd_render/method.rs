@@ -62,6 +62,26 @@ pub struct MethodArgs {
 }
 
 impl MethodArgs {
+    /// The memory pre-check of a `width × height` render of at most `total_vpls` VPLs with
+    /// this gather method (the tree methods add their light trees).
+    pub(super) fn check_memory(&self, width: usize, height: usize, total_vpls: u64) -> Result<()> {
+        let trees = match self.gather {
+            GatherMethod::Brute => 0,
+            _ => radiosity::lighttree::LightTree::planned_bytes(total_vpls as usize),
+        };
+        crate::limits::check_memory(
+            radiosity::memory::gather_bytes(width, height, total_vpls).saturating_add(trees),
+            &format!(
+                "a {width}×{height} render of {total_vpls} VPLs{}",
+                if trees > 0 {
+                    " with its light trees"
+                } else {
+                    ""
+                }
+            ),
+        )
+    }
+
     /// Refuses the output options that do not fit the render: `--cut-map` without a whole
     /// tree render or over the render's own images (`output`), `--compare-threshold` without
     /// `--compare` or not positive.

@@ -1,5 +1,7 @@
 //! One render's walk, clamp choice, culling and gather, repeated per batch with other seeds.
 
+use super::record::ClampRecord;
+use super::vpl_sampling::SamplingRecord;
 use anyhow::Result;
 use radiosity::autoclamp::{ClampChoice, limit_clamp_share};
 use radiosity::convergence::shard::Shard;
@@ -135,6 +137,26 @@ impl Renderer<'_> {
             self.clamp_choice = Some(choice);
         }
         Ok(self.clamp_choice.map(|c| c.clamp))
+    }
+
+    /// The record of how the VPLs were chosen (the last batch's selection or chain), if not
+    /// by the standard walk.
+    pub(super) fn sampling_record(&self) -> Option<SamplingRecord> {
+        self.selection
+            .zip(self.selection_report)
+            .map(|(s, rep)| SamplingRecord::new(&s, &rep))
+            .or_else(|| {
+                self.metropolis
+                    .zip(self.metropolis_report)
+                    .map(|(m, rep)| SamplingRecord::chain(&m, &rep))
+            })
+    }
+
+    /// The record of the automatic clamp's choice, if it made one.
+    pub(super) fn clamp_record(&self) -> Option<ClampRecord> {
+        self.clamp_choice
+            .zip(self.clamp_limit)
+            .map(|(c, l)| ClampRecord::new(&c, l))
     }
 
     /// The bound the gather ran with.

@@ -49,6 +49,26 @@ impl Sampling {
             _ => None,
         }
     }
+
+    /// The most VPLs the render can make, for the memory pre-check: the walk's `plan`, or for
+    /// Metropolis about as many VPLs per stored path as per walk path (Russian roulette by ρ̄).
+    pub(super) fn planned_vpls(
+        &self,
+        scene: &radiosity::Scene,
+        walk: &radiosity::WalkSettings,
+        plan: &radiosity::WalkPlan,
+    ) -> Result<u64> {
+        Ok(match self.metropolis() {
+            Some(m) => {
+                let chain = radiosity::WalkSettings {
+                    paths: m.chain_length.saturating_add(1),
+                    ..*walk
+                };
+                radiosity::WalkPlan::new(scene, &chain)?.max_vpls()
+            }
+            None => plan.max_vpls(),
+        })
+    }
 }
 
 /// The VPL-sampling options of `ir render`.
