@@ -34,7 +34,7 @@ pub enum Format {
 }
 
 /// An integrand on the unit cube.
-type Integrand01 = Box<dyn Fn(&[f64]) -> f64>;
+type Integrand01 = Box<dyn Fn(&[f64]) -> f64 + Sync>;
 
 #[derive(clap::Args, Debug)]
 pub struct Args {

@@ -20,7 +20,7 @@
 //! diagnostic (`check_cone`, off by default) does not change where it stops and is not
 //! reproduced.
 
-use super::{Cubature, R_LAG, Tolerance, update_kappa};
+use super::{Cubature, Ordered, R_LAG, Tolerance};
 use crate::lattice::{Lattice, LatticeOrder};
 use crate::{Error, Result, Sequence};
 use rustfft::FftPlanner;
@@ -85,7 +85,7 @@ impl Default for LatticeRule {
 /// ```
 pub fn cub_lattice_g(
     lattice: &Lattice,
-    f: impl FnMut(&[f64]) -> f64,
+    f: impl Fn(&[f64]) -> f64 + Sync,
     tol: Tolerance,
     rule: LatticeRule,
 ) -> Result<Cubature> {
@@ -119,18 +119,15 @@ pub fn cub_lattice_g(
 /// ```
 pub fn cub_lattice_g_points(
     points: &dyn Sequence,
-    mut f: impl FnMut(&[f64]) -> f64,
+    f: impl Fn(&[f64]) -> f64 + Sync,
     tol: Tolerance,
     rule: LatticeRule,
 ) -> Result<Cubature> {
     tol.check()?;
     super::check_sizes(rule.m_init, rule.m_limit)?;
-    let d = points.dims();
     let mut planner = FftPlanner::<f64>::new();
     let mut y: Vec<f64> = Vec::new();
-    let mut yt: Vec<Complex<f64>> = Vec::new();
-    let mut kappa: Vec<usize> = Vec::new();
-    let mut buf = Vec::new();
+    let mut coef: Option<Ordered<Complex<f64>>> = None;
     loop {
         let n_min = y.len();
         let n_max = if n_min == 0 {
@@ -140,15 +137,16 @@ pub fn cub_lattice_g_points(
         };
         let m = n_max.trailing_zeros();
         let len = n_max - n_min;
-        buf.resize(len * d, 0.0);
-        points.fill(n_min as u64, &mut buf);
-        if rule.periodization == Periodization::Baker {
-            for v in buf.iter_mut() {
-                *v = 1.0 - 2.0 * (*v - 0.5).abs();
+        let baker = rule.periodization == Periodization::Baker;
+        y.resize(n_max, 0.0);
+        super::sample_values(points, n_min as u64, &mut y[n_min..], &f, |x| {
+            if baker {
+                for v in x.iter_mut() {
+                    *v = 1.0 - 2.0 * (*v - 0.5).abs();
+                }
             }
-        }
-        let next: Vec<f64> = buf.chunks_exact(d).map(&mut f).collect();
-        y.extend_from_slice(&next);
+        });
+        let next = &y[n_min..];
         // Radical-inverse position i holds lattice index rev(i): bit reversal gives the
         // natural order in which the lattice is a cyclic group and the DFT diagonalises it.
         let bits = len.trailing_zeros();
@@ -158,25 +156,24 @@ pub fn cub_lattice_g_points(
         planner.plan_fft_forward(len).process(&mut c);
         let s = len as f64;
         let mll = m as i64 - R_LAG as i64 - 1;
-        if n_min == 0 {
-            yt = c.iter().map(|v| v / s).collect();
-            kappa = (0..n_max).collect();
-            update_kappa(&mut kappa, &yt, |v| v.norm(), m as i64 - 1, 0, m);
-        } else {
-            let mut upper = Vec::with_capacity(n_min);
-            for (k, (t, v)) in yt.iter_mut().zip(&c).enumerate() {
-                let omega = Complex::from_polar(1.0, -PI * k as f64 / s);
-                let w = omega * v / s;
-                upper.push((*t - w) / 2.0);
-                *t = (*t + w) / 2.0;
+        let ordered = match coef.as_mut() {
+            None => coef.insert(Ordered::new(
+                c.iter().map(|v| v / s).collect(),
+                m,
+                |v: &Complex<f64>| v.norm(),
+            )),
+            Some(o) => {
+                o.double(|k, t| {
+                    let omega = Complex::from_polar(1.0, -PI * k as f64 / s);
+                    let w = omega * c[k] / s;
+                    ((t + w) / 2.0, (t - w) / 2.0)
+                });
+                o.reorder(m as i64 - 1, mll, m, |v| v.norm());
+                o
             }
-            yt.extend(upper);
-            let shifted: Vec<usize> = kappa.iter().map(|k| k + n_min).collect();
-            kappa.extend(shifted);
-            update_kappa(&mut kappa, &yt, |v| v.norm(), m as i64 - 1, mll, m);
-        }
+        };
         let mean = pairwise_sum(&y) / y.len() as f64;
-        let bound = super::cone_bound(&kappa, &yt, |v| v.norm(), m, mll);
+        let bound = ordered.bound(m, mll, |v| v.norm());
         if let Some(done) = super::finish(tol, mean, bound, y.len(), m, rule.m_limit) {
             return Ok(done);
         }

@@ -20,7 +20,10 @@
 
 use crate::{Error, Result, Sequence};
 
+mod coefficients;
 mod lattice;
+
+use coefficients::Ordered;
 
 pub use lattice::{LatticeRule, Periodization, cub_lattice_g, cub_lattice_g_points};
 
@@ -89,18 +92,6 @@ fn fudge(m: u32) -> f64 {
     5.0 * 2f64.powi(-(m as i32))
 }
 
-/// The data-driven error bound of both rules: the inflation factor times the sum of the
-/// magnitudes of the `2^mll` coefficients at positions `2^mll … 2^(mll+1)` of the ordering
-/// `kappa` (Hickernell & Jiménez Rugama's `S̃_{m−r}(m)`).
-fn cone_bound<T>(kappa: &[usize], yt: &[T], mag: impl Fn(&T) -> f64, m: u32, mll: i64) -> f64 {
-    let nll = 1usize << mll;
-    fudge(m)
-        * kappa[nll..2 * nll]
-            .iter()
-            .map(|&k| mag(&yt[k]))
-            .sum::<f64>()
-}
-
 /// The stopping step of both rules after `n` points (`2^m`): the result if the interval
 /// `mean ± bound` meets `tol` or the next doubling would pass `2^m_limit`, else `None`.
 fn finish(
@@ -129,46 +120,90 @@ fn combine(tol: Tolerance, mean: f64, bound: f64) -> (f64, bool) {
     (estimate, hi - lo <= tol.of(lo) + tol.of(hi))
 }
 
-/// The fast Walsh–Hadamard transform in natural (Hadamard) order, in place.
-pub fn fwht(y: &mut [f64]) {
-    let n = y.len();
-    let mut h = 1;
-    while h < n {
-        for block in y.chunks_exact_mut(2 * h) {
-            let (a, b) = block.split_at_mut(h);
-            for (x, z) in a.iter_mut().zip(b.iter_mut()) {
-                let (s, d) = (*x + *z, *x - *z);
-                *x = s;
-                *z = d;
+/// Points per block of [`sample_values`]: large enough to amortise a block's random-access
+/// start and the task hand-off, small enough for the block's coordinates to stay in L1/L2.
+const BLOCK: usize = 1024;
+
+/// Fills `values[j]` with `f` at point `start + j` of `points`, each point first passed
+/// through `map`. Blocks of points are generated and evaluated on rayon's threads, each in
+/// its own small buffer, so the `n × d` coordinates never exist at once; every value
+/// depends only on its index, so the result is the same on any number of threads.
+fn sample_values(
+    points: &dyn Sequence,
+    start: u64,
+    values: &mut [f64],
+    f: &(impl Fn(&[f64]) -> f64 + Sync),
+    map: impl Fn(&mut [f64]) + Sync,
+) {
+    use rayon::prelude::*;
+    let d = points.dims();
+    values.par_chunks_mut(BLOCK).enumerate().for_each_init(
+        || vec![0.0; BLOCK * d],
+        |buf, (b, vals)| {
+            let buf = &mut buf[..vals.len() * d];
+            points.fill(start + (b * BLOCK) as u64, buf);
+            map(buf);
+            for (v, x) in vals.iter_mut().zip(buf.chunks_exact(d)) {
+                *v = f(x);
             }
-        }
-        h *= 2;
-    }
+        },
+    );
 }
 
-/// Reorders `kappa` so that, level by level from `from` down to `to + 1`, the larger
-/// (by `mag`) of each pair of aliased coefficients comes first (QMCPy's
-/// `_update_kappanumap`, shared by the Walsh and the Fourier rule).
-fn update_kappa<T>(
-    kappa: &mut [usize],
-    yt: &[T],
-    mag: impl Fn(&T) -> f64,
-    from: i64,
-    to: i64,
-    m: u32,
-) {
-    let mut l = from;
-    while l > to {
-        let nl = 1usize << l;
-        let flips: Vec<usize> = (1..nl)
-            .filter(|&i| mag(&yt[kappa[nl + i]]) > mag(&yt[kappa[i]]))
-            .collect();
-        for a in (0..(1usize << m) - 1).step_by(2 * nl) {
-            for &f in &flips {
-                kappa.swap(a + f, a + nl + f);
-            }
+/// The fast Walsh–Hadamard transform in natural (Hadamard) order, in place.
+///
+/// The first levels run inside cache-sized blocks, the rest pair whole blocks, both on
+/// rayon's threads; every value goes through the same butterflies in the same order as in
+/// the textbook loop, so the result is bit-identical to it.
+///
+/// # Panics
+/// If the length is not a power of two (or zero).
+///
+/// ```
+/// use sampling::cubature::fwht;
+/// let mut y = [1.0, 2.0, 3.0, 4.0];
+/// fwht(&mut y);
+/// assert_eq!(y, [10.0, -2.0, -4.0, 0.0]);
+/// ```
+pub fn fwht(y: &mut [f64]) {
+    use rayon::prelude::*;
+    /// 2^13 values (64 KiB): a block and its butterflies stay in L1/L2.
+    const FWHT_BLOCK: usize = 1 << 13;
+    fn butterflies(a: &mut [f64], b: &mut [f64]) {
+        for (x, z) in a.iter_mut().zip(b.iter_mut()) {
+            let (s, d) = (*x + *z, *x - *z);
+            *x = s;
+            *z = d;
         }
-        l -= 1;
+    }
+    fn levels(y: &mut [f64], mut h: usize, end: usize) {
+        while h < end {
+            for block in y.chunks_exact_mut(2 * h) {
+                let (a, b) = block.split_at_mut(h);
+                butterflies(a, b);
+            }
+            h *= 2;
+        }
+    }
+    let n = y.len();
+    assert!(
+        n.is_power_of_two() || n == 0,
+        "fwht needs a power-of-two length"
+    );
+    if n <= FWHT_BLOCK {
+        return levels(y, 1, n);
+    }
+    y.par_chunks_mut(FWHT_BLOCK)
+        .for_each(|block| levels(block, 1, FWHT_BLOCK));
+    let mut h = FWHT_BLOCK;
+    while h < n {
+        y.chunks_exact_mut(2 * h).for_each(|pair| {
+            let (a, b) = pair.split_at_mut(h);
+            a.par_chunks_mut(FWHT_BLOCK)
+                .zip(b.par_chunks_mut(FWHT_BLOCK))
+                .for_each(|(a, b)| butterflies(a, b));
+        });
+        h *= 2;
     }
 }
 
@@ -197,18 +232,15 @@ pub(crate) fn check_sizes(m_init: u32, m_limit: u32) -> Result<()> {
 /// ```
 pub fn cub_net_g(
     net: &dyn Sequence,
-    mut f: impl FnMut(&[f64]) -> f64,
+    f: impl Fn(&[f64]) -> f64 + Sync,
     tol: Tolerance,
     rule: NetRule,
 ) -> Result<Cubature> {
     tol.check()?;
     check_sizes(rule.m_init, rule.m_limit)?;
-    let d = net.dims();
     let mut y: Vec<f64> = Vec::new();
-    let mut yt: Vec<f64> = Vec::new();
-    let mut kappa: Vec<usize> = Vec::new();
+    let mut coef: Option<Ordered<f64>> = None;
     let mut m = rule.m_init;
-    let mut buf = Vec::new();
     loop {
         let (n_min, n_max) = if y.is_empty() {
             (0, 1usize << m)
@@ -216,36 +248,69 @@ pub fn cub_net_g(
             (y.len(), 2 * y.len())
         };
         m = n_max.trailing_zeros();
-        buf.resize((n_max - n_min) * d, 0.0);
-        net.fill(n_min as u64, &mut buf);
-        let mut next: Vec<f64> = buf.chunks_exact(d).map(&mut f).collect();
-        y.extend_from_slice(&next);
+        y.resize(n_max, 0.0);
+        sample_values(net, n_min as u64, &mut y[n_min..], &f, |_| {});
+        let mut next = y[n_min..].to_vec();
         fwht(&mut next);
         let mll = m as i64 - R_LAG as i64 - 1;
         // ỹ = H y / n: the estimated Walsh coefficients (QMCPy's orthonormal transform
         // divided by √n once more).
-        if n_min == 0 {
-            let s = n_max as f64;
-            yt = next.iter().map(|v| v / s).collect();
-            kappa = (0..n_max).collect();
-            update_kappa(&mut kappa, &yt, |v| v.abs(), m as i64 - 1, 0, m);
-        } else {
-            let s = n_min as f64;
-            let mut upper = Vec::with_capacity(n_min);
-            for (t, v) in yt.iter_mut().zip(&next) {
-                let w = v / s;
-                upper.push((*t - w) / 2.0);
-                *t = (*t + w) / 2.0;
+        let c = match coef.as_mut() {
+            None => {
+                let s = n_max as f64;
+                coef.insert(Ordered::new(
+                    next.iter().map(|v| v / s).collect(),
+                    m,
+                    |v: &f64| v.abs(),
+                ))
             }
-            yt.extend(upper);
-            let shifted: Vec<usize> = kappa.iter().map(|k| k + n_min).collect();
-            kappa.extend(shifted);
-            update_kappa(&mut kappa, &yt, |v| v.abs(), m as i64 - 1, mll, m);
-        }
+            Some(c) => {
+                let s = n_min as f64;
+                c.double(|k, t| {
+                    let w = next[k] / s;
+                    ((t + w) / 2.0, (t - w) / 2.0)
+                });
+                c.reorder(m as i64 - 1, mll, m, |v| v.abs());
+                c
+            }
+        };
         let mean = y.iter().sum::<f64>() / y.len() as f64;
-        let bound = cone_bound(&kappa, &yt, |v| v.abs(), m, mll);
+        let bound = c.bound(m, mll, |v| v.abs());
         if let Some(done) = finish(tol, mean, bound, y.len(), m, rule.m_limit) {
             return Ok(done);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_blocked_parallel_fwht_is_bit_identical_to_the_textbook_loop() {
+        for n in [1usize << 13, 1 << 14, 1 << 17] {
+            let y: Vec<f64> = (0..n)
+                .map(|i| ((i as f64 * 0.618_033_988_749_895).fract() - 0.5) * (1.0 + i as f64).ln())
+                .collect();
+            let mut textbook = y.clone();
+            let mut h = 1;
+            while h < n {
+                for block in textbook.chunks_exact_mut(2 * h) {
+                    let (a, b) = block.split_at_mut(h);
+                    for (x, z) in a.iter_mut().zip(b.iter_mut()) {
+                        (*x, *z) = (*x + *z, *x - *z);
+                    }
+                }
+                h *= 2;
+            }
+            let mut fast = y;
+            fwht(&mut fast);
+            assert!(
+                fast.iter()
+                    .zip(&textbook)
+                    .all(|(a, b)| a.to_bits() == b.to_bits()),
+                "n {n}"
+            );
         }
     }
 }
