@@ -25,6 +25,7 @@ mod cutmap;
 mod method;
 mod record;
 mod renderer;
+mod vpl_export;
 mod vpl_sampling;
 use compare::{compare, load_reference};
 pub use method::{GatherMethod, MethodArgs};
@@ -538,6 +539,8 @@ pub fn run_render(a: RenderArgs) -> Result<()> {
         depth_counts: Vec::new(),
         range: None,
         shard: a.shard,
+        vpls_out: vpl_export::target(a.sampling.vpls_out.as_deref())?,
+        vpl_power: [0.0; 3],
     };
     let (acc, target_record) = match &target {
         None => {
@@ -559,6 +562,7 @@ pub fn run_render(a: RenderArgs) -> Result<()> {
         settings: &settings,
         triangles: scene.triangle_count(),
         vpl_count: r.vpl_count,
+        vpl_power: r.vpl_power,
         depth_counts: &r.depth_counts,
         vpl_range: r.range.as_ref().map(|r| [r.start, r.end]),
         threads,

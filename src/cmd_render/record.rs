@@ -82,6 +82,8 @@ pub(super) struct RenderRecord<'a> {
     pub(super) settings: &'a SettingsRecord,
     pub(super) triangles: usize,
     pub(super) vpl_count: usize,
+    /// Total power (W per channel) of the VPLs gathered.
+    pub(super) vpl_power: [f64; 3],
     pub(super) depth_counts: &'a [u64],
     pub(super) vpl_range: Option<[usize; 2]>,
     pub(super) threads: usize,

@@ -46,6 +46,10 @@ pub(super) struct Renderer<'a> {
     pub(super) range: Option<Range<usize>>,
     /// Render the part's range of the walk's VPLs, once the walk has counted them.
     pub(super) shard: Option<Shard>,
+    /// Where to write the gathered VPLs (`--vpls-out`).
+    pub(super) vpls_out: Option<std::path::PathBuf>,
+    /// Total power of the gathered VPLs per channel, over all batches.
+    pub(super) vpl_power: [f64; 3],
 }
 
 impl Renderer<'_> {
@@ -96,6 +100,11 @@ impl Renderer<'_> {
         }
         self.range.clone_from(&config.gather.vpl_range);
         self.vpl_count += vpls.vpls.len();
+        let p = super::vpl_export::power(&vpls);
+        (0..3).for_each(|c| self.vpl_power[c] += p[c]);
+        if let Some(path) = &self.vpls_out {
+            super::vpl_export::write(path, &vpls)?;
+        }
         self.depth_counts.clone_from(&vpls.depth_counts);
         let t2 = Instant::now();
         let g = self.gatherer.as_mut();

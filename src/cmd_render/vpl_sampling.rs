@@ -101,6 +101,10 @@ pub struct VplSamplingArgs {
     /// (0, 0.5] (Kelemen et al. 2002) [default: 0.015625].
     #[arg(long, value_name = "S")]
     pub mutation_size: Option<f64>,
+    /// Also write the VPLs the gather received (after the selection or the chain, and any
+    /// culling) to this CSV: position, normal, RGB power, depth and light path, one row each.
+    #[arg(long, value_name = "FILE.csv", conflicts_with = "target_rmse")]
+    pub vpls_out: Option<std::path::PathBuf>,
 }
 
 impl VplSamplingArgs {

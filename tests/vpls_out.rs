@@ -1,0 +1,129 @@
+//! `ir render --vpls-out`: the exported VPLs are the ones the record counts, with the power it
+//! states, and the standard walk's luminaire VPLs carry the luminaire's flux.
+
+mod common;
+
+use common::{ir, s, scratch};
+
+/// The VPL file's rows as numbers (after its header) and the render's record.
+fn render_with_vpls(name: &str, extra: &[&str]) -> (Vec<Vec<f64>>, serde_json::Value) {
+    let dir = scratch(name);
+    let (out, csv) = (dir.join("v.exr"), dir.join("vpls.csv"));
+    let mut args = vec![
+        "render",
+        "--scene",
+        "two-rooms",
+        "--width",
+        "16",
+        "--height",
+        "16",
+        "--passes",
+        "4",
+        "--paths",
+        "256",
+        "-q",
+        "-o",
+        s(&out),
+        "--vpls-out",
+        s(&csv),
+    ];
+    args.extend(extra.iter().copied());
+    let r = ir(&args);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(
+        lines.next(),
+        Some("x,y,z,nx,ny,nz,power_r,power_g,power_b,depth,path")
+    );
+    let rows = lines
+        // Read as f32, the type written, so the sums are of the very values the record added.
+        .map(|l| {
+            l.split(',')
+                .map(|x| f64::from(x.parse::<f32>().unwrap()))
+                .collect::<Vec<f64>>()
+        })
+        .collect::<Vec<_>>();
+    let rec = serde_json::from_str(&std::fs::read_to_string(out.with_extension("json")).unwrap())
+        .unwrap();
+    std::fs::remove_dir_all(&dir).ok();
+    (rows, rec)
+}
+
+fn column_sum(rows: &[Vec<f64>], c: usize, keep: impl Fn(&[f64]) -> bool) -> f64 {
+    rows.iter().filter(|r| keep(r)).map(|r| r[c]).sum()
+}
+
+#[test]
+fn exported_vpls_match_the_records_count_and_power() {
+    for method in ["standard", "bidirectional", "metropolis"] {
+        let (rows, rec) = render_with_vpls(method, &["--vpl-sampling", method]);
+        assert_eq!(
+            rows.len() as u64,
+            rec["vpl_count"].as_u64().unwrap(),
+            "{method}"
+        );
+        assert!(rows.iter().all(|r| r.len() == 11), "{method}");
+        for c in 0..3 {
+            let file = column_sum(&rows, 6 + c, |_| true);
+            let record = rec["vpl_power"][c].as_f64().unwrap();
+            assert!(
+                (file - record).abs() <= 1e-9 * record,
+                "{method} channel {c}: file {file}, record {record}"
+            );
+        }
+        // Normals are unit vectors and every depth is one the record counts paths for.
+        let depths = rec["depth_counts"].as_array().unwrap().len() as f64;
+        for r in &rows {
+            let n2 = r[3] * r[3] + r[4] * r[4] + r[5] * r[5];
+            assert!((n2 - 1.0).abs() < 1e-4 && r[9] < depths, "{method}: {r:?}");
+        }
+    }
+}
+
+#[test]
+fn standard_walk_luminaire_vpls_carry_the_panels_flux() {
+    // The 1 m² ceiling panel of radiance (40, 36, 30) emits π·A·Le, all on its depth-0 VPLs.
+    let (rows, _) = render_with_vpls("flux", &[]);
+    let depth0 = |r: &[f64]| r[9] == 0.0;
+    assert_eq!(rows.iter().filter(|r| depth0(r)).count(), 256);
+    for (c, le) in [40.0, 36.0, 30.0].into_iter().enumerate() {
+        let flux = column_sum(&rows, 6 + c, depth0);
+        let expect = std::f64::consts::PI * le;
+        assert!(
+            (flux - expect).abs() < 1e-4 * expect,
+            "channel {c}: {flux} against {expect}"
+        );
+    }
+    // Depth-0 VPLs lie on the panel and face down into room B.
+    for r in rows.iter().filter(|r| depth0(r)) {
+        assert!(
+            (6.5..=7.5).contains(&r[0]) && (0.5..=1.5).contains(&r[2]),
+            "{r:?}"
+        );
+        assert!((r[1] - 3.0).abs() < 1e-4 && r[4] < -0.999, "{r:?}");
+    }
+}
+
+#[test]
+fn vpls_out_refuses_a_target_rmse_and_an_unwritable_path() {
+    for extra in [
+        &["--target-rmse", "0.1", "--vpls-out", "x.csv"][..],
+        &["--vpls-out", "/nonexistent-dir/vpls.csv"],
+    ] {
+        let mut args = vec!["render", "--width", "8", "--height", "8", "-q", "-o"];
+        let dir = scratch("vpls-bad");
+        let out = dir.join("v.exr");
+        args.push(s(&out));
+        args.extend(extra.iter().copied());
+        let r = ir(&args);
+        let err = String::from_utf8_lossy(&r.stderr);
+        assert!(!r.status.success(), "{extra:?} was accepted");
+        assert!(
+            !err.contains("panicked") && err.contains("vpls"),
+            "{extra:?}: {err}"
+        );
+        assert!(!out.exists(), "{extra:?} rendered");
+        std::fs::remove_dir_all(&dir).ok();
+    }
+}
