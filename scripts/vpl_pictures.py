@@ -158,6 +158,14 @@ def error_time(out, title, ylabel, study):
         ax.scatter([r[0] for r in rs], [r[1] for r in rs], color=COLOURS[m], s=8, alpha=0.4)
         for n, x, y in zip(paths, t, e):
             ax.annotate(f'{n}', (x, y), textcoords='offset points', xytext=(4, 4), fontsize=6)
+    # Plain tick labels on both log axes (matplotlib's minor labels overlap on short ranges).
+    lo, hi = ax.get_xlim()
+    xt = [t for t in (0.5, 1, 2, 3, 5, 10, 20, 30, 50, 100) if lo <= t <= hi]
+    ax.set_xticks(xt, [f'{t:g}' for t in xt])
+    lo, hi = ax.get_ylim()
+    yt = [e for e in (0.01, 0.015, 0.02, 0.03, 0.04, 0.06, 0.1, 0.15, 0.2, 0.3) if lo <= e <= hi]
+    ax.set_yticks(yt, [f'{100 * e:g} %' for e in yt])
+    ax.minorticks_off()
     ax.set_xlabel('wall time of ir render (s)')
     ax.set_ylabel(ylabel)
     ax.set_title(title, fontsize=9)
