@@ -111,12 +111,12 @@ def renders(out, data, ref_path, files):
         panels.append((f'{os.path.basename(f).split("-")[0]}, {rec["settings"]["paths"]:,} paths'
                        f'\n{rec["time_s"]["total"]:.2f} s, room A {100 * e:.1f} % RMSE, '
                        f'mean {100 * bias:+.1f} %', exr(f), rec))
-    fig, axes = plt.subplots(1, len(panels), figsize=(3.2 * len(panels), 3.6))
+    fig, axes = plt.subplots(1, len(panels), figsize=(3.2 * len(panels), 3.7),
+                             layout='constrained')
     for ax, (label, img, _) in zip(axes, panels):
         ax.imshow(srgb(exposure * img), interpolation='nearest')
         ax.set_title(label, fontsize=8)
         ax.axis('off')
-    fig.tight_layout()
     fig.savefig(out, dpi=110)
 
 
