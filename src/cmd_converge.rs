@@ -92,6 +92,10 @@ pub struct Args {
     /// bias compensation that backend lacks); fails if no adapter exists.
     #[arg(long)]
     pub gpu: bool,
+    /// Study 4 also times Instant Radiosity with the light-tree gatherers at these light-path
+    /// counts (series `ir-lightcuts` and `ir-stochastic`, default error and cut size).
+    #[arg(long, value_name = "N,…", value_delimiter = ',')]
+    pub tree_paths: Vec<u32>,
     /// Run only part K of N of each study's work list (units i with i mod N = K − 1), written
     /// as `S.part.csv` + `S.part.json` for `ir converge merge`. Seeds do not depend on the
     /// part. The path-traced references of studies 3 and 4 are only read (see
@@ -174,6 +178,7 @@ impl Prepared {
                 if args.gpu {
                     s.gpu_paths = s.paths.clone();
                 }
+                s.tree_paths = args.tree_paths.clone();
                 Prepared::Time(s)
             }
         }
@@ -220,9 +225,9 @@ impl Prepared {
             }),
             Prepared::Time(s) => json!({
                 "scene": "cornell", "width": s.width, "height": s.height, "paths": s.paths, "spp": s.spp,
-                "gpu_paths": s.gpu_paths,
+                "gpu_paths": s.gpu_paths, "tree_paths": s.tree_paths,
                 "sequence": s.sequence.name(), "reference_spp": s.reference_spp, "seed": s.seed,
-                "n": "nominal VPLs (ir-cpu, ir-gpu) or samples per pixel (path-tracer)",
+                "n": "nominal VPLs (ir-cpu, ir-gpu, ir-lightcuts, ir-stochastic) or samples per pixel (path-tracer)",
                 "wall_s": "whole render on all threads (ir-gpu: walk + GPU gather, device created beforehand)",
             }),
         }
@@ -493,7 +498,7 @@ fn print_ratios(series: &[Series]) {
         let pt_n: Vec<u64> = find("path-tracer")
             .map(|s| s.points.iter().map(|p| p.n).collect())
             .unwrap_or_default();
-        for fast in ["ir-cpu", "ir-gpu"] {
+        for fast in ["ir-cpu", "ir-gpu", "ir-lightcuts", "ir-stochastic"] {
             let ir = curve(fast);
             if ir.is_empty() {
                 continue;

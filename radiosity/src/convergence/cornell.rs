@@ -10,7 +10,9 @@
 use super::shard::{PartRows, Shard, UnitRows};
 use super::{Row, rep_seed};
 use crate::error::{Error, Result};
+use crate::gather::{TreeGather, TreeMethod};
 use crate::image::Image;
+use crate::lighttree::CutSettings;
 use crate::metrics::{luminaire_mask, relative_rmse_debiased};
 use crate::reference::{ReferenceImage, ReferenceSettings, path_trace};
 use crate::scene::Scene;
@@ -301,6 +303,10 @@ pub struct TimeStudy {
     /// (interleaved, as the CPU series); the device is created once, before the first timed
     /// render.
     pub gpu_paths: Vec<u32>,
+    /// Light-path counts of Instant Radiosity with the light-tree gatherers (series
+    /// `ir-lightcuts` and `ir-stochastic`, at their default error threshold and cut size;
+    /// empty: none). They are meant for many VPLs, so their counts may reach past `paths`.
+    pub tree_paths: Vec<u32>,
 }
 
 impl TimeStudy {
@@ -316,6 +322,7 @@ impl TimeStudy {
             reference_spp: 4096,
             seed: 1,
             gpu_paths: Vec::new(),
+            tree_paths: Vec::new(),
         }
     }
 
@@ -338,6 +345,7 @@ impl TimeStudy {
         crate::camera::check_resolution(self.width, self.height)?;
         if self.paths.contains(&0)
             || self.gpu_paths.contains(&0)
+            || self.tree_paths.contains(&0)
             || self.spp.contains(&0)
             || self.reference_spp == 0
         {
@@ -372,7 +380,8 @@ impl TimeStudy {
     }
 
     /// Runs part `shard` of the study: the work units are the renders (the `ir-cpu` path
-    /// counts, then the `ir-gpu` ones, then the path tracer's sample counts). Without
+    /// counts, then the `ir-gpu` ones, the `ir-lightcuts` and `ir-stochastic` ones, then the
+    /// path tracer's sample counts). Without
     /// `compute_reference` the reference must be in `cache` already. The wall times are those
     /// of whatever else the machine runs meanwhile: parts sharing a machine slow each other.
     pub fn run_shard(
@@ -427,7 +436,8 @@ impl TimeStudy {
             cfg
         };
         let (cpu, gpu) = (self.paths.len(), self.gpu_paths.len());
-        let units_total = cpu + gpu + self.spp.len();
+        let tree = 2 * self.tree_paths.len();
+        let units_total = cpu + gpu + tree + self.spp.len();
         let mut units = Vec::new();
         for (unit, &paths) in self.paths.iter().enumerate() {
             if !shard.contains(unit) {
@@ -459,8 +469,37 @@ impl TimeStudy {
                 units.push(UnitRows { unit, rows });
             }
         }
-        for (i, &spp) in self.spp.iter().enumerate() {
+        let methods = [
+            ("ir-lightcuts", TreeMethod::Lightcut(CutSettings::default())),
+            (
+                "ir-stochastic",
+                TreeMethod::Stochastic {
+                    samples: crate::gather::DEFAULT_STOCHASTIC_SAMPLES,
+                },
+            ),
+        ];
+        let tree_units = methods
+            .iter()
+            .flat_map(|m| self.tree_paths.iter().map(move |&p| (m, p)));
+        for (i, (&(series, method), paths)) in tree_units.enumerate() {
             let unit = cpu + gpu + i;
+            if !shard.contains(unit) {
+                continue;
+            }
+            let cfg = config(paths);
+            let mut gatherer = TreeGather::new(method);
+            // The defaults, less what a tree gather does not take (interleaving).
+            let fitted = crate::gather::fit(&gatherer, scene, &cfg.gather)?;
+            let t = Instant::now();
+            let vpls = crate::walk(scene, &cfg)?;
+            let acc = crate::gather::run(&mut gatherer, scene, &vpls, &fitted.settings, &|_| {})?;
+            let image = acc.image();
+            let wall_s = t.elapsed().as_secs_f64();
+            let rows = rows_of(series, nominal_vpls(scene, paths)?, &image, wall_s)?;
+            units.push(UnitRows { unit, rows });
+        }
+        for (i, &spp) in self.spp.iter().enumerate() {
+            let unit = cpu + gpu + tree + i;
             if !shard.contains(unit) {
                 continue;
             }
@@ -546,6 +585,44 @@ mod tests {
         assert!(time_at_error(&c, 0.001).is_none());
         assert!(time_at_error(&c, 0.5).is_none());
         assert!(time_at_error(&c, f64::NAN).is_none());
+    }
+
+    #[test]
+    fn the_tree_series_estimate_the_same_image_as_the_brute_force_series() {
+        // Lightcuts bound each cluster by 2 % of the pixel's estimate and stochastic
+        // lightcuts are unbiased for the brute-force sum, so at the same VPLs both land
+        // near the brute-force error; a tree gather that dropped or doubled light would not.
+        let scene = crate::cornell_box().unwrap();
+        let study = TimeStudy {
+            width: 24,
+            height: 24,
+            paths: vec![1024],
+            spp: vec![2],
+            reference_spp: 256,
+            tree_paths: vec![1024],
+            ..TimeStudy::quick()
+        };
+        let rows = study.run(&scene, None).unwrap();
+        let error = |seq: &str| {
+            let r: Vec<&Row> = rows
+                .iter()
+                .filter(|r| r.sequence == seq && r.case == "masked")
+                .collect();
+            assert_eq!(r.len(), 1, "{seq}");
+            (r[0].error, r[0].n, r[0].estimate)
+        };
+        let (brute, n, mean) = error("ir-cpu");
+        for seq in ["ir-lightcuts", "ir-stochastic"] {
+            let (e, m, mu) = error(seq);
+            assert_eq!(m, n, "{seq}: the same nominal VPLs");
+            assert!(
+                (mu / mean - 1.0).abs() < 0.02,
+                "{seq}: mean {mu} against {mean}"
+            );
+            assert!(e < brute + 0.05, "{seq}: {e} against brute force {brute}");
+        }
+        let (pt, ..) = error("path-tracer");
+        assert!(brute < pt, "{brute} against the 2-spp path tracer's {pt}");
     }
 
     #[test]
