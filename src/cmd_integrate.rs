@@ -60,6 +60,12 @@ pub struct Args {
     /// Output format.
     #[arg(long, value_enum, default_value_t = Format::Text)]
     pub format: Format,
+    /// Run the cubature this many times in the process and report the median time
+    /// (`time_s`) beside the first, cold run's (`time_first_s`): the first run pays the
+    /// page faults of a fresh process and the thread pool's start. Every run gives the
+    /// same result.
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=1000))]
+    pub repeat: u32,
 }
 
 pub fn run(args: Args) -> Result<()> {
@@ -102,21 +108,34 @@ pub fn run(args: Args) -> Result<()> {
         };
         (Box::new(move |x: &[f64]| g.eval(x)), exact, params)
     };
-    let start = Instant::now();
-    let (estimate, bound, n, met) = match args.method {
-        Method::Net => {
-            let net = Sobol::scrambled(args.dims, SobolScramble::Lms { seed: args.seed })?;
-            let r = cub_net_g(&net, &f, tol, NetRule::default())?;
-            (r.estimate, r.error_bound, r.n, r.met)
-        }
-        Method::Lattice => {
-            let lattice = Lattice::new(args.dims)?.shifted(args.seed);
-            let r = cub_lattice_g(&lattice, &f, tol, LatticeRule::default())?;
-            (r.estimate, r.error_bound, r.n, r.met)
-        }
-        Method::Rqmc => rqmc_to_tolerance(&f, args.dims, args.seed, tol)?,
+    // The point sets are built before the clock, as QMCPy's are before its `integrate()`.
+    let net = Sobol::scrambled(args.dims, SobolScramble::Lms { seed: args.seed })?;
+    let lattice = Lattice::new(args.dims)?.shifted(args.seed);
+    let once = || -> Result<(f64, f64, u64, bool)> {
+        Ok(match args.method {
+            Method::Net => {
+                let r = cub_net_g(&net, &f, tol, NetRule::default())?;
+                (r.estimate, r.error_bound, r.n, r.met)
+            }
+            Method::Lattice => {
+                let r = cub_lattice_g(&lattice, &f, tol, LatticeRule::default())?;
+                (r.estimate, r.error_bound, r.n, r.met)
+            }
+            Method::Rqmc => rqmc_to_tolerance(&f, args.dims, args.seed, tol)?,
+        })
     };
-    let time_s = start.elapsed().as_secs_f64();
+    let mut times = Vec::with_capacity(args.repeat as usize);
+    let mut result = None;
+    for _ in 0..args.repeat {
+        let start = Instant::now();
+        let r = once()?;
+        times.push(start.elapsed().as_secs_f64());
+        result = Some(r);
+    }
+    let (estimate, bound, n, met) = result.expect("at least one run");
+    let time_first_s = times[0];
+    times.sort_by(f64::total_cmp);
+    let time_s = times[times.len() / 2];
     // The result prints either way (an exhausted budget still has its estimate and
     // bound); an unmet tolerance then fails the command.
     match args.format {
@@ -125,6 +144,7 @@ pub fn run(args: Args) -> Result<()> {
             serde_json::json!({
                 "integrand": args.integrand, "dims": args.dims, "method": format!("{:?}", args.method).to_lowercase(),
                 "estimate": estimate, "error_bound": bound, "n": n, "time_s": time_s, "met": met,
+                "time_first_s": time_first_s, "repeat": args.repeat,
                 "exact": exact, "params": params,
             })
         ),

@@ -61,21 +61,35 @@ impl<T: Copy + Send + Sync> Ordered<T> {
         while l > to {
             let nl = 1usize << l;
             let coef = &self.coef;
-            let flips: Vec<usize> = (1..nl)
-                .into_par_iter()
-                .with_min_len(MIN_TASK)
-                .filter(|&i| mag(&coef[nl + i]) > mag(&coef[i]))
-                .collect();
-            self.kappa
-                .par_chunks_mut(2 * nl)
-                .zip(self.coef.par_chunks_mut(2 * nl))
-                .with_min_len(MIN_TASK / (2 * nl) + 1)
-                .for_each(|(kappa, coef)| {
-                    for &f in &flips {
-                        kappa.swap(f, nl + f);
-                        coef.swap(f, nl + f);
-                    }
-                });
+            let larger = |&i: &usize| mag(&coef[nl + i]) > mag(&coef[i]);
+            // Small levels on this thread: rayon's plumbing costs more than they do.
+            let flips: Vec<usize> = if nl < MIN_TASK {
+                (1..nl).filter(larger).collect()
+            } else {
+                (1..nl)
+                    .into_par_iter()
+                    .with_min_len(MIN_TASK)
+                    .filter(larger)
+                    .collect()
+            };
+            let swap = |(kappa, coef): (&mut [usize], &mut [T])| {
+                for &f in &flips {
+                    kappa.swap(f, nl + f);
+                    coef.swap(f, nl + f);
+                }
+            };
+            if self.kappa.len() < MIN_TASK {
+                self.kappa
+                    .chunks_mut(2 * nl)
+                    .zip(self.coef.chunks_mut(2 * nl))
+                    .for_each(swap);
+            } else {
+                self.kappa
+                    .par_chunks_mut(2 * nl)
+                    .zip(self.coef.par_chunks_mut(2 * nl))
+                    .with_min_len(MIN_TASK / (2 * nl) + 1)
+                    .for_each(swap);
+            }
             l -= 1;
         }
     }

@@ -123,6 +123,15 @@ pub fn cub_lattice_g_points(
     tol: Tolerance,
     rule: LatticeRule,
 ) -> Result<Cubature> {
+    super::in_pool(|| lattice_g(points, &f, tol, rule))
+}
+
+fn lattice_g(
+    points: &dyn Sequence,
+    f: impl Fn(&[f64]) -> f64 + Sync,
+    tol: Tolerance,
+    rule: LatticeRule,
+) -> Result<Cubature> {
     tol.check()?;
     super::check_sizes(rule.m_init, rule.m_limit)?;
     let mut planner = FftPlanner::<f64>::new();

@@ -137,6 +137,15 @@ fn sample_values(
 ) {
     use rayon::prelude::*;
     let d = points.dims();
+    if values.len() <= BLOCK {
+        let mut buf = vec![0.0; values.len() * d];
+        points.fill(start, &mut buf);
+        map(&mut buf);
+        for (v, x) in values.iter_mut().zip(buf.chunks_exact(d)) {
+            *v = f(x);
+        }
+        return;
+    }
     values.par_chunks_mut(BLOCK).enumerate().for_each_init(
         || vec![0.0; BLOCK * d],
         |buf, (b, vals)| {
@@ -231,6 +240,22 @@ pub(crate) fn check_sizes(m_init: u32, m_limit: u32) -> Result<()> {
 /// assert!((r.estimate - 0.25).abs() <= 1e-6 && r.met);
 /// ```
 pub fn cub_net_g(
+    net: &dyn Sequence,
+    f: impl Fn(&[f64]) -> f64 + Sync,
+    tol: Tolerance,
+    rule: NetRule,
+) -> Result<Cubature> {
+    in_pool(|| net_g(net, &f, tol, rule))
+}
+
+/// Runs `body` on a worker of rayon's pool: its parallel loops then split or run inline
+/// there, instead of each one handing its work from the calling thread to the pool and
+/// waiting (a round trip per loop, which dominated the rule's time at small sizes).
+pub(crate) fn in_pool<R: Send>(body: impl FnOnce() -> R + Send) -> R {
+    rayon::scope(|_| body())
+}
+
+fn net_g(
     net: &dyn Sequence,
     f: impl Fn(&[f64]) -> f64 + Sync,
     tol: Tolerance,
