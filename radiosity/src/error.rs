@@ -167,4 +167,21 @@ pub enum Error {
     /// The GPU adapter lacks something the GPU gather needs, or the device reported an error.
     #[error("GPU: {0}")]
     Gpu(String),
+    /// A device limit is too low: the device cannot run the GPU gather at all, or one of this
+    /// render's buffers or textures (`what`) would exceed it.
+    #[error("GPU: {what}: needs {limit} ≥ {needed}, the device allows {available}")]
+    GpuLimit {
+        /// The wgpu limit (`max_storage_buffer_binding_size`, `max_texture_dimension_2d`, …).
+        limit: &'static str,
+        /// What needs it.
+        what: String,
+        /// The value needed.
+        needed: u64,
+        /// The device's value.
+        available: u64,
+    },
+    /// The device could not allocate a buffer or texture of the render, or the render would
+    /// exceed the memory budget of [`crate::gpu::GpuSettings::memory_budget`].
+    #[error("GPU out of memory: {0}")]
+    GpuOutOfMemory(String),
 }

@@ -1,6 +1,7 @@
 //! The headless wgpu device of the GPU gather: the choice of adapter, the device and its
 //! error sink.
 
+use super::limits;
 use crate::error::{Error, Result};
 use std::fmt;
 use std::sync::{Arc, Mutex};
@@ -50,16 +51,23 @@ pub(super) struct Context {
     pub(super) info: AdapterSummary,
     /// The first uncaptured device error since the last [`Context::check`].
     error: Arc<Mutex<Option<String>>>,
-    /// The adapter's `max_texture_dimension_2d`.
+    /// The device's `max_texture_dimension_2d`.
     pub(super) max_texture: u32,
+    /// The device's limits (the adapter's, or lower where the device was opened with less).
+    pub(super) limits: wgpu::Limits,
     /// Whether the adapter can blend `Rgba32Float` (else only the compute accumulation).
     pub(super) blendable: bool,
 }
 
 impl Context {
     /// Opens the best adapter of `backends` (see `rank`) and a device on it with all its
-    /// limits and, where it has it, `FLOAT32_BLENDABLE`.
-    pub(super) async fn open(backends: wgpu::Backends) -> Result<Self> {
+    /// limits, as changed by `adjust`, and, where it has it, `FLOAT32_BLENDABLE`.
+    /// [`Error::GpuLimit`] when `adjust` asks for more than the adapter has, or the device's
+    /// limits are below what the gather needs whatever the render ([`limits::needed`]).
+    pub(super) async fn open(
+        backends: wgpu::Backends,
+        adjust: &dyn Fn(&mut wgpu::Limits),
+    ) -> Result<Self> {
         let mut desc = wgpu::InstanceDescriptor::new_without_display_handle();
         desc.backends = backends;
         let instance = wgpu::Instance::new(desc);
@@ -91,7 +99,10 @@ impl Context {
         } else {
             wgpu::Features::empty()
         };
-        let limits = adapter.limits();
+        let mut limits = adapter.limits();
+        adjust(&mut limits);
+        limits::check_limits(&limits, &adapter.limits(), &format!("the limits asked of a device on {info}"))?;
+        limits::check_limits(&limits::needed(), &limits, "the GPU gather")?;
         let (device, queue) = adapter
             .request_device(&wgpu::DeviceDescriptor {
                 label: Some("ir gather"),
@@ -114,6 +125,7 @@ impl Context {
             info,
             error,
             max_texture: limits.max_texture_dimension_2d,
+            limits,
             blendable,
         })
     }

@@ -85,6 +85,7 @@
 //! ```
 
 mod device;
+mod limits;
 mod pipelines;
 mod plan;
 mod readback;
@@ -132,6 +133,11 @@ pub struct GpuSettings {
     /// storage buffers) even where the adapter can blend `Rgba32Float` targets. Where it
     /// cannot (no `FLOAT32_BLENDABLE`), the compute accumulation is used anyway.
     pub compute_accumulation: bool,
+    /// Most bytes of device memory one gather may allocate (its uploads, targets, shadow
+    /// atlas and read-back buffers), or no bound but the device's own limits. A render over
+    /// it is an [`Error::GpuOutOfMemory`] before anything is allocated: for a device that
+    /// shares its memory, or reports limits larger than the memory it has.
+    pub memory_budget: Option<u64>,
 }
 
 impl Default for GpuSettings {
@@ -154,6 +160,7 @@ impl Default for GpuSettings {
             slope_bias: 0.0,
             depth_bias: 1e-4,
             compute_accumulation: false,
+            memory_budget: None,
         }
     }
 }
@@ -168,13 +175,15 @@ impl GpuSettings {
             );
         }
         if 3 * u64::from(self.shadow_size) > u64::from(max_texture) {
-            return bad(
-                "shadow-size",
-                format!(
-                    "3 × {} exceeds the adapter's texture limit {max_texture}",
+            return Err(Error::GpuLimit {
+                limit: "max_texture_dimension_2d",
+                what: format!(
+                    "a hemicube of {0}² faces (3 × {0} texels wide)",
                     self.shadow_size
                 ),
-            );
+                needed: 3 * u64::from(self.shadow_size),
+                available: u64::from(max_texture),
+            });
         }
         for (name, v) in [
             ("vpls-per-group", self.vpls_per_group),

@@ -165,6 +165,13 @@ impl Atlas {
         Ok(Self { face, cols, rows })
     }
 
+    /// The most hemicubes of `face`² texels that one `max_texture × max_texture` atlas holds.
+    pub(super) fn capacity(face: u32, max_texture: u32) -> u32 {
+        let cols = u64::from(max_texture) / (3 * u64::from(face.max(1)));
+        let rows = u64::from(max_texture) / u64::from(face.max(1));
+        (cols * rows).min(u64::from(u32::MAX)) as u32
+    }
+
     /// Width and height in texels.
     pub(super) fn size(&self) -> (u32, u32) {
         (self.cols * 3 * self.face, self.rows * self.face)
@@ -378,6 +385,7 @@ mod tests {
         assert_eq!((a.cols, a.rows, a.size()), (2, 3, (24, 12)));
         assert_eq!(a.face_rect(3, 0), Vec4::new(12.0, 4.0, 4.0, 4.0));
         // Six rows of 4 texels fit in 24, seven do not.
+        assert_eq!(Atlas::capacity(4, 24), 12);
         assert!(Atlas::new(12, 4, 24).is_ok());
         assert!(matches!(
             Atlas::new(13, 4, 24),

@@ -2,6 +2,7 @@
 
 use super::GpuSettings;
 use super::device::{AdapterSummary, Context};
+use super::limits::{Footprint, scope_error};
 use super::pipelines::Pipelines;
 use super::plan::{Atlas, DrawPlan, FACES, pass_slices};
 use super::readback::{FoldLayout, Readback, Sums};
@@ -75,9 +76,49 @@ impl GpuRenderer {
 
     /// Like [`GpuRenderer::new`], restricted to `backends`.
     pub fn with_backends(backends: wgpu::Backends) -> Result<Self> {
-        let ctx = pollster::block_on(Context::open(backends))?;
+        Self::with_limits(backends, |_| {})
+    }
+
+    /// Like [`GpuRenderer::with_backends`], with the device opened with the adapter's limits
+    /// as changed by `adjust`: lower limits make the device enforce less than the adapter
+    /// has (to keep a render within what a smaller device allows, or to check how a render
+    /// that does not fit fails). [`Error::GpuLimit`] when `adjust` raises a limit above the
+    /// adapter's, or lowers one below what the gather needs whatever the render.
+    ///
+    /// ```no_run
+    /// use radiosity::gpu::{GpuRenderer, wgpu};
+    /// use radiosity::Error;
+    /// let small = GpuRenderer::with_limits(wgpu::Backends::all(), |l| {
+    ///     l.max_storage_buffer_binding_size = 1 << 20;
+    /// })?;
+    /// assert_eq!(small.limits().max_storage_buffer_binding_size, 1 << 20);
+    /// // Two storage buffers per stage are too few for the gather's bind groups.
+    /// let e = GpuRenderer::with_limits(wgpu::Backends::all(), |l| {
+    ///     l.max_storage_buffers_per_shader_stage = 2;
+    /// });
+    /// assert!(matches!(e, Err(Error::GpuLimit { .. })));
+    /// # Ok::<(), radiosity::Error>(())
+    /// ```
+    pub fn with_limits(
+        backends: wgpu::Backends,
+        adjust: impl Fn(&mut wgpu::Limits),
+    ) -> Result<Self> {
+        let ctx = pollster::block_on(Context::open(backends, &adjust))?;
+        let scope = ctx.device.push_error_scope(wgpu::ErrorFilter::Validation);
         let pipes = Pipelines::new(&ctx.device, ctx.blendable);
+        if let Some(e) = pollster::block_on(scope.pop()) {
+            return Err(scope_error(
+                "compiling the pipelines",
+                &ctx.info.to_string(),
+                &e,
+            ));
+        }
         Ok(Self { ctx, pipes })
+    }
+
+    /// The limits of the device in use.
+    pub fn limits(&self) -> &wgpu::Limits {
+        &self.ctx.limits
     }
 
     /// The adapter in use.
@@ -139,7 +180,15 @@ impl GpuRenderer {
             Some(g) => g.one_plane.iter().map(|&b| u32::from(b)).collect(),
             None => vec![0],
         };
-        let plan = DrawPlan::new(&lens, g)?;
+        // A group's hemicubes share one atlas: no more of them than the texture limit holds.
+        let fits = Atlas::capacity(g.shadow_size, self.ctx.max_texture);
+        let plan = DrawPlan::new(
+            &lens,
+            &GpuSettings {
+                vpls_per_group: g.vpls_per_group.min(fits.max(1)),
+                ..g.clone()
+            },
+        )?;
         // (Stratified sampling was refused above: its offsets differ per pixel.)
         let cameras = upload::cameras(scene, &pass_offsets(s)?, w, h);
         let vertices = upload::vertices(scene);
@@ -160,8 +209,35 @@ impl GpuRenderer {
             fold,
             compute,
         };
-        let res = Resources::new(&self.ctx.device, &self.pipes, &inputs);
-        let ring = Readback::new(&self.ctx.device, fold);
+        Footprint {
+            width: w,
+            height: h,
+            vpls: gpu_vpls.len() as u64,
+            draws: plan.draws.len() as u64,
+            cameras: cameras.len() as u64,
+            one_plane: one_plane.len() as u64,
+            vertices: vertices.len() as u64,
+            atlas: atlas.size(),
+            fold_bytes: fold.bytes(),
+            compute,
+        }
+        .check(&self.ctx.limits, g)?;
+        // Allocation failures and anything the checks above missed, as typed errors.
+        let d = &self.ctx.device;
+        let oom = d.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
+        let invalid = d.push_error_scope(wgpu::ErrorFilter::Validation);
+        let res = Resources::new(d, &self.pipes, &inputs);
+        let ring = Readback::new(d, fold);
+        let device = self.ctx.info.to_string();
+        for scope in [invalid, oom] {
+            if let Some(e) = pollster::block_on(scope.pop()) {
+                return Err(scope_error(
+                    "allocating the gather's buffers and textures",
+                    &device,
+                    &e,
+                ));
+            }
+        }
         self.ctx.check()?;
 
         let mut sums = self.run(&plan, &atlas, &res, &shadow, ring, g.fold_every)?;
