@@ -49,12 +49,16 @@ impl Backend {
         }
     }
 
-    /// The gatherer of this backend for `scene`.
-    fn gatherer(self, scene: &Scene) -> Result<Box<dyn Gatherer + Send>> {
+    /// The gatherer of this backend for `scene`; `shadow_face` fixes the GPU's hemicube face
+    /// (else a pilot chooses it per gather).
+    fn gatherer(self, scene: &Scene, shadow_face: Option<u32>) -> Result<Box<dyn Gatherer + Send>> {
         Ok(match self {
             Backend::Cpu => gather::cpu_for(scene),
             Backend::Gpu => Box::new(radiosity::gpu_compensated::GpuCompensatedGather::new(
-                radiosity::gpu_gather::GpuGather::new(Default::default())?,
+                radiosity::gpu_gather::GpuGather::new(radiosity::gpu::GpuSettings {
+                    shadow_size: shadow_face,
+                    ..Default::default()
+                })?,
             )),
         })
     }
@@ -99,6 +103,11 @@ pub struct RenderArgs {
     /// Compute backend.
     #[arg(long, value_enum, default_value = "cpu")]
     pub backend: Backend,
+    /// GPU backend: side of a hemicube shadow-map face in texels (even) [default: chosen per
+    /// render by a pilot against ray-traced visibility, 128 to 512 on a software rasteriser,
+    /// to 1024 on a GPU; the record's `gatherer_choices` gives it].
+    #[arg(long, value_name = "TEXELS")]
+    pub shadow_face: Option<u32>,
     #[command(flatten)]
     pub method: MethodArgs,
     #[command(flatten)]
@@ -490,7 +499,7 @@ pub fn run_render(a: RenderArgs) -> Result<()> {
     };
     let target = target_settings(&a, &config)?;
     let pool = pool(a.common.threads)?;
-    let gatherer = a.method.gatherer(a.backend, &scene)?;
+    let gatherer = a.method.gatherer(a.backend, &scene, a.shadow_face)?;
     let adapter = gatherer.device();
     if let Some(d) = &adapter {
         eprintln!("ir: GPU adapter: {d}");
@@ -579,6 +588,7 @@ pub fn run_render(a: RenderArgs) -> Result<()> {
         cull: r.cull_report.as_ref().map(CullRecord::from),
         lightcuts: method::TreeRecord::of(&a.method, r.gatherer.as_ref(), &acc),
         gather_parts_s: r.gatherer.part_times().into_iter().collect(),
+        gatherer_choices: r.gatherer.choices().into_iter().collect(),
         compare: None,
     };
     let out = match dest {

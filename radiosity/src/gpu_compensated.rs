@@ -70,6 +70,10 @@ impl Gatherer for GpuCompensatedGather {
         })
     }
 
+    fn choices(&self) -> Vec<(&'static str, serde_json::Value)> {
+        self.gpu.choices()
+    }
+
     fn gather(&mut self, job: &Job, progress: Progress) -> Result<Accumulation> {
         let compensating = job.settings.compensate && job.settings.clamp.is_some();
         let gpu_settings = GatherSettings {

@@ -64,6 +64,26 @@ impl Gatherer for GpuGather {
         Some(self.renderer.adapter().to_string())
     }
 
+    fn choices(&self) -> Vec<(&'static str, serde_json::Value)> {
+        let Some(c) = self.renderer.last_face() else {
+            return Vec::new();
+        };
+        vec![
+            ("shadow_face", c.face.into()),
+            (
+                "shadow_face_from",
+                if c.pilot_rmse.is_some() {
+                    "pilot"
+                } else {
+                    "setting"
+                }
+                .into(),
+            ),
+            ("shadow_pilot_rmse", c.pilot_rmse.into()),
+            ("vpls_per_atlas", c.vpls_per_group.into()),
+        ]
+    }
+
     fn gather(&mut self, job: &Job, progress: Progress) -> Result<Accumulation> {
         let acc = self.renderer.gather_sliced(
             job.scene,

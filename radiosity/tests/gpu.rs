@@ -323,7 +323,7 @@ fn agrees_with_cpu(gpu: &mut GpuRenderer, il: u32) {
         for fs in [128u32, 256, 512] {
             for (no, sb) in [(0.5f32, 0.5f32), (1.0, 0.0), (1.5, 0.0)] {
                 let gs = GpuSettings {
-                    shadow_size: fs,
+                    shadow_size: Some(fs),
                     normal_offset: no,
                     slope_bias: sb,
                     ..GpuSettings::default()
@@ -395,7 +395,7 @@ fn folding_keeps_drift_below_1e4_over_1e5_passes() {
         ..settings(8, 1)
     };
     let mut gs = GpuSettings {
-        shadow_size: 8,
+        shadow_size: Some(8),
         vpls_per_group: 1024,
         vpls_per_draw: 1,
         // Biases that keep every floor tap lit (visibility exactly 1 in every atlas slot).
@@ -467,7 +467,7 @@ fn cpu_only_settings_are_errors() {
     assert!(matches!(e, Err(Error::InvalidSetting { name: "aa", .. })));
     s.aa = radiosity::AntiAliasing::Hammersley;
     let bad = GpuSettings {
-        shadow_size: 3,
+        shadow_size: Some(3),
         ..GpuSettings::default()
     };
     assert!(gpu.gather(&scene, &vpls, &s, &bad).is_err());
@@ -541,7 +541,7 @@ fn gpu_two_rooms_agrees_with_cpu() {
             for no in [0.5f32, 1.0] {
                 for sb in [0.0f32, 0.5] {
                     let gs = GpuSettings {
-                        shadow_size: size_f,
+                        shadow_size: Some(size_f),
                         normal_offset: no,
                         slope_bias: sb,
                         ..GpuSettings::default()

@@ -121,10 +121,15 @@ fn buffers_and_textures_over_the_device_limits_are_errors() {
         limit_of(gpu.gather(&scene, &vpls, &s, &g)),
         ("max_storage_buffer_binding_size", 80 * n, binding)
     );
-    // Still usable: 64 VPLs fit.
+    // Still usable: 64 VPLs fit (with a fixed face: the pilot that chooses one gathers
+    // more of them).
     let mut few = s.clone();
     few.vpl_range = Some(0..64);
-    let acc = gpu.gather(&scene, &vpls, &few, &g).unwrap();
+    let fixed = GpuSettings {
+        shadow_size: Some(256),
+        ..GpuSettings::default()
+    };
+    let acc = gpu.gather(&scene, &vpls, &few, &fixed).unwrap();
     assert!(acc.image().is_finite());
 
     // The image wider than the texture limit (which still holds a 256² hemicube).
@@ -138,7 +143,7 @@ fn buffers_and_textures_over_the_device_limits_are_errors() {
     );
     // A hemicube face whose three faces' width exceeds it.
     let wide = GpuSettings {
-        shadow_size: 342,
+        shadow_size: Some(342),
         ..GpuSettings::default()
     };
     assert_eq!(

@@ -119,7 +119,11 @@ impl MethodArgs {
         &self,
         backend: Backend,
         scene: &Scene,
+        shadow_face: Option<u32>,
     ) -> Result<Box<dyn Gatherer + Send>> {
+        if shadow_face.is_some() && backend != Backend::Gpu {
+            bail!("--shadow-face sets the GPU's shadow maps; it needs --backend gpu");
+        }
         let error = self.lightcut_error.unwrap_or(DEFAULT_ERROR);
         if !(error > 0.0 && error < 1.0) {
             bail!("--lightcut-error {error}: must lie strictly between 0 and 1");
@@ -131,7 +135,7 @@ impl MethodArgs {
             if self.lightcut_error.is_some() || self.max_cut.is_some() {
                 bail!("--lightcut-error and --max-cut need --gather lightcuts or stochastic");
             }
-            return backend.gatherer(scene);
+            return backend.gatherer(scene, shadow_face);
         }
         if backend == Backend::Gpu {
             bail!(

@@ -103,6 +103,9 @@ pub(super) struct RenderRecord<'a> {
     /// Seconds of a gather's concurrent parts (the GPU gather and the CPU compensation).
     #[serde(skip_serializing_if = "std::collections::BTreeMap::is_empty")]
     pub(super) gather_parts_s: std::collections::BTreeMap<&'static str, f64>,
+    /// Settings the gatherer chose itself (the GPU's hemicube face and its pilot's error).
+    #[serde(skip_serializing_if = "std::collections::BTreeMap::is_empty")]
+    pub(super) gatherer_choices: std::collections::BTreeMap<&'static str, Value>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub(super) compare: Option<Value>,
 }

@@ -164,6 +164,12 @@ pub trait Gatherer {
         Vec::new()
     }
 
+    /// Settings the gatherer chose itself for the last gather (the GPU's hemicube face, …),
+    /// for the record; empty for a gatherer that chooses none.
+    fn choices(&self) -> Vec<(&'static str, serde_json::Value)> {
+        Vec::new()
+    }
+
     /// Gathers `job.range` of the VPLs; calls `progress` as image rows finish.
     fn gather(&mut self, job: &Job, progress: Progress) -> Result<Accumulation>;
 }

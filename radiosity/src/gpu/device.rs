@@ -101,7 +101,11 @@ impl Context {
         };
         let mut limits = adapter.limits();
         adjust(&mut limits);
-        limits::check_limits(&limits, &adapter.limits(), &format!("the limits asked of a device on {info}"))?;
+        limits::check_limits(
+            &limits,
+            &adapter.limits(),
+            &format!("the limits asked of a device on {info}"),
+        )?;
         limits::check_limits(&limits::needed(), &limits, "the GPU gather")?;
         let (device, queue) = adapter
             .request_device(&wgpu::DeviceDescriptor {

@@ -85,6 +85,7 @@
 //! ```
 
 mod device;
+pub mod face;
 mod limits;
 mod pipelines;
 mod plan;
@@ -115,8 +116,9 @@ const VERTEX_BYTES: u64 = 48;
 /// Settings of the GPU gather that the CPU gather does not have.
 #[derive(Clone, Debug, PartialEq)]
 pub struct GpuSettings {
-    /// Side of a hemicube face in texels (even; the side faces are `S × S/2`).
-    pub shadow_size: u32,
+    /// Side of a hemicube face in texels (even; the side faces are `S × S/2`), or `None`:
+    /// chosen per gather by a pilot against ray-traced visibility ([`face`]).
+    pub shadow_size: Option<u32>,
     /// VPLs whose shadow maps share one atlas and one render pass.
     pub vpls_per_group: u32,
     /// VPLs summed by one shading draw (one blended addition per pixel).
@@ -143,11 +145,9 @@ pub struct GpuSettings {
 impl Default for GpuSettings {
     fn default() -> Self {
         Self {
-            // 256² texels per face: against the CPU's ray-traced visibility, 128² faces gave
-            // twice the error on the Cornell box and let light through the two-room scene's
-            // single-sheet wall where it nearly grazes the hemicube; 512² halves it again at
-            // 2× the time on lavapipe.
-            shadow_size: 256,
+            // Chosen per scene: the error of a fixed face differs fourfold between the
+            // Cornell box and the two-room scene's single-sheet wall (see `face`).
+            shadow_size: None,
             vpls_per_group: 64,
             vpls_per_draw: 64,
             fold_every: 256,
@@ -168,22 +168,18 @@ impl Default for GpuSettings {
 impl GpuSettings {
     fn validate(&self, max_texture: u32) -> Result<()> {
         let bad = |name: &'static str, reason: String| Err(Error::InvalidSetting { name, reason });
-        if self.shadow_size < 2 || !self.shadow_size.is_multiple_of(2) {
-            return bad(
-                "shadow-size",
-                format!("{} must be even and at least 2", self.shadow_size),
-            );
-        }
-        if 3 * u64::from(self.shadow_size) > u64::from(max_texture) {
-            return Err(Error::GpuLimit {
-                limit: "max_texture_dimension_2d",
-                what: format!(
-                    "a hemicube of {0}² faces (3 × {0} texels wide)",
-                    self.shadow_size
-                ),
-                needed: 3 * u64::from(self.shadow_size),
-                available: u64::from(max_texture),
-            });
+        if let Some(face) = self.shadow_size {
+            if face < 2 || !face.is_multiple_of(2) {
+                return bad("shadow-face", format!("{face} must be even and at least 2"));
+            }
+            if 3 * u64::from(face) > u64::from(max_texture) {
+                return Err(Error::GpuLimit {
+                    limit: "max_texture_dimension_2d",
+                    what: format!("a hemicube of {face}² faces (3 × {face} texels wide)"),
+                    needed: 3 * u64::from(face),
+                    available: u64::from(max_texture),
+                });
+            }
         }
         for (name, v) in [
             ("vpls-per-group", self.vpls_per_group),

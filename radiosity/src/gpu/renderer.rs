@@ -2,6 +2,7 @@
 
 use super::GpuSettings;
 use super::device::{AdapterSummary, Context};
+use super::face::{self, FaceChoice};
 use super::limits::{Footprint, scope_error};
 use super::pipelines::Pipelines;
 use super::plan::{Atlas, DrawPlan, FACES, pass_slices};
@@ -26,6 +27,8 @@ const SUBMIT_DRAWS: u32 = 2048;
 pub struct GpuRenderer {
     ctx: Context,
     pipes: Pipelines,
+    /// The face of the last gather and how it was chosen.
+    last_face: Option<FaceChoice>,
 }
 
 impl fmt::Debug for GpuRenderer {
@@ -113,12 +116,32 @@ impl GpuRenderer {
                 &e,
             ));
         }
-        Ok(Self { ctx, pipes })
+        Ok(Self {
+            ctx,
+            pipes,
+            last_face: None,
+        })
     }
 
     /// The limits of the device in use.
     pub fn limits(&self) -> &wgpu::Limits {
         &self.ctx.limits
+    }
+
+    /// The hemicube face of the last gather and how it was chosen (by the pilot of
+    /// [`super::face`] where [`GpuSettings::shadow_size`] is `None`).
+    pub fn last_face(&self) -> Option<FaceChoice> {
+        self.last_face
+    }
+
+    /// The device's `max_texture_dimension_2d`.
+    pub(super) fn max_texture(&self) -> u32 {
+        self.ctx.max_texture
+    }
+
+    /// Whether the device is a software rasteriser (lavapipe, llvmpipe).
+    pub(super) fn is_software(&self) -> bool {
+        self.ctx.info.device_type == wgpu::DeviceType::Cpu
     }
 
     /// The adapter in use.
@@ -163,6 +186,13 @@ impl GpuRenderer {
         }
         g.validate(self.ctx.max_texture)?;
         check_supported(scene, s)?;
+        let choice = face::choose(self, scene, vpls, s, g)?;
+        let g = &GpuSettings {
+            shadow_size: Some(choice.face),
+            vpls_per_group: choice.vpls_per_group,
+            ..g.clone()
+        };
+        g.validate(self.ctx.max_texture)?;
         let shadow = self.pipes.shadow(&self.ctx.device, g.slope_bias);
         let (w, h) = (s.width as u32, s.height as u32);
         let il = s.interleave;
@@ -181,7 +211,8 @@ impl GpuRenderer {
             None => vec![0],
         };
         // A group's hemicubes share one atlas: no more of them than the texture limit holds.
-        let fits = Atlas::capacity(g.shadow_size, self.ctx.max_texture);
+        let face = choice.face;
+        let fits = Atlas::capacity(face, self.ctx.max_texture);
         let plan = DrawPlan::new(
             &lens,
             &GpuSettings {
@@ -192,7 +223,7 @@ impl GpuRenderer {
         // (Stratified sampling was refused above: its offsets differ per pixel.)
         let cameras = upload::cameras(scene, &pass_offsets(s)?, w, h);
         let vertices = upload::vertices(scene);
-        let atlas = Atlas::new(plan.per_group, g.shadow_size, self.ctx.max_texture)?;
+        let atlas = Atlas::new(plan.per_group, face, self.ctx.max_texture)?;
         let params = Params::new(scene, s, g, &atlas);
         let compute = g.compute_accumulation || !self.ctx.blendable;
         let fold = FoldLayout::new(s.width, s.height, compute);
@@ -241,6 +272,7 @@ impl GpuRenderer {
         self.ctx.check()?;
 
         let mut sums = self.run(&plan, &atlas, &res, &shadow, ring, g.fold_every)?;
+        self.last_face = Some(choice);
         let kept_energy = sums.light.iter().map(|v| (v.x + v.y + v.z) / 3.0).sum();
         if let Some(g) = &geometry {
             sums.light = g.filter(&sums.light, s.width, il);
