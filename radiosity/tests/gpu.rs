@@ -130,10 +130,10 @@ fn masked_mean(acc: &Accumulation, mask: &[bool]) -> f64 {
 }
 
 /// Relative RMSE of the GPU against the CPU image outside the luminaire, as measured on
-/// lavapipe (README).
-const RMSE_MEASURED: f64 = 0.0080;
+/// lavapipe with the pilot's face (320²; README).
+const RMSE_MEASURED: f64 = 0.0067;
 /// `|GPU/CPU − 1|` of the floor at the block bases, as measured on lavapipe (README).
-const BASE_EXCESS_MEASURED: f64 = 0.0044;
+const BASE_EXCESS_MEASURED: f64 = 0.0037;
 /// Relative L1 difference of the directly seen emission: only the luminaire's edge pixels
 /// can differ (rasterised vs ray-cast coverage), deterministically; measured 2.93 % on
 /// lavapipe, bounded with a 20 % margin for another rasteriser.
@@ -248,7 +248,7 @@ fn agrees_with_cpu(gpu: &mut GpuRenderer, il: u32) {
     // image's RMSE. So the criterion is the image outside the luminaire and its one-pixel
     // border (as `ir render --compare` uses), plus the VPL light over the whole image.
     //
-    // The bounds are the measured figures (lavapipe: 0.80 % RMSE, bases 0.996–1.003) plus three
+    // The bounds are the measured figures (lavapipe: 0.67 % RMSE, bases 0.996–1.000) plus three
     // standard errors of each statistic over the pixels it is taken from, and a 10 % margin
     // for another rasteriser's snapping: a systematic shadow-map error (acne, peter-panning,
     // a leak under the blocks) moves them well past that.
@@ -480,12 +480,13 @@ fn cpu_only_settings_are_errors() {
 }
 
 /// Relative RMSE of the GPU against the CPU image over the pixels whose camera hit is in room A
-/// of the two-room scene, as measured on lavapipe (README).
-const TWO_ROOMS_RMSE_MEASURED: f64 = 0.0405;
+/// of the two-room scene, as measured on lavapipe with the pilot's face (512², the bound on a
+/// software rasteriser; README).
+const TWO_ROOMS_RMSE_MEASURED: f64 = 0.0208;
 /// `|GPU/CPU − 1|` of the mean over room A's pixels within 0.25 m of the door's wall, as
-/// measured on lavapipe: the shadow maps still let 7.6 % more light through the sheet than the
-/// shadow rays (512² faces: 3.6 %; with a slope bias of 0.5 it was 49 %).
-const TWO_ROOMS_WALL_EXCESS_MEASURED: f64 = 0.076;
+/// measured on lavapipe: the shadow maps still let 3.6 % more light through the sheet than the
+/// shadow rays (256² faces: 7.6 %; with a slope bias of 0.5 it was 49 %).
+const TWO_ROOMS_WALL_EXCESS_MEASURED: f64 = 0.036;
 
 /// The two-room scene puts occluders right against receivers: the shared wall x = 4 is a single
 /// sheet, so room B's VPLs on the floor and walls at the door lie millimetres from room A's
