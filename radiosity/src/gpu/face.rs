@@ -14,6 +14,13 @@
 //! shadow rays, and the face is scaled by the ratio of the measured relative RMSE of the VPL
 //! light to [`TARGET_RMSE`] — the inverse law — within [`MIN_FACE`] and the device's
 //! bound. The pilot costs a 32-pixel-wide image of 256 VPLs on each side.
+//!
+//! ```
+//! use radiosity::gpu::face::{self, face_for_pilot};
+//! // The pilot's own face meets the target exactly when its error is the target.
+//! assert_eq!(face_for_pilot(face::TARGET_RMSE, face::MAX_FACE), face::PILOT_FACE);
+//! assert!(face::MIN_FACE <= face::MAX_FACE_SOFTWARE && face::MAX_FACE_SOFTWARE <= face::MAX_FACE);
+//! ```
 
 use super::{GpuRenderer, GpuSettings};
 use crate::error::Result;
@@ -44,6 +51,21 @@ const PILOT_VPLS: usize = 256;
 const FACE_STEP: u32 = 32;
 
 /// The hemicube face a gather ran with, and how it was chosen.
+///
+/// ```no_run
+/// use radiosity::gpu::{GpuRenderer, GpuSettings};
+/// use radiosity::{RenderConfig, cornell_box};
+/// let scene = cornell_box()?;
+/// let mut cfg = RenderConfig::default();
+/// cfg.gather.compensate = false;
+/// let vpls = radiosity::walk(&scene, &cfg)?;
+/// let mut gpu = GpuRenderer::new()?;
+/// gpu.gather(&scene, &vpls, &cfg.gather, &GpuSettings::default())?;
+/// let choice = gpu.last_face().expect("a gather ran");
+/// assert!(choice.pilot_rmse.is_some()); // no face given: the pilot chose it
+/// println!("{}² faces, {} VPLs per atlas", choice.face, choice.vpls_per_group);
+/// # Ok::<(), radiosity::Error>(())
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FaceChoice {
     /// Side of a hemicube's front face, in texels.

@@ -124,12 +124,19 @@ impl GpuRenderer {
     }
 
     /// The limits of the device in use.
+    ///
+    /// ```no_run
+    /// let gpu = radiosity::gpu::GpuRenderer::new()?;
+    /// println!("2D textures up to {}", gpu.limits().max_texture_dimension_2d);
+    /// # Ok::<(), radiosity::Error>(())
+    /// ```
     pub fn limits(&self) -> &wgpu::Limits {
         &self.ctx.limits
     }
 
     /// The hemicube face of the last gather and how it was chosen (by the pilot of
-    /// [`super::face`] where [`GpuSettings::shadow_size`] is `None`).
+    /// [`super::face`] where [`GpuSettings::shadow_size`] is `None`); see [`FaceChoice`] for
+    /// an example.
     pub fn last_face(&self) -> Option<FaceChoice> {
         self.last_face
     }
