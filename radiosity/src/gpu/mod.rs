@@ -62,9 +62,11 @@
 //!
 //! # Layout
 //! The draw plan (which VPLs each pass draws, their grouping into shadow-atlas render passes
-//! and shading draws, the atlas's size) is pure CPU code in `plan`; the data the shaders read
-//! in `upload`; the device in `device`; shader modules, layouts and pipelines in `pipelines`;
-//! one gather's buffers, targets, bind groups and render passes in `resources`; the read-back
+//! and shading draws, the atlas's size) is pure CPU code in `plan`; the choice of the
+//! hemicube face by a pilot against ray-traced visibility in [`face`]; what the gather needs
+//! of a device, and the check of a render's buffers and textures against its limits, in
+//! `limits`; the data the shaders read in `upload`; the device in `device`; shader modules,
+//! layouts and pipelines in `pipelines`; one gather's buffers, targets, bind groups and render passes in `resources`; the read-back
 //! ring and the folding of the f32 targets into f64 sums in `readback`; and the gather, which
 //! ties them together, in `renderer`.
 //!
