@@ -62,9 +62,11 @@
 //!
 //! # Layout
 //! The draw plan (which VPLs each pass draws, their grouping into shadow-atlas render passes
-//! and shading draws, the atlas's size) is pure CPU code in `plan`; the data the shaders read
-//! in `upload`; the device in `device`; shader modules, layouts and pipelines in `pipelines`;
-//! one gather's buffers, targets, bind groups and render passes in `resources`; the read-back
+//! and shading draws, the atlas's size) is pure CPU code in `plan`; the choice of the
+//! hemicube face by a pilot against ray-traced visibility in [`face`]; what the gather needs
+//! of a device, and the check of a render's buffers and textures against its limits, in
+//! `limits`; the data the shaders read in `upload`; the device in `device`; shader modules,
+//! layouts and pipelines in `pipelines`; one gather's buffers, targets, bind groups and render passes in `resources`; the read-back
 //! ring and the folding of the f32 targets into f64 sums in `readback`; and the gather, which
 //! ties them together, in `renderer`.
 //!
@@ -85,6 +87,8 @@
 //! ```
 
 mod device;
+pub mod face;
+mod limits;
 mod pipelines;
 mod plan;
 mod readback;
@@ -114,8 +118,9 @@ const VERTEX_BYTES: u64 = 48;
 /// Settings of the GPU gather that the CPU gather does not have.
 #[derive(Clone, Debug, PartialEq)]
 pub struct GpuSettings {
-    /// Side of a hemicube face in texels (even; the side faces are `S × S/2`).
-    pub shadow_size: u32,
+    /// Side of a hemicube face in texels (even; the side faces are `S × S/2`), or `None`:
+    /// chosen per gather by a pilot against ray-traced visibility ([`face`]).
+    pub shadow_size: Option<u32>,
     /// VPLs whose shadow maps share one atlas and one render pass.
     pub vpls_per_group: u32,
     /// VPLs summed by one shading draw (one blended addition per pixel).
@@ -132,16 +137,19 @@ pub struct GpuSettings {
     /// storage buffers) even where the adapter can blend `Rgba32Float` targets. Where it
     /// cannot (no `FLOAT32_BLENDABLE`), the compute accumulation is used anyway.
     pub compute_accumulation: bool,
+    /// Most bytes of device memory one gather may allocate (its uploads, targets, shadow
+    /// atlas and read-back buffers), or no bound but the device's own limits. A render over
+    /// it is an [`Error::GpuOutOfMemory`] before anything is allocated: for a device that
+    /// shares its memory, or reports limits larger than the memory it has.
+    pub memory_budget: Option<u64>,
 }
 
 impl Default for GpuSettings {
     fn default() -> Self {
         Self {
-            // 256² texels per face: against the CPU's ray-traced visibility, 128² faces gave
-            // twice the error on the Cornell box and let light through the two-room scene's
-            // single-sheet wall where it nearly grazes the hemicube; 512² halves it again at
-            // 2× the time on lavapipe.
-            shadow_size: 256,
+            // Chosen per scene: the error of a fixed face differs fourfold between the
+            // Cornell box and the two-room scene's single-sheet wall (see `face`).
+            shadow_size: None,
             vpls_per_group: 64,
             vpls_per_draw: 64,
             fold_every: 256,
@@ -154,6 +162,7 @@ impl Default for GpuSettings {
             slope_bias: 0.0,
             depth_bias: 1e-4,
             compute_accumulation: false,
+            memory_budget: None,
         }
     }
 }
@@ -161,20 +170,18 @@ impl Default for GpuSettings {
 impl GpuSettings {
     fn validate(&self, max_texture: u32) -> Result<()> {
         let bad = |name: &'static str, reason: String| Err(Error::InvalidSetting { name, reason });
-        if self.shadow_size < 2 || !self.shadow_size.is_multiple_of(2) {
-            return bad(
-                "shadow-size",
-                format!("{} must be even and at least 2", self.shadow_size),
-            );
-        }
-        if 3 * u64::from(self.shadow_size) > u64::from(max_texture) {
-            return bad(
-                "shadow-size",
-                format!(
-                    "3 × {} exceeds the adapter's texture limit {max_texture}",
-                    self.shadow_size
-                ),
-            );
+        if let Some(face) = self.shadow_size {
+            if face < 2 || !face.is_multiple_of(2) {
+                return bad("shadow-face", format!("{face} must be even and at least 2"));
+            }
+            if 3 * u64::from(face) > u64::from(max_texture) {
+                return Err(Error::GpuLimit {
+                    limit: "max_texture_dimension_2d",
+                    what: format!("a hemicube of {face}² faces (3 × {face} texels wide)"),
+                    needed: 3 * u64::from(face),
+                    available: u64::from(max_texture),
+                });
+            }
         }
         for (name, v) in [
             ("vpls-per-group", self.vpls_per_group),
