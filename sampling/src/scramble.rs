@@ -180,10 +180,32 @@ fn owen_multiplier(seed: u64) -> u64 {
 #[inline(always)]
 fn owen_hash(v: u64, seed: u64, m: u64) -> u64 {
     let mut h = v.wrapping_add(seed);
-    h ^= h.wrapping_mul(0x6c50_b47c_d1e2_8a3e);
+    h ^= h.wrapping_mul(HASH_MUL[0]);
     h = h.wrapping_mul(m);
-    h ^= h.wrapping_mul(0xb82f_1e52_9c4a_07d6);
-    h ^= h.wrapping_mul(0xc7af_e638_21f3_95ba);
+    h ^= h.wrapping_mul(HASH_MUL[1]);
+    h ^= h.wrapping_mul(HASH_MUL[2]);
+    h
+}
+
+/// The fixed multipliers of [`owen_hash`].
+const HASH_MUL: [u64; 3] = [
+    0x6c50_b47c_d1e2_8a3e,
+    0xb82f_1e52_9c4a_07d6,
+    0xc7af_e638_21f3_95ba,
+];
+
+/// The low 32 bits of [`owen_hash`] in 32-bit arithmetic: wrapping addition,
+/// multiplication and XOR make each low bit of the result depend only on the operands'
+/// low bits, so truncating the operands gives the same low word. The low word of the
+/// reversed fraction is its 32 leading digits, which a 32-bit kernel (or a SIMD lane) can
+/// scramble exactly.
+#[inline(always)]
+pub(crate) fn owen_hash_low32(v: u32, seed: u32, m: u32) -> u32 {
+    let mut h = v.wrapping_add(seed);
+    h ^= h.wrapping_mul(HASH_MUL[0] as u32);
+    h = h.wrapping_mul(m);
+    h ^= h.wrapping_mul(HASH_MUL[1] as u32);
+    h ^= h.wrapping_mul(HASH_MUL[2] as u32);
     h
 }
 
@@ -230,6 +252,20 @@ impl OwenKey {
             mul: owen_multiplier(seed),
             flips,
         }
+    }
+
+    /// The low words of the seed and the multiplier, and the tree's flips, for the 32-bit
+    /// form of [`OwenKey::scramble_reversed`] (see [`owen_hash_low32`]).
+    pub(crate) fn low32(&self) -> (u32, u32, [u8; 1 << OWEN_TREE_DIGITS]) {
+        (self.seed as u32, self.mul as u32, self.flips)
+    }
+
+    /// The low 32 bits of [`OwenKey::scramble_reversed`]`(v)` for any `v` with low word `v`.
+    #[cfg(test)]
+    pub(crate) fn scramble_reversed_low32(seed: u32, mul: u32, flips: &[u8; 64], v: u32) -> u32 {
+        let low = (1u32 << OWEN_TREE_DIGITS) - 1;
+        let h = owen_hash_low32(v, seed, mul);
+        (h & !low) | ((v ^ u32::from(flips[(v & low) as usize])) & low)
     }
 
     /// [`owen_scramble_reversed`]`(v, seed)`.

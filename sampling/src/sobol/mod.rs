@@ -18,6 +18,9 @@ use crate::float::{fixed_to_f32, fixed_to_f64};
 use crate::scramble::{OwenKey, apply_lms, derive_seed, lms_rows};
 use crate::{Error, Result, Sequence};
 
+mod owen_f32;
+use owen_f32::OwenF32;
+
 static JOE_KUO: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/joe_kuo.bin"));
 
 /// Number of dimensions of the embedded table (dimension 0 plus 21,200 from Joe–Kuo).
@@ -144,6 +147,8 @@ pub struct Sobol {
     shift: Vec<u64>,
     /// Per-dimension Owen keys (empty unless Owen-scrambled).
     owen: Vec<OwenKey>,
+    /// The 32-bit form of the Owen-scrambled tables, for `f32` points of indices below 2^32.
+    owen_f32: Option<OwenF32>,
     scramble: SobolScramble,
 }
 
@@ -236,13 +241,16 @@ impl Sobol {
                 }
             }
         }
+        let owen: Vec<OwenKey> = owen_seeds.into_iter().map(OwenKey::new).collect();
+        let owen_f32 = (!owen.is_empty()).then(|| OwenF32::new(&bytes, &owen));
         Sobol {
             dims,
             dirs,
             cum,
             bytes,
             shift,
-            owen: owen_seeds.into_iter().map(OwenKey::new).collect(),
+            owen,
+            owen_f32,
             scramble,
         }
     }
@@ -415,6 +423,20 @@ impl Sobol {
         }
     }
 
+    /// [`OwenF32::point_avx2`]: eight 32-bit lanes per instruction.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn owen_point_f32_avx2(&self, fast: &OwenF32, index: u32, out: &mut [f32]) {
+        // SAFETY: this function is only compiled for and called on AVX2 CPUs.
+        unsafe { fast.point_avx2(self, index, out) }
+    }
+
+    /// Coordinate `dim` of an Owen-scrambled point in `f32` by the full 64-bit computation.
+    #[inline(never)]
+    fn owen_f32_exact(&self, index: u64, dim: usize) -> f32 {
+        fixed_to_f32(self.finish(self.raw(index, dim), dim))
+    }
+
     /// `f32` form of [`Sequence::fill`].
     pub fn fill_f32(&self, start: u64, out: &mut [f32]) {
         self.fill_with(start, out, fixed_to_f32);
@@ -461,6 +483,20 @@ impl Sequence for Sobol {
             out.len(),
             self.dims
         );
+        if let Some(fast) = &self.owen_f32
+            && let Ok(index) = u32::try_from(index)
+            && out.len() <= fast.dims()
+            // Below one full set of lanes the scalar 64-bit loop is as fast.
+            && out.len() >= 8
+        {
+            #[cfg(target_arch = "x86_64")]
+            if std::is_x86_feature_detected!("avx2") {
+                // SAFETY: the CPU was just checked to support AVX2, the only requirement
+                // of the target-feature function.
+                return unsafe { self.owen_point_f32_avx2(fast, index, out) };
+            }
+            return fast.point(self, index, out);
+        }
         for (j, o) in out.iter_mut().enumerate() {
             *o = fixed_to_f32(self.finish(self.raw(index, j), j));
         }
