@@ -483,7 +483,9 @@ pub fn run_render(a: RenderArgs) -> Result<()> {
     let sampling = a.sampling.settings(config.walk.paths)?;
     let selection = sampling.selection();
     let plan = WalkPlan::new(&scene, &vpl_sampling::candidate_walk(&config, selection)?)?;
-    let total_vpls = sampling.planned_vpls(&scene, &config.walk, &plan)?;
+    let reverse = a.sampling.reverse()?;
+    let total_vpls = sampling.planned_vpls(&scene, &config.walk, &plan)?
+        + reverse.map_or(0, |r| u64::from(r.count));
     a.method.check_memory(width, height, total_vpls)?;
     let reference = match &a.compare {
         Some(p) => Some(load_reference(p, width, height)?),
@@ -533,6 +535,8 @@ pub fn run_render(a: RenderArgs) -> Result<()> {
         selection_report: None,
         metropolis: sampling.metropolis(),
         metropolis_report: None,
+        reverse,
+        reverse_report: None,
         t_walk: 0.0,
         t_gather: 0.0,
         vpl_count: 0,
@@ -575,6 +579,7 @@ pub fn run_render(a: RenderArgs) -> Result<()> {
         clamped_energy_fraction: acc.clamped_fraction(),
         compensated_energy_fraction: acc.compensated_fraction(),
         vpl_sampling: r.sampling_record(),
+        reverse_vpls: r.reverse_record(),
         clamp_pilot: r.clamp_record(),
         shadow_rays: acc.shadow_rays,
         ns_per_vpl_pixel: r.t_gather * 1e9 * threads as f64

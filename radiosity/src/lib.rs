@@ -66,6 +66,7 @@ mod objscan;
 mod occluders;
 pub mod reference;
 pub mod render;
+pub mod reverse;
 pub mod scene;
 pub mod selection;
 pub mod target;

@@ -93,6 +93,8 @@ pub(super) struct RenderRecord<'a> {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub(super) vpl_sampling: Option<super::vpl_sampling::SamplingRecord>,
     #[serde(skip_serializing_if = "Option::is_none")]
+    pub(super) reverse_vpls: Option<super::vpl_sampling::ReverseRecord>,
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub(super) clamp_pilot: Option<ClampRecord>,
     pub(super) shadow_rays: u64,
     pub(super) ns_per_vpl_pixel: f64,

@@ -7,6 +7,7 @@ use radiosity::autoclamp::{ClampChoice, limit_clamp_share};
 use radiosity::convergence::shard::Shard;
 use radiosity::gather::{self, Gatherer};
 use radiosity::metropolis::{MetropolisReport, MetropolisSettings, metropolis};
+use radiosity::reverse::{ReverseReport, ReverseSettings, reverse};
 use radiosity::selection::{SelectionReport, SelectionSettings, select};
 use radiosity::{Accumulation, RenderConfig, Scene, VplSet, WalkPlan};
 use std::ops::Range;
@@ -38,6 +39,10 @@ pub(super) struct Renderer<'a> {
     pub(super) metropolis: Option<MetropolisSettings>,
     /// The last batch's chain.
     pub(super) metropolis_report: Option<MetropolisReport>,
+    /// Add reverse VPLs (`None`: none).
+    pub(super) reverse: Option<ReverseSettings>,
+    /// The last batch's reverse VPLs.
+    pub(super) reverse_report: Option<ReverseReport>,
     pub(super) t_walk: f64,
     pub(super) t_gather: f64,
     pub(super) vpl_count: usize,
@@ -77,6 +82,13 @@ impl Renderer<'_> {
         };
         if let Some(sel) = self.selection {
             vpls = self.select(&config, &vpls, SelectionSettings { seed, ..sel })?;
+        }
+        if let Some(rs) = self.reverse {
+            let aspect = config.gather.width as f32 / config.gather.height as f32;
+            let rs = ReverseSettings { seed, ..rs };
+            let (set, report) = self.pool.install(|| reverse(scene, &vpls, aspect, &rs))?;
+            self.reverse_report = Some(report);
+            vpls = set;
         }
         // The pilot sees the whole VPL set (before culling and any VPL range), so every part
         // of a split render chooses the same bound.
@@ -159,6 +171,13 @@ impl Renderer<'_> {
                     .zip(self.metropolis_report)
                     .map(|(m, rep)| SamplingRecord::chain(&m, &rep))
             })
+    }
+
+    /// The record of the reverse VPLs (the last batch's), if any were made.
+    pub(super) fn reverse_record(&self) -> Option<super::vpl_sampling::ReverseRecord> {
+        self.reverse
+            .zip(self.reverse_report)
+            .map(|(s, r)| super::vpl_sampling::ReverseRecord::new(&s, &r))
     }
 
     /// The record of the automatic clamp's choice, if it made one.

@@ -4,6 +4,7 @@
 
 use anyhow::{Result, bail};
 use radiosity::metropolis::{MetropolisReport, MetropolisSettings};
+use radiosity::reverse::{ReverseReport, ReverseSettings};
 use radiosity::selection::{SelectionReport, SelectionSettings};
 use serde::Serialize;
 
@@ -101,6 +102,15 @@ pub struct VplSamplingArgs {
     /// (0, 0.5] (Kelemen et al. 2002) [default: 0.015625].
     #[arg(long, value_name = "S")]
     pub mutation_size: Option<f64>,
+    /// Standard and bidirectional: also make up to K reverse VPLs, the second vertices of
+    /// camera paths lit by shadow rays to the light paths' VPLs (Segovia et al. 2006), sharing
+    /// the reflected light with the walk's VPLs (Lambertian scenes only).
+    #[arg(long, value_name = "K")]
+    pub reverse_vpls: Option<u32>,
+    /// With --reverse-vpls: light-path VPLs each reverse VPL is connected to, in 1..=4096
+    /// [default: 64].
+    #[arg(long, value_name = "C", requires = "reverse_vpls")]
+    pub reverse_connections: Option<u32>,
     /// Also write the VPLs the gather received (after the selection or the chain, and any
     /// culling) to this CSV: position, normal, RGB power, depth and light path, one row each.
     #[arg(long, value_name = "FILE.csv", conflicts_with = "target_rmse")]
@@ -124,8 +134,13 @@ impl VplSamplingArgs {
                 "--chain-length, --large-step and --mutation-size need --vpl-sampling metropolis"
             );
         }
-        if self.camera_grid.is_some() && method == VplSamplingMethod::Standard {
-            bail!("--camera-grid needs --vpl-sampling bidirectional or metropolis");
+        if self.camera_grid.is_some()
+            && method == VplSamplingMethod::Standard
+            && self.reverse_vpls.is_none()
+        {
+            bail!(
+                "--camera-grid needs --vpl-sampling bidirectional or metropolis, or --reverse-vpls"
+            );
         }
         match method {
             VplSamplingMethod::Standard => Ok(Sampling::Standard),
@@ -152,6 +167,62 @@ impl VplSamplingArgs {
                 m.check()?;
                 Ok(Sampling::Metropolis(m))
             }
+        }
+    }
+}
+
+impl VplSamplingArgs {
+    /// The checked reverse-VPL settings, if asked for (not with Metropolis).
+    pub(super) fn reverse(&self) -> Result<Option<ReverseSettings>> {
+        let Some(count) = self.reverse_vpls else {
+            return Ok(None);
+        };
+        if self.vpl_sampling == VplSamplingMethod::Metropolis {
+            bail!("--reverse-vpls needs --vpl-sampling standard or bidirectional");
+        }
+        let d = ReverseSettings::default();
+        let r = ReverseSettings {
+            count,
+            connections: self.reverse_connections.unwrap_or(d.connections),
+            grid: self.camera_grid.unwrap_or(d.grid),
+            seed: 0,
+        };
+        r.check()?;
+        Ok(Some(r))
+    }
+}
+
+/// The record of the reverse VPLs (the last batch's).
+#[derive(Serialize)]
+pub(super) struct ReverseRecord {
+    pub(super) requested: u32,
+    pub(super) connections: usize,
+    pub(super) camera_grid: u32,
+    pub(super) camera_points: usize,
+    pub(super) paths_per_point: usize,
+    /// Reverse VPLs in the gathered set.
+    pub(super) reverse_vpls: usize,
+    /// The walk's reflected-VPL density the weights use, per m².
+    pub(super) walk_density: f64,
+    /// The reverse VPLs' share of the gathered set's power.
+    pub(super) power_share: f64,
+    /// Their share of the reflected (depth ≥ 1) power.
+    pub(super) reflected_power_share: f64,
+}
+
+impl ReverseRecord {
+    /// The record of reverse VPLs made with settings `s` (report `r`).
+    pub(super) fn new(s: &ReverseSettings, r: &ReverseReport) -> Self {
+        Self {
+            requested: s.count,
+            connections: r.connections,
+            camera_grid: s.grid,
+            camera_points: r.camera_points,
+            paths_per_point: r.paths_per_point,
+            reverse_vpls: r.reverse_vpls,
+            walk_density: r.walk_density,
+            power_share: r.reverse_power_share,
+            reflected_power_share: r.reflected_power_share,
         }
     }
 }
