@@ -26,8 +26,9 @@ import numpy as np  # noqa: E402
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from two_rooms_mask import exr, relative_rmse, room_a_mask  # noqa: E402
 
-METHODS = ['standard', 'bidirectional', 'metropolis']
-COLOURS = {'standard': 'tab:blue', 'bidirectional': 'tab:orange', 'metropolis': 'tab:green'}
+METHODS = ['standard', 'bidirectional', 'metropolis', 'bidirectional-reverse']
+COLOURS = {'standard': 'tab:blue', 'bidirectional': 'tab:orange', 'metropolis': 'tab:green',
+           'bidirectional-reverse': 'tab:red'}
 
 
 def luminance(rgb):
@@ -125,7 +126,7 @@ def curves(study):
     rows = list(csv.DictReader(open(study)))
     err = [k for k in rows[0] if k.endswith('relative_rmse')][0]
     out = {}
-    for m in METHODS:
+    for m in [m for m in METHODS if any(r['method'] == m for r in rows)]:
         rs = [r for r in rows if r['method'] == m]
         paths = sorted({int(r['paths']) for r in rs})
         t = [np.mean([float(r['time_s']) for r in rs if int(r['paths']) == n]) for n in paths]
@@ -137,12 +138,13 @@ def curves(study):
 def ratios(study):
     c = curves(study)
     _, ts, es, _ = c['standard']
+    others = [m for m in c if m != 'standard']
     print('| standard paths | time | standard error | ' +
-          ' | '.join(f'{m} / standard' for m in METHODS[1:]) + ' |')
-    print('|---' * (3 + len(METHODS) - 1) + '|')
+          ' | '.join(f'{m} / standard' for m in others) + ' |')
+    print('|---' * (3 + len(others)) + '|')
     for n, t, e in zip(c['standard'][0], ts, es):
         cells = []
-        for m in METHODS[1:]:
+        for m in others:
             _, tm, em, _ = c[m]
             order = np.argsort(tm)
             lt, le = np.log(np.array(tm)[order]), np.log(np.array(em)[order])

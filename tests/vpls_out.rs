@@ -127,3 +127,43 @@ fn vpls_out_refuses_a_target_rmse_and_an_unwritable_path() {
         std::fs::remove_dir_all(&dir).ok();
     }
 }
+
+#[test]
+fn reverse_vpls_are_exported_and_recorded() {
+    let (rows, rec) = render_with_vpls(
+        "reverse",
+        &["--vpl-sampling", "bidirectional", "--reverse-vpls", "256"],
+    );
+    let r = &rec["reverse_vpls"];
+    let added = r["reverse_vpls"].as_u64().unwrap();
+    assert!(added > 0 && added <= 256 + r["camera_points"].as_u64().unwrap(), "{r}");
+    assert_eq!(rows.len() as u64, rec["vpl_count"].as_u64().unwrap());
+    // Reverse VPLs are reflections (depth 1), and their power share is a share.
+    let share = r["power_share"].as_f64().unwrap();
+    assert!(share > 0.0 && share < r["reflected_power_share"].as_f64().unwrap() + 1e-12);
+    assert!(rows.iter().filter(|v| v[9] == 1.0).count() as u64 >= added);
+}
+
+#[test]
+fn reverse_vpls_refuse_metropolis_bad_counts_and_a_stray_connection_count() {
+    for extra in [
+        &["--vpl-sampling", "metropolis", "--reverse-vpls", "64"][..],
+        &["--reverse-vpls", "0"],
+        &["--reverse-connections", "8"],
+        &["--reverse-vpls", "64", "--reverse-connections", "0"],
+    ] {
+        let mut args = vec!["render", "--width", "8", "--height", "8", "-q", "-o"];
+        let dir = scratch("reverse-bad");
+        let out = dir.join("v.exr");
+        args.push(s(&out));
+        args.extend(extra.iter().copied());
+        let r = ir(&args);
+        let err = String::from_utf8_lossy(&r.stderr);
+        assert!(!r.status.success(), "{extra:?} was accepted");
+        assert!(
+            !err.contains("panicked") && err.contains("reverse"),
+            "{extra:?}: {err}"
+        );
+        std::fs::remove_dir_all(&dir).ok();
+    }
+}

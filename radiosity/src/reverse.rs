@@ -17,8 +17,8 @@
 //! heuristic over the camera points, which makes the estimate unbiased on every point some
 //! `x_l` sees, without the marginal density of `y`). The reverse VPLs and the walk's reflected
 //! VPLs (depth ≥ 1) then share the reflected light by the weights `w(y) = S(y)/(S(y) + d)` and
-//! `1 − w(y)`, where `d` is the walk's mean density of reflected VPLs (their count over the
-//! scene's area): the reverse VPLs take the light where many camera paths end, the walk's VPLs
+//! `1 − w(y)`, where `d` is the walk's mean density of reflected VPLs (their expected count
+//! over the scene's area; a selection's candidate count divided by its `K`): the reverse VPLs take the light where many camera paths end, the walk's VPLs
 //! where few or none do (`w = 0` where no camera point sees `y`). Both weights are functions of
 //! the position and the camera points only, and sum to one, so the image keeps the standard
 //! walk's expectation; a reverse VPL's power is `ρ_y·Ê(y)·w/S = ρ_y·Ê(y)/(S + d)`, bounded
@@ -47,6 +47,9 @@ pub struct ReverseSettings {
     pub connections: u32,
     /// Side of the jittered grid of image points the camera paths start from.
     pub grid: u32,
+    /// Candidates per VPL of the selection that made the light VPLs (1 for the walk's own):
+    /// their depth counts are the candidate walk's, `K` times the VPLs kept.
+    pub candidates: u32,
     /// Seed of the grid's jitter, the directions and the connections.
     pub seed: u64,
 }
@@ -57,6 +60,7 @@ impl Default for ReverseSettings {
             count: 1024,
             connections: 64,
             grid: 16,
+            candidates: 1,
             seed: 0,
         }
     }
@@ -64,7 +68,7 @@ impl Default for ReverseSettings {
 
 impl ReverseSettings {
     /// Checks the settings: a count in `1..=4194304`, connections in `1..=4096`, a grid side
-    /// in `1..=256`.
+    /// in `1..=256`, candidates in `1..=64`.
     pub fn check(&self) -> Result<()> {
         let bad = |name: &'static str, reason: String| Err(Error::InvalidSetting { name, reason });
         if !(1..=1 << 22).contains(&self.count) {
@@ -81,6 +85,12 @@ impl ReverseSettings {
         }
         if !(1..=256).contains(&self.grid) {
             return bad("camera-grid", format!("{} must lie in 1..=256", self.grid));
+        }
+        if !(1..=64).contains(&self.candidates) {
+            return bad(
+                "candidates",
+                format!("{} must lie in 1..=64", self.candidates),
+            );
         }
         Ok(())
     }
@@ -185,7 +195,10 @@ pub fn reverse(
         });
     }
     let starts = camera_starts(scene, aspect, s)?;
-    let d = reflected_paths as f64 / scene.total_area().max(f64::MIN_POSITIVE);
+    // The walk's reflected VPLs per unit area (a selection keeps 1/K of its candidates).
+    let d = reflected_paths as f64
+        / f64::from(s.candidates)
+        / scene.total_area().max(f64::MIN_POSITIVE);
     let m = starts.points.len();
     let seconds = second_vertices(scene, &starts, s.seed);
     let n = lights.vpls.len();

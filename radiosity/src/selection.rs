@@ -19,8 +19,8 @@
 //! same passes as in the candidate walk; the selection depends only on the scene, the camera,
 //! the candidates and the seed, so the parts of a render split by VPL range agree.
 //!
-//! Not done here: the paper's reverse VPLs (the camera paths' second vertices, lit by
-//! connecting them to the light paths) are not made; the camera paths only steer the selection.
+//! The paper's reverse VPLs (the camera paths' second vertices, lit by connecting them to the
+//! light paths) are made by [`crate::reverse`]; here the camera paths only steer the selection.
 
 use crate::error::{Error, Result};
 use crate::geometry::{mean3, offset_origin};

@@ -185,6 +185,12 @@ impl VplSamplingArgs {
             count,
             connections: self.reverse_connections.unwrap_or(d.connections),
             grid: self.camera_grid.unwrap_or(d.grid),
+            candidates: match self.vpl_sampling {
+                VplSamplingMethod::Bidirectional => self
+                    .candidates
+                    .unwrap_or(SelectionSettings::default().candidates),
+                _ => 1,
+            },
             seed: 0,
         };
         r.check()?;
