@@ -69,6 +69,13 @@ impl Default for ReverseSettings {
 impl ReverseSettings {
     /// Checks the settings: a count in `1..=4194304`, connections in `1..=4096`, a grid side
     /// in `1..=256`, candidates in `1..=64`.
+    ///
+    /// ```
+    /// use radiosity::reverse::ReverseSettings;
+    /// assert!(ReverseSettings::default().check().is_ok());
+    /// let none = ReverseSettings { count: 0, ..Default::default() };
+    /// assert!(none.check().unwrap_err().to_string().contains("reverse-vpls"));
+    /// ```
     pub fn check(&self) -> Result<()> {
         let bad = |name: &'static str, reason: String| Err(Error::InvalidSetting { name, reason });
         if !(1..=1 << 22).contains(&self.count) {
