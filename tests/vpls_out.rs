@@ -136,7 +136,10 @@ fn reverse_vpls_are_exported_and_recorded() {
     );
     let r = &rec["reverse_vpls"];
     let added = r["reverse_vpls"].as_u64().unwrap();
-    assert!(added > 0 && added <= 256 + r["camera_points"].as_u64().unwrap(), "{r}");
+    assert!(
+        added > 0 && added <= 256 + r["camera_points"].as_u64().unwrap(),
+        "{r}"
+    );
     assert_eq!(rows.len() as u64, rec["vpl_count"].as_u64().unwrap());
     // Reverse VPLs are reflections (depth 1), and their power share is a share.
     let share = r["power_share"].as_f64().unwrap();
