@@ -15,8 +15,10 @@ the sample budget reports so and counts as not met), the largest true error over
 runs that met it (every one must be within tolerance), the median N (all runs, an
 exhausted one at its budget) and the median wall time of each, and their ratio. Wall times are of the adaptive loop alone on both sides:
 ir's own `time_s` (measured inside ir around the cubature, so process start and argument
-parsing are excluded) and QMCPy's `integrate()` call timed with perf_counter (the
-integrand and point-set objects are built before the clock starts).
+parsing and the point set's construction are excluded; with --repeat, the median of that
+many runs in one process, every one giving the same result) and QMCPy's `integrate()` call
+timed with perf_counter (the integrand and point-set objects are built before the clock
+starts, and one untimed call warms the process first).
 
 Run: /work/venv/bin/python scripts/compare_cubature.py [--method net|lattice]
          [path/to/ir] [seeds] [integrand,…] [--tols 1e-3,1e-4] [--skip keister:8:1e-5,…]
@@ -38,6 +40,8 @@ ap.add_argument("only", nargs="?", default=None)
 ap.add_argument("--method", choices=["net", "lattice"], default="net")
 ap.add_argument("--tols", default="1e-3,1e-4,1e-5,1e-6")
 ap.add_argument("--skip", default="", help="integrand:d:tol,… combinations not run")
+ap.add_argument("--repeat", type=int, default=5,
+                help="ir runs each cubature this many times in its process and reports the median (warm) time")
 args = ap.parse_args()
 ONLY = args.only.split(",") if args.only else None
 TOLS = [float(t) for t in args.tols.split(",")]
@@ -46,7 +50,8 @@ SKIP = set(args.skip.split(",")) if args.skip else set()
 
 def ours(integrand, d, tol, seed):
     out = subprocess.run([args.ir, "integrate", "--integrand", integrand, "--dims", str(d), "--abs-tol", repr(tol),
-                          "--seed", str(seed), "--method", args.method, "--format", "json"],
+                          "--seed", str(seed), "--method", args.method, "--format", "json",
+                          "--repeat", str(args.repeat)],
                          capture_output=True, text=True)
     r = json.loads(out.stdout)  # printed even when the budget is exhausted (then exit 1)
     assert (out.returncode == 0) == r["met"], out.stderr
@@ -84,7 +89,10 @@ def qmcpy_run(integrand, d, tol, seed, params):
     return float(sol), int(data.n_total), bool(np.all(data.comb_flags)), time.perf_counter() - t
 
 
-print("method %s, %d seeds, %s" % (args.method, args.seeds, args.ir))
+# One untimed call first, so that QMCPy's timed calls all run in a warm process, as ir's
+# median of --repeat runs does.
+qmcpy_run("keister", 3, 1e-2, 0, None)
+print("method %s, %d seeds, %s, ir --repeat %d" % (args.method, args.seeds, args.ir, args.repeat))
 print("| integrand | d | tol | met ir | met QMCPy | max error ir | max error QMCPy | median N ir | median N QMCPy | median time ir (s) | median time QMCPy (s) | time ratio |")
 print("|---|---|---|---|---|---|---|---|---|---|---|---|")
 for integrand, d in [("keister", 3), ("keister", 8), ("oscillatory", 4), ("product-peak", 4)]:
