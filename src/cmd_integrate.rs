@@ -108,32 +108,41 @@ pub fn run(args: Args) -> Result<()> {
         };
         (Box::new(move |x: &[f64]| g.eval(x)), exact, params)
     };
-    // The point sets are built before the clock, as QMCPy's are before its `integrate()`.
-    let net = Sobol::scrambled(args.dims, SobolScramble::Lms { seed: args.seed })?;
-    let lattice = Lattice::new(args.dims)?.shifted(args.seed);
-    let once = || -> Result<(f64, f64, u64, bool)> {
-        Ok(match args.method {
-            Method::Net => {
-                let r = cub_net_g(&net, &f, tol, NetRule::default())?;
-                (r.estimate, r.error_bound, r.n, r.met)
-            }
-            Method::Lattice => {
-                let r = cub_lattice_g(&lattice, &f, tol, LatticeRule::default())?;
-                (r.estimate, r.error_bound, r.n, r.met)
-            }
-            Method::Rqmc => rqmc_to_tolerance(&f, args.dims, args.seed, tol)?,
-        })
-    };
-    let mut times = Vec::with_capacity(args.repeat as usize);
-    let mut result = None;
-    for _ in 0..args.repeat {
-        let start = Instant::now();
-        let r = once()?;
-        times.push(start.elapsed().as_secs_f64());
-        result = Some(r);
+    // The point set is built before the clock, as QMCPy's is before its `integrate()`; only
+    // the method's own (a net may have more dimensions than the lattice's vector holds).
+    enum Points {
+        Net(Sobol),
+        Lattice(Lattice),
+        Rqmc,
     }
-    let (estimate, bound, n, met) = result.expect("at least one run");
-    let time_first_s = times[0];
+    let points = match args.method {
+        Method::Net => Points::Net(Sobol::scrambled(
+            args.dims,
+            SobolScramble::Lms { seed: args.seed },
+        )?),
+        Method::Lattice => Points::Lattice(Lattice::new(args.dims)?.shifted(args.seed)),
+        Method::Rqmc => Points::Rqmc,
+    };
+    let timed = || -> Result<((f64, f64, u64, bool), f64)> {
+        let start = Instant::now();
+        let r = match &points {
+            Points::Net(net) => {
+                let r = cub_net_g(net, &f, tol, NetRule::default())?;
+                (r.estimate, r.error_bound, r.n, r.met)
+            }
+            Points::Lattice(lattice) => {
+                let r = cub_lattice_g(lattice, &f, tol, LatticeRule::default())?;
+                (r.estimate, r.error_bound, r.n, r.met)
+            }
+            Points::Rqmc => rqmc_to_tolerance(&f, args.dims, args.seed, tol)?,
+        };
+        Ok((r, start.elapsed().as_secs_f64()))
+    };
+    let ((estimate, bound, n, met), time_first_s) = timed()?;
+    let mut times = vec![time_first_s];
+    for _ in 1..args.repeat {
+        times.push(timed()?.1);
+    }
     times.sort_by(f64::total_cmp);
     let time_s = times[times.len() / 2];
     // The result prints either way (an exhausted budget still has its estimate and

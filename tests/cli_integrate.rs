@@ -1,6 +1,7 @@
-//! `ir integrate --method lattice`: the guaranteed lattice rule meets the tolerance against
+//! `ir integrate`: the guaranteed lattice rule meets the tolerance against
 //! the exact integral over several shifts, reports an exhausted sample budget, and refuses
-//! bad input with one clear line and a non-zero exit.
+//! bad input with one clear line and a non-zero exit; the net rule is limited only by Sobol's
+//! dimensions.
 
 mod common;
 
@@ -100,4 +101,31 @@ fn bad_input_is_one_clear_line_and_a_failure() {
         assert!(err.contains(needle), "{d} {tol}: {err}");
         assert!(!err.contains("panicked"), "{err}");
     }
+}
+
+#[test]
+fn the_net_rule_takes_more_dimensions_than_the_lattice_vector_holds() {
+    // Sobol has 21,201 dimensions, the built-in lattice vector 9,125: only the method in
+    // use limits the dimension.
+    let out = ir(&[
+        "integrate",
+        "--integrand",
+        "oscillatory",
+        "--dims",
+        "9200",
+        "--abs-tol",
+        "1",
+        "--method",
+        "net",
+        "--format",
+        "json",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["dims"], 9200);
+    assert!((v["estimate"].as_f64().unwrap() - v["exact"].as_f64().unwrap()).abs() <= 1.0);
 }
