@@ -317,6 +317,23 @@ impl CommonArgs {
 }
 
 impl RenderArgs {
+    /// VPL culling as `--cull` and `--cull-threshold` ask for it (`None`: off): secondary
+    /// probes when the gather also evaluates VPLs at points the camera does not see
+    /// (compensation, mirrors), and the gather's clamp for the contribution estimate.
+    fn cull_settings(
+        &self,
+        config: &RenderConfig,
+        scene: &Scene,
+    ) -> Option<radiosity::cull::CullSettings> {
+        (self.cull || self.cull_threshold.is_some()).then(|| radiosity::cull::CullSettings {
+            facing: self.cull,
+            threshold: self.cull_threshold,
+            secondary: config.gather.compensate || scene.has_specular(),
+            clamp: config.gather.clamp,
+            ..Default::default()
+        })
+    }
+
     /// The command line's layer of render settings (names parsed here, so a bad one is
     /// reported before the scene is rendered).
     fn layer(&self) -> Result<RenderDefaults> {
@@ -523,13 +540,7 @@ pub fn run_render(a: RenderArgs) -> Result<()> {
         &config,
         &plan,
     );
-    let cull = (a.cull || a.cull_threshold.is_some()).then(|| radiosity::cull::CullSettings {
-        facing: a.cull,
-        threshold: a.cull_threshold,
-        secondary: config.gather.compensate || scene.has_specular(),
-        clamp: config.gather.clamp,
-        ..Default::default()
-    });
+    let cull = a.cull_settings(&config, &scene);
     let mut r = Renderer {
         scene: &scene,
         config: &config,

@@ -137,25 +137,21 @@ fn sample_values(
 ) {
     use rayon::prelude::*;
     let d = points.dims();
-    if values.len() <= BLOCK {
-        let mut buf = vec![0.0; values.len() * d];
-        points.fill(start, &mut buf);
-        map(&mut buf);
-        for (v, x) in values.iter_mut().zip(buf.chunks_exact(d)) {
+    let block = |buf: &mut [f64], first: u64, vals: &mut [f64]| {
+        let buf = &mut buf[..vals.len() * d];
+        points.fill(first, buf);
+        map(buf);
+        for (v, x) in vals.iter_mut().zip(buf.chunks_exact(d)) {
             *v = f(x);
         }
-        return;
+    };
+    if values.len() <= BLOCK {
+        // One block: on this thread, without rayon's hand-off.
+        return block(&mut vec![0.0; values.len() * d], start, values);
     }
     values.par_chunks_mut(BLOCK).enumerate().for_each_init(
         || vec![0.0; BLOCK * d],
-        |buf, (b, vals)| {
-            let buf = &mut buf[..vals.len() * d];
-            points.fill(start + (b * BLOCK) as u64, buf);
-            map(buf);
-            for (v, x) in vals.iter_mut().zip(buf.chunks_exact(d)) {
-                *v = f(x);
-            }
-        },
+        |buf, (b, vals)| block(buf, start + (b * BLOCK) as u64, vals),
     );
 }
 

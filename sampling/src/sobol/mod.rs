@@ -487,7 +487,7 @@ impl Sequence for Sobol {
             && let Ok(index) = u32::try_from(index)
             && out.len() <= fast.dims()
             // Below one full set of lanes the scalar 64-bit loop is as fast.
-            && out.len() >= 8
+            && out.len() >= owen_f32::LANES
         {
             #[cfg(target_arch = "x86_64")]
             if std::is_x86_feature_detected!("avx2") {

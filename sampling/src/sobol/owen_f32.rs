@@ -17,7 +17,7 @@ use crate::float::ONE_MINUS_EPSILON_F32;
 use crate::scramble::{OWEN_TREE_DIGITS, OwenKey};
 
 /// Dimensions per step: one AVX2 register of 32-bit lanes.
-const LANES: usize = 8;
+pub(super) const LANES: usize = 8;
 
 /// The 32-bit tables and keys of the first [`TABLE_DIMS`] dimensions.
 #[derive(Clone, Debug)]
