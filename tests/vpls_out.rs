@@ -105,26 +105,40 @@ fn standard_walk_luminaire_vpls_carry_the_panels_flux() {
     }
 }
 
+/// Renders 8×8 with `extra` and asserts the command fails with an error line naming
+/// `needle` (no panic) and writes no image.
+fn assert_refused(tag: &str, extra: &[&str], needle: &str) {
+    let dir = scratch(tag);
+    let out = dir.join("v.exr");
+    let mut args = vec![
+        "render",
+        "--width",
+        "8",
+        "--height",
+        "8",
+        "-q",
+        "-o",
+        s(&out),
+    ];
+    args.extend(extra.iter().copied());
+    let r = ir(&args);
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert!(!r.status.success(), "{extra:?} was accepted");
+    assert!(
+        !err.contains("panicked") && err.contains(needle),
+        "{extra:?}: {err}"
+    );
+    assert!(!out.exists(), "{extra:?} rendered");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
 #[test]
 fn vpls_out_refuses_a_target_rmse_and_an_unwritable_path() {
     for extra in [
         &["--target-rmse", "0.1", "--vpls-out", "x.csv"][..],
         &["--vpls-out", "/nonexistent-dir/vpls.csv"],
     ] {
-        let mut args = vec!["render", "--width", "8", "--height", "8", "-q", "-o"];
-        let dir = scratch("vpls-bad");
-        let out = dir.join("v.exr");
-        args.push(s(&out));
-        args.extend(extra.iter().copied());
-        let r = ir(&args);
-        let err = String::from_utf8_lossy(&r.stderr);
-        assert!(!r.status.success(), "{extra:?} was accepted");
-        assert!(
-            !err.contains("panicked") && err.contains("vpls"),
-            "{extra:?}: {err}"
-        );
-        assert!(!out.exists(), "{extra:?} rendered");
-        std::fs::remove_dir_all(&dir).ok();
+        assert_refused("vpls-bad", extra, "vpls");
     }
 }
 
@@ -155,18 +169,6 @@ fn reverse_vpls_refuse_metropolis_bad_counts_and_a_stray_connection_count() {
         &["--reverse-connections", "8"],
         &["--reverse-vpls", "64", "--reverse-connections", "0"],
     ] {
-        let mut args = vec!["render", "--width", "8", "--height", "8", "-q", "-o"];
-        let dir = scratch("reverse-bad");
-        let out = dir.join("v.exr");
-        args.push(s(&out));
-        args.extend(extra.iter().copied());
-        let r = ir(&args);
-        let err = String::from_utf8_lossy(&r.stderr);
-        assert!(!r.status.success(), "{extra:?} was accepted");
-        assert!(
-            !err.contains("panicked") && err.contains("reverse"),
-            "{extra:?}: {err}"
-        );
-        std::fs::remove_dir_all(&dir).ok();
+        assert_refused("reverse-bad", extra, "reverse");
     }
 }
