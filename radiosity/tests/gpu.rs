@@ -6,41 +6,12 @@
 //! failure, so a broken driver install cannot pass the suite by skipping it; elsewhere, where
 //! no adapter exists at all, they skip, saying so on stderr.
 
+mod common;
+
+use common::gpu::{renderer, settings, walk};
 use radiosity::gather;
-use radiosity::gpu::{
-    ACCUMULATE_SHADER, GpuRenderer, GpuSettings, SHADE_SHADER, SHADOW_SHADER, wgpu,
-};
-use radiosity::{Accumulation, Error, GatherSettings, RenderConfig, Scene, VplSet, cornell_box};
-
-/// Whether the suite runs under CI, where skipping the GPU tests is not allowed.
-fn in_ci() -> bool {
-    std::env::var("CI").is_ok_and(|v| v.eq_ignore_ascii_case("true") || v == "1")
-}
-
-/// The renderer, or `None` (with a visible message) where no adapter exists at all, outside CI.
-fn renderer() -> Option<GpuRenderer> {
-    match GpuRenderer::new() {
-        Ok(r) => {
-            eprintln!("gpu tests on: {}", r.adapter());
-            assert_eq!(
-                r.adapter().backend,
-                wgpu::Backend::Vulkan,
-                "expected a Vulkan adapter (lavapipe in CI), got {}",
-                r.adapter()
-            );
-            Some(r)
-        }
-        Err(Error::GpuUnavailable(m)) => {
-            assert!(
-                !in_ci(),
-                "CI=true but no GPU adapter exists ({m}): is lavapipe installed?"
-            );
-            eprintln!("SKIPPED: no GPU adapter at all ({m})");
-            None
-        }
-        Err(e) => panic!("GPU backend unusable: {e}"),
-    }
-}
+use radiosity::gpu::{ACCUMULATE_SHADER, GpuRenderer, GpuSettings, SHADE_SHADER, SHADOW_SHADER};
+use radiosity::{Accumulation, Error, GatherSettings, Scene, VplSet, cornell_box};
 
 #[test]
 fn shaders_pass_naga_validation() {
@@ -58,24 +29,6 @@ fn shaders_pass_naga_validation() {
         .validate(&module)
         .unwrap_or_else(|e| panic!("{name}: {}", e.emit_to_string(src)));
     }
-}
-
-fn settings(size: usize, passes: u32) -> GatherSettings {
-    GatherSettings {
-        width: size,
-        height: size,
-        passes,
-        compensate: false,
-        // The GPU gathers every VPL at every pixel; so must the CPU image it is compared to.
-        interleave: 1,
-        ..GatherSettings::default()
-    }
-}
-
-fn walk(scene: &Scene, paths: u32) -> VplSet {
-    let mut cfg = RenderConfig::default();
-    cfg.walk.paths = paths;
-    radiosity::walk(scene, &cfg).unwrap()
 }
 
 /// Floor pixels whose camera hit lies within `dist` (mm) of a block's bottom edge.
@@ -185,7 +138,7 @@ fn gpu_cornell_box_agrees_with_cpu() {
 fn agrees_with_cpu(gpu: &mut GpuRenderer, il: u32) {
     let scene = cornell_box().unwrap();
     let vpls = walk(&scene, 256);
-    let mut s = settings(64, 16);
+    let mut s = settings(64, 64, 16);
     s.interleave = il;
     let t = std::time::Instant::now();
     let g = gpu
@@ -392,7 +345,7 @@ fn folding_keeps_drift_below_1e4_over_1e5_passes() {
     let s = GatherSettings {
         aa: radiosity::AntiAliasing::None,
         clamp: None,
-        ..settings(8, 1)
+        ..settings(8, 8, 1)
     };
     let mut gs = GpuSettings {
         shadow_size: Some(8),
@@ -451,7 +404,7 @@ fn cpu_only_settings_are_errors() {
     let Some(mut gpu) = renderer() else { return };
     let scene = cornell_box().unwrap();
     let vpls = walk(&scene, 8);
-    let mut s = settings(8, 2);
+    let mut s = settings(8, 8, 2);
     s.compensate = true;
     let e = gpu.gather(&scene, &vpls, &s, &GpuSettings::default());
     assert!(matches!(
@@ -499,7 +452,7 @@ fn gpu_two_rooms_agrees_with_cpu() {
     let (scene, _) = radiosity::builtin::scene("two-rooms").unwrap().unwrap();
     let size = 64;
     let vpls = walk(&scene, 1024);
-    let s = settings(size, 16);
+    let s = settings(size, size, 16);
     let t = std::time::Instant::now();
     let g = gpu
         .gather(&scene, &vpls, &s, &GpuSettings::default())

@@ -5,22 +5,16 @@
 //! Like `gpu.rs`, these tests need an adapter: under CI (`CI=true`) a missing one is a
 //! failure, elsewhere they skip, saying so.
 
+mod common;
+
 use radiosity::gather::{self, Gatherer};
 use radiosity::gpu_compensated::GpuCompensatedGather;
 use radiosity::gpu_gather::GpuGather;
-use radiosity::{Error, GatherSettings, RenderConfig, cornell_box, metrics};
+use radiosity::{GatherSettings, RenderConfig, cornell_box, metrics};
 
 fn gatherer() -> Option<GpuCompensatedGather> {
-    match GpuGather::new(Default::default()) {
-        Ok(g) => Some(GpuCompensatedGather::new(g)),
-        Err(Error::GpuUnavailable(m)) => {
-            let ci = std::env::var("CI").is_ok_and(|v| v.eq_ignore_ascii_case("true") || v == "1");
-            assert!(!ci, "CI=true but no GPU adapter exists ({m})");
-            eprintln!("SKIPPED: no GPU adapter at all ({m})");
-            None
-        }
-        Err(e) => panic!("GPU backend unusable: {e}"),
-    }
+    common::gpu::unless_no_adapter(GpuGather::new(Default::default()))
+        .map(GpuCompensatedGather::new)
 }
 
 /// Measured on lavapipe: 0.66 % relative RMSE from the CPU's compensated image of the same

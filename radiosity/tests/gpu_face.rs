@@ -6,47 +6,12 @@
 //! `IR_GPU_FACE_SWEEP=SIZE cargo test --workspace --test gpu_face -- --ignored --nocapture`
 //! prints the sweep of the README (fixed faces and the pilot's, both scenes, SIZE² images).
 
+mod common;
+
+use common::gpu::{renderer, settings, walk};
 use radiosity::gather;
-use radiosity::gpu::{GpuRenderer, GpuSettings, wgpu};
-use radiosity::{Accumulation, Error, GatherSettings, Image, RenderConfig, Scene, VplSet};
-
-fn in_ci() -> bool {
-    std::env::var("CI").is_ok_and(|v| v.eq_ignore_ascii_case("true") || v == "1")
-}
-
-fn renderer() -> Option<GpuRenderer> {
-    match GpuRenderer::new() {
-        Ok(r) => {
-            eprintln!("gpu tests on: {}", r.adapter());
-            assert_eq!(r.adapter().backend, wgpu::Backend::Vulkan);
-            Some(r)
-        }
-        Err(Error::GpuUnavailable(m)) => {
-            assert!(!in_ci(), "CI=true but no GPU adapter exists ({m})");
-            eprintln!("SKIPPED: no GPU adapter at all ({m})");
-            None
-        }
-        Err(e) => panic!("GPU backend unusable: {e}"),
-    }
-}
-
-fn settings(size: usize) -> GatherSettings {
-    GatherSettings {
-        width: size,
-        height: size,
-        passes: 16,
-        compensate: false,
-        // Every VPL at every pixel, on both sides.
-        interleave: 1,
-        ..GatherSettings::default()
-    }
-}
-
-fn walk(scene: &Scene, paths: u32) -> VplSet {
-    let mut cfg = RenderConfig::default();
-    cfg.walk.paths = paths;
-    radiosity::walk(scene, &cfg).unwrap()
-}
+use radiosity::gpu::{GpuRenderer, GpuSettings};
+use radiosity::{Accumulation, GatherSettings, Image, Scene, VplSet};
 
 /// Pixels whose camera hit lies in room A (x < 4) of the two-room scene.
 fn room_a(scene: &Scene, size: usize) -> Vec<bool> {
@@ -105,7 +70,7 @@ fn the_pilots_face_beats_the_fixed_face_on_the_two_rooms() {
     let (scene, _) = radiosity::builtin::scene("two-rooms").unwrap().unwrap();
     let size = 64;
     let vpls = walk(&scene, 1024);
-    let s = settings(size);
+    let s = settings(size, size, 16);
     let c = gather::cpu(&scene, &vpls, &s, &|_| {}).unwrap().image();
     let mask = room_a(&scene, size);
     let (fixed, _, t_fixed) = gpu_image(&mut gpu, &scene, &vpls, &s, Some(256));
@@ -151,7 +116,7 @@ fn face_sweep() {
     for (name, paths) in [("cornell", 256), ("two-rooms", 1024)] {
         let (scene, _) = radiosity::builtin::scene(name).unwrap().unwrap();
         let vpls = walk(&scene, paths);
-        let s = settings(size);
+        let s = settings(size, size, 16);
         let t = std::time::Instant::now();
         let c = gather::cpu(&scene, &vpls, &s, &|_| {}).unwrap().image();
         eprintln!(

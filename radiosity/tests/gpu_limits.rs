@@ -7,12 +7,11 @@
 //! which the device then enforces. Where no adapter exists at all (outside CI) the tests
 //! skip, saying so on stderr.
 
+mod common;
+
+use common::gpu::in_ci;
 use radiosity::gpu::{GpuRenderer, GpuSettings, wgpu};
 use radiosity::{Error, GatherSettings, RenderConfig, VplSet, cornell_box};
-
-fn in_ci() -> bool {
-    std::env::var("CI").is_ok_and(|v| v.eq_ignore_ascii_case("true") || v == "1")
-}
 
 /// A renderer with the adapter's limits changed by `adjust`, or `None` where there is no
 /// adapter at all (outside CI).

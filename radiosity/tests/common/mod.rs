@@ -1,6 +1,8 @@
 //! Shared scenes for the integration tests.
 #![allow(dead_code)]
 
+pub mod gpu;
+
 use radiosity::glam::Vec3;
 use radiosity::reference::ReferenceImage;
 use radiosity::{Camera, Image, Material, Scene, SceneBuilder};
