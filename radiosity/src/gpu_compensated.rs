@@ -1,7 +1,8 @@
 //! The GPU gather with the clamp's bias compensation: the GPU sums the VPLs (shadow maps,
 //! [`GpuGather`]) while the CPU computes the Kollig–Keller compensation of the same pixels
-//! concurrently ([`crate::gather::LambertianGather`]'s camera rays, interleaving subsets and
-//! filter, without its VPL sums), and the two accumulations are added.
+//! concurrently (the camera rays, interleaving subsets and filter of the CPU gatherer the scene
+//! needs, [`crate::gather::cpu_for`], without its VPL sums: BRDF-sampled paths on a glossy
+//! scene), and the two accumulations are added.
 //!
 //! The compensation adds back the light the clamp removed: `∫ f·L·(G − min(G, b))`, by short
 //! cosine-sampled paths from each camera hit that recurse only where the clamp acts. Both

@@ -1,6 +1,7 @@
 //! The GPU gatherer: [`crate::gpu::GpuRenderer`] (shadow-mapped hemicubes, additive passes)
-//! behind the [`Gatherer`] interface. Lambertian scenes, whole-image sub-pixel offsets,
-//! interleaving; no bias compensation (see [`crate::gpu_compensated`] for it).
+//! behind the [`Gatherer`] interface. Lambertian and glossy scenes (the glossy lobes of the
+//! receiver and of each VPL evaluated in the shading pass), whole-image sub-pixel offsets,
+//! interleaving (of diffuse scenes); no bias compensation (see [`crate::gpu_compensated`] for it).
 //!
 //! It lives beside the `gpu` module rather than in `gather`, because the GPU code itself
 //! builds on `gather` (its settings, accumulation and pass slicing): `gather` knows no
@@ -53,7 +54,7 @@ impl Gatherer for GpuGather {
 
     fn capabilities(&self) -> Capabilities {
         Capabilities {
-            materials: Materials::Lambertian,
+            materials: Materials::Glossy,
             compensation: false,
             interleave: true,
             stratified: false,

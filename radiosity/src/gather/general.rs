@@ -118,52 +118,71 @@ impl Gatherer for GeneralGather {
     }
 
     fn gather(&mut self, job: &Job, progress: Progress) -> Result<Accumulation> {
-        let chains = self.options.specular_chains;
-        let mirrors = if chains {
-            MirrorImages::new(job.scene)
-        } else {
-            MirrorImages::default()
-        };
-        let slices = Slices::new(job, !mirrors.is_empty());
-        let s = job.settings;
-        let diag = job.scene.bounds().diagonal();
-        let ctx = Shading {
-            scene: job.scene,
-            s,
-            frame: job.scene.camera().frame(s.width, s.height)?,
-            jitter: SubPixel::new(s)?,
-            slices: &slices,
-            bound: s.clamp.map_or(f32::INFINITY, |c| c / (diag * diag)),
-            eps: job.scene.ray_epsilon(),
-            chains,
-            mirrors,
-            passes: s.passes as usize,
-        };
-        let w = s.width;
-        let mut vpl_sum = vec![DVec3::ZERO; w * s.height];
-        let mut emitted_sum = vec![DVec3::ZERO; w * s.height];
-        let stats: Vec<RowStats> = vpl_sum
-            .par_chunks_mut(w)
-            .zip(emitted_sum.par_chunks_mut(w))
-            .enumerate()
-            .map(|(row, (vrow, erow))| {
-                let mut st = (0.0f64, 0.0f64, 0.0f64, 0u64);
-                for col in 0..w {
-                    (vrow[col], erow[col]) = ctx.pixel(row, col, &mut st);
-                }
-                progress(1);
-                st
-            })
-            .collect();
-        Ok(Accumulation::from_rows(
-            s,
-            job.range.clone(),
-            job.vpls.vpls.len(),
-            vpl_sum,
-            emitted_sum,
-            &stats,
-        ))
+        gather(self.options, job, progress, false)
     }
+}
+
+/// The Kollig–Keller compensation of the clamp alone, as [`GeneralGather`] computes it (same
+/// camera rays, BRDF-sampled paths and keys), for a gatherer that sums the VPLs elsewhere (the
+/// GPU): the accumulation holds the compensation in `vpl_sum`, no emission and no kept or
+/// clamped energy, so that it adds to an uncompensated gather of the same VPLs and settings.
+pub(crate) fn gather_compensation(job: &Job, progress: Progress) -> Result<Accumulation> {
+    gather(ShadeOptions::for_scene(job.scene), job, progress, true)
+}
+
+/// The general gather: everything, or (`only_compensation`) the compensation alone.
+fn gather(
+    options: ShadeOptions,
+    job: &Job,
+    progress: Progress,
+    only_compensation: bool,
+) -> Result<Accumulation> {
+    let chains = options.specular_chains;
+    let mirrors = if chains && !only_compensation {
+        MirrorImages::new(job.scene)
+    } else {
+        MirrorImages::default()
+    };
+    let slices = Slices::new(job, !mirrors.is_empty());
+    let s = job.settings;
+    let diag = job.scene.bounds().diagonal();
+    let ctx = Shading {
+        scene: job.scene,
+        s,
+        frame: job.scene.camera().frame(s.width, s.height)?,
+        jitter: SubPixel::new(s)?,
+        slices: &slices,
+        bound: s.clamp.map_or(f32::INFINITY, |c| c / (diag * diag)),
+        eps: job.scene.ray_epsilon(),
+        chains,
+        mirrors,
+        passes: s.passes as usize,
+        only_compensation,
+    };
+    let w = s.width;
+    let mut vpl_sum = vec![DVec3::ZERO; w * s.height];
+    let mut emitted_sum = vec![DVec3::ZERO; w * s.height];
+    let stats: Vec<RowStats> = vpl_sum
+        .par_chunks_mut(w)
+        .zip(emitted_sum.par_chunks_mut(w))
+        .enumerate()
+        .map(|(row, (vrow, erow))| {
+            let mut st = (0.0f64, 0.0f64, 0.0f64, 0u64);
+            for col in 0..w {
+                (vrow[col], erow[col]) = ctx.pixel(row, col, &mut st);
+            }
+            progress(1);
+            st
+        })
+        .collect();
+    Ok(Accumulation::from_rows(
+        s,
+        job.range.clone(),
+        job.vpls.vpls.len(),
+        vpl_sum,
+        emitted_sum,
+        &stats,
+    ))
 }
 
 /// The VPLs of the range, per pass, as the loop reads them, and which passes' emission terms
@@ -242,6 +261,8 @@ struct Shading<'a> {
     /// The planar mirrors, for the luminaire VPLs' virtual images (empty: none).
     mirrors: MirrorImages,
     passes: usize,
+    /// Only the compensation: no VPL sums, emission, mirror images or via-mirror rays.
+    only_compensation: bool,
 }
 
 impl Shading<'_> {
@@ -268,7 +289,7 @@ impl Shading<'_> {
                 continue;
             };
             let mat = scene.material(hit.material);
-            if hit.front_face {
+            if hit.front_face && !self.only_compensation {
                 eacc += (thr * mat.emission).as_dvec3();
             }
             let brdf = mat.brdf();
@@ -278,12 +299,14 @@ impl Shading<'_> {
             let wo = -ray.dir.normalize();
             let owns = self.slices.owns_emission[k];
             if !slice.is_empty() {
-                let (acc, removed, n) = shade_point(scene, &hit, wo, &brdf, slice, bound, eps);
-                st.3 += n;
-                let c = thr * acc;
-                st.0 += f64::from(mean3(c));
-                st.1 += f64::from(mean3(thr * removed));
-                let mut c = c.as_dvec3();
+                let mut c = DVec3::ZERO;
+                if !self.only_compensation {
+                    let (acc, removed, n) = shade_point(scene, &hit, wo, &brdf, slice, bound, eps);
+                    st.3 += n;
+                    st.0 += f64::from(mean3(thr * acc));
+                    st.1 += f64::from(mean3(thr * removed));
+                    c = (thr * acc).as_dvec3();
+                }
                 if s.compensate && bound.is_finite() {
                     let (comp, n) =
                         compensate_brdf(scene, &hit, wo, brdf, slice, bound, eps, m, owns, key);
@@ -312,7 +335,7 @@ impl Shading<'_> {
                 }
                 vacc += c;
             }
-            if self.chains {
+            if self.chains && !self.only_compensation {
                 let owns = Emission {
                     owns,
                     one_mirror: self.mirrors.is_empty(),

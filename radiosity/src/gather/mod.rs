@@ -67,7 +67,6 @@ pub use accumulation::{Accumulation, PartSettings};
 pub use general::{GeneralGather, ShadeOptions};
 pub(crate) use interleave::InterleaveGeometry;
 pub use lambertian::LambertianGather;
-pub(crate) use lambertian::gather_compensation;
 pub use lightcuts::{DEFAULT_STOCHASTIC_SAMPLES, TreeGather, TreeMethod, TreeStats};
 pub(crate) use offsets::pass_offsets;
 pub use passes::{PassSlicing, pass_of};
@@ -90,6 +89,8 @@ pub type Progress<'a> = &'a (dyn Fn(u64) + Sync);
 pub enum Materials {
     /// Lambertian (diffuse) surfaces only.
     Lambertian,
+    /// Lambertian and glossy surfaces: no ideal mirror or glass (no specular chains).
+    Glossy,
     /// Lambertian, glossy, ideal-mirror and glass surfaces.
     All,
 }
@@ -202,6 +203,13 @@ pub fn fit(gatherer: &dyn Gatherer, scene: &Scene, s: &GatherSettings) -> Result
             "use the CPU backend",
         ));
     }
+    if caps.materials == Materials::Glossy && scene.has_specular() {
+        return Err(refuse(
+            "it shades Lambertian and glossy surfaces only and this scene has mirror or glass \
+             materials",
+            "use the CPU backend",
+        ));
+    }
     if !caps.stratified && s.aa == AntiAliasing::Stratified {
         return Err(refuse(
             "it shifts the whole image per pass, so it cannot draw per-pixel stratified offsets",
@@ -220,6 +228,15 @@ pub fn fit(gatherer: &dyn Gatherer, scene: &Scene, s: &GatherSettings) -> Result
         settings.interleave = 1;
         notes.push(format!(
             "the {name} gatherer does not interleave; rendering with interleave 1 instead of {}",
+            s.interleave
+        ));
+    } else if s.interleave > 1 && scene.has_glossy() {
+        // The filter demodulates the diffuse albedo (radiance = ρ · irradiance), which a
+        // view-dependent lobe breaks.
+        settings.interleave = 1;
+        notes.push(format!(
+            "interleaving filters diffuse light only and this scene is glossy; the {name} \
+             gatherer renders with interleave 1 instead of {}",
             s.interleave
         ));
     }
@@ -253,6 +270,17 @@ pub fn run(
     };
     gatherer.prepare(&job)?;
     gatherer.gather(&job, progress)
+}
+
+/// The Kollig–Keller compensation alone, as the CPU gatherer `scene` needs ([`cpu_for`])
+/// computes it, for a gatherer that sums the VPLs elsewhere (the GPU): it adds to an
+/// uncompensated gather of the same VPLs and settings to give the CPU's compensated render.
+pub(crate) fn gather_compensation(job: &Job, progress: Progress) -> Result<Accumulation> {
+    if job.scene.has_glossy() || job.scene.has_specular() {
+        general::gather_compensation(job, progress)
+    } else {
+        lambertian::gather_compensation(job, progress)
+    }
 }
 
 /// The CPU gatherer `scene` needs: [`LambertianGather`] for a Lambertian scene, else
@@ -373,8 +401,25 @@ mod tests {
             interleave: true,
             stratified: true,
         };
+        let f = fit(&probe(all), &box_, &strat).unwrap();
+        assert_eq!((f.settings, f.notes.len()), (strat.clone(), 0));
+        // A glossy scene is never interleaved: the filter is for diffuse light.
         let f = fit(&probe(all), &glossy, &strat).unwrap();
-        assert_eq!((f.settings, f.notes.len()), (strat, 0));
+        assert_eq!(f.settings.interleave, 1);
+        assert!(
+            f.notes.len() == 1 && f.notes[0].contains("glossy"),
+            "{:?}",
+            f.notes
+        );
+        // Lambertian-and-glossy gatherers take the glossy box and refuse a mirror.
+        let some = Capabilities {
+            materials: Materials::Glossy,
+            ..all
+        };
+        assert!(fit(&probe(some), &glossy, &small()).is_ok());
+        let mirror = crate::cornell::cornell_variant("cornell-mirror").unwrap();
+        let e = fit(&probe(some), &mirror, &small()).unwrap_err();
+        assert!(e.to_string().contains("mirror or glass"), "{e}");
     }
 
     #[test]

@@ -4,8 +4,10 @@
 //! [`GpuRenderer::gather`] produces the same [`Accumulation`](crate::Accumulation) as [`crate::gather::cpu`] for
 //! the same VPL set and settings: the same VPL slices per pass ([`crate::gather::PassSlicing`]),
 //! the same jittered-Hammersley sub-pixel offset per pass (applied as a translation of the
-//! projection), the same clamped geometry term `min((cx/r²)(cy/r²), clamp/D²)` and Lambertian
-//! BRDF, and the luminaire's emission where the camera sees its front face. Only the
+//! projection), the same clamped geometry term `min((cx/r²)(cy/r²), clamp/D²)` and the same BRDFs (Lambertian,
+//! or with a glossy scene the receiver's modified-Phong lobe towards the camera and each VPL's
+//! own lobe towards the receiver), and the luminaire's emission where the camera sees its front
+//! face. Only the
 //! visibility differs: a shadow map instead of a shadow ray.
 //!
 //! # Shadow maps: hemicubes in one atlas
@@ -112,8 +114,9 @@ pub const ACCUMULATE_SHADER: &str = include_str!("accumulate.wgsl");
 
 const ACC_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
 const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
-/// Bytes per scene vertex: position, normal, reflectance, emission (4 × vec3<f32>).
-const VERTEX_BYTES: u64 = 48;
+/// Bytes per scene vertex: position, normal, reflectance, emission (4 × vec3<f32>) and the
+/// glossy lobe (vec4<f32>).
+const VERTEX_BYTES: u64 = 64;
 
 /// Settings of the GPU gather that the CPU gather does not have.
 #[derive(Clone, Debug, PartialEq)]

@@ -155,7 +155,7 @@ fn camera_pipeline(
     p: &CameraPipeline,
 ) -> wgpu::RenderPipeline {
     let attributes = wgpu::vertex_attr_array![
-        0 => Float32x3, 1 => Float32x3, 2 => Float32x3, 3 => Float32x3
+        0 => Float32x3, 1 => Float32x3, 2 => Float32x3, 3 => Float32x3, 4 => Float32x4
     ];
     // Without FLOAT32_BLENDABLE a blended Rgba32Float target is invalid: the prepass, which
     // writes no colour, is then built unblended too.

@@ -39,7 +39,7 @@ impl fmt::Debug for GpuRenderer {
     }
 }
 
-/// Refuses what the GPU gather does not do: bias compensation, glossy, mirror or glass materials,
+/// Refuses what the GPU gather does not do: bias compensation, mirror or glass materials,
 /// per-pixel stratified anti-aliasing.
 fn check_supported(scene: &Scene, s: &GatherSettings) -> Result<()> {
     if s.compensate {
@@ -48,11 +48,19 @@ fn check_supported(scene: &Scene, s: &GatherSettings) -> Result<()> {
             reason: "the GPU backend has no bias compensation (it is CPU-only); turn it off".into(),
         });
     }
-    if scene.has_glossy() || scene.has_specular() {
+    if scene.has_specular() {
         return Err(Error::InvalidSetting {
             name: "backend",
-            reason: "the GPU backend shades Lambertian surfaces only; this scene has glossy, \
+            reason: "the GPU backend shades Lambertian and glossy surfaces; this scene has \
                      mirror or glass materials (use the CPU backend)"
+                .into(),
+        });
+    }
+    if scene.has_glossy() && s.interleave > 1 {
+        return Err(Error::InvalidSetting {
+            name: "interleave",
+            reason: "the interleaving filter assumes diffuse receivers; a glossy scene needs \
+                     interleave 1"
                 .into(),
         });
     }
@@ -205,7 +213,7 @@ impl GpuRenderer {
         let il = s.interleave;
 
         let slices = pass_slices(slicing, range.clone());
-        let (gpu_vpls, lens) = upload::gpu_vpls(vpls, &slices, il);
+        let (gpu_vpls, lens) = upload::gpu_vpls(scene, vpls, &slices, il);
         // The interleaving geometry comes from the CPU's primary rays (the same as the CPU
         // gather's), so that the GPU image is filtered exactly as the CPU image is.
         let geometry = if il > 1 {

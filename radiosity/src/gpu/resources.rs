@@ -16,7 +16,7 @@ pub(super) struct Inputs<'a> {
     pub(super) cameras: &'a [[[f32; 4]; 4]],
     /// Per pixel: 1 where interleaving applies (a single `0` without interleaving).
     pub(super) one_plane: &'a [u32],
-    pub(super) vertices: &'a [[f32; 12]],
+    pub(super) vertices: &'a [[f32; 16]],
     pub(super) width: u32,
     pub(super) height: u32,
     pub(super) atlas: &'a Atlas,

@@ -24,12 +24,16 @@ struct Draw {
 @group(0) @binding(6) var<storage, read> one_plane: array<u32>;
 
 const INV_PI2: f32 = 0.10132118364233778;
+const INV_PI: f32 = 0.3183098861837907;
+const INV_2PI: f32 = 0.15915494309189535;
 
 struct VertexIn {
     @location(0) position: vec3<f32>,
     @location(1) normal: vec3<f32>,
     @location(2) reflectance: vec3<f32>,
     @location(3) emission: vec3<f32>,
+    // The glossy lobe: ρs and the Phong exponent (zero: none).
+    @location(4) lobe: vec4<f32>,
 }
 
 struct VsOut {
@@ -39,6 +43,7 @@ struct VsOut {
     @location(2) @interpolate(flat) reflectance: vec3<f32>,
     @location(3) @interpolate(flat) emission: vec3<f32>,
     @location(4) @interpolate(flat) draw: u32,
+    @location(5) @interpolate(flat) lobe: vec4<f32>,
 }
 
 struct FsOut {
@@ -54,6 +59,7 @@ fn vs_camera(in: VertexIn, @builtin(instance_index) inst: u32) -> VsOut {
     out.normal = in.normal;
     out.reflectance = in.reflectance;
     out.emission = in.emission;
+    out.lobe = in.lobe;
     out.draw = inst;
     return out;
 }
@@ -110,7 +116,8 @@ fn visibility(v: Vpl, slot: u32, x: vec3<f32>, n: vec3<f32>, r: f32) -> f32 {
     let texel = 2.0 / params.face_size;
     let xs = x + n * (params.normal_offset * texel * r);
     let d = xs - v.position.xyz;
-    let l = vec3<f32>(dot(d, v.tangent.xyz), dot(d, v.bitangent.xyz), dot(d, v.normal.xyz));
+    let tb = vpl_frame(v.normal.xyz);
+    let l = vec3<f32>(dot(d, tb[0]), dot(d, tb[1]), dot(d, v.normal.xyz));
     let at = abs(l.x);
     let ab = abs(l.y);
     var face = 0u;
@@ -150,7 +157,7 @@ fn visibility(v: Vpl, slot: u32, x: vec3<f32>, n: vec3<f32>, r: f32) -> f32 {
 @fragment
 fn fs_shade(in: VsOut) -> FsOut {
     let dr = draws[in.draw];
-    if dr.count == 0u || all(in.reflectance == vec3<f32>(0.0)) {
+    if dr.count == 0u || (all(in.reflectance == vec3<f32>(0.0)) && in.lobe.x + in.lobe.y + in.lobe.z == 0.0) {
         return FsOut(vec4<f32>(0.0), vec4<f32>(0.0));
     }
     let x = in.world;
@@ -177,6 +184,9 @@ fn fs_shade(in: VsOut) -> FsOut {
             step = subsets;
             scale = f32(subsets);
         }
+    }
+    if params.glossy != 0u {
+        return shade_glossy(in, x, n, dr, start, step, scale);
     }
     var acc = vec3<f32>(0.0);
     var removed = vec3<f32>(0.0);
@@ -205,4 +215,65 @@ fn fs_shade(in: VsOut) -> FsOut {
     let f = in.reflectance * (INV_PI2 * scale);
     let rm = removed * f;
     return FsOut(vec4<f32>(acc * f, (rm.x + rm.y + rm.z) / 3.0), vec4<f32>(0.0, 0.0, 0.0, tests));
+}
+
+// The normalised modified-Phong lobe ρs·(e+2)/(2π)·cosᵉα for unit `wi`, `wo` on the side of `n`,
+// cos α = 2(n·wi)(n·wo) − wi·wo (as `brdf::phong_lobe` on the CPU).
+fn phong(rs: vec3<f32>, e: f32, n: vec3<f32>, wi: vec3<f32>, wo: vec3<f32>) -> vec3<f32> {
+    let ci = dot(n, wi);
+    let co = dot(n, wo);
+    if ci <= 0.0 || co <= 0.0 {
+        return vec3<f32>(0.0);
+    }
+    let ca = min(2.0 * ci * co - dot(wi, wo), 1.0);
+    if ca <= 0.0 {
+        return vec3<f32>(0.0);
+    }
+    return rs * ((e + 2.0) * INV_2PI * pow(ca, e));
+}
+
+// The general shading loop, for scenes with a glossy lobe: the receiver's BRDF towards the
+// camera, ρd/π + its lobe, times each VPL's intensity, power/π + its own lobe evaluated
+// towards the receiver ("delayed last BRDF evaluation", as `gather::point::shade_point`).
+fn shade_glossy(in: VsOut, x: vec3<f32>, n: vec3<f32>, dr: Draw, start: u32, step: u32, scale: f32) -> FsOut {
+    let wo = normalize(params.camera_pos.xyz - x);
+    var diffuse = in.reflectance * INV_PI;
+    if dot(n, wo) <= 0.0 {
+        diffuse = vec3<f32>(0.0);
+    }
+    var acc = vec3<f32>(0.0);
+    var removed = vec3<f32>(0.0);
+    var tests = 0.0;
+    for (var i = start; i < dr.count; i += step) {
+        let vi = dr.first + i;
+        let v = vpls[vi];
+        let dv = v.position.xyz - x;
+        let cx = dot(n, dv);
+        let cy = -dot(v.normal.xyz, dv);
+        if cx <= 0.0 || cy <= 0.0 {
+            continue;
+        }
+        let r2 = dot(dv, dv);
+        let g = (cx / r2) * (cy / r2);
+        if !(g <= 3.0e38) {
+            continue;
+        }
+        let r = sqrt(r2);
+        let wi = dv / r;
+        var intensity = v.power.xyz * INV_PI;
+        if v.lobe.x + v.lobe.y + v.lobe.z > 0.0 {
+            intensity += phong(v.lobe.xyz, v.lobe.w, v.normal.xyz, v.incoming.xyz, -wi);
+        }
+        let e = (diffuse + phong(in.lobe.xyz, in.lobe.w, n, wi, wo)) * intensity;
+        if all(e == vec3<f32>(0.0)) {
+            continue;
+        }
+        let gc = min(g, params.bound);
+        tests += 1.0;
+        let vis = visibility(v, vi - dr.group_first, x, n, r);
+        acc += e * (gc * vis);
+        removed += e * ((g - gc) * vis);
+    }
+    let rm = removed * scale;
+    return FsOut(vec4<f32>(acc * scale, (rm.x + rm.y + rm.z) / 3.0), vec4<f32>(0.0, 0.0, 0.0, tests));
 }

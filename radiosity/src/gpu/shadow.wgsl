@@ -34,6 +34,7 @@ fn face_clip(l: vec3<f32>, face: u32, near: f32) -> vec4<f32> {
 fn vs_shadow(@location(0) pos: vec3<f32>, @builtin(instance_index) inst: u32) -> @builtin(position) vec4<f32> {
     let v = vpls[inst / 5u];
     let d = pos - v.position.xyz;
-    let l = vec3<f32>(dot(d, v.tangent.xyz), dot(d, v.bitangent.xyz), dot(d, v.normal.xyz));
+    let tb = vpl_frame(v.normal.xyz);
+    let l = vec3<f32>(dot(d, tb[0]), dot(d, tb[1]), dot(d, v.normal.xyz));
     return face_clip(l, inst % 5u, params.shadow_near);
 }

@@ -3,19 +3,25 @@
 
 use super::GpuSettings;
 use super::plan::{Atlas, PassVpl};
+use crate::brdf::Specular;
 use crate::gather::GatherSettings;
 use crate::scene::Scene;
 use crate::vpl::VplSet;
 use glam::{Mat4, Vec2, Vec3, Vec4};
 
-/// One VPL as the shaders read it (80 bytes).
+/// One VPL as the shaders read it (80 bytes). The hemicube's tangent frame is not stored:
+/// both shaders derive it from the normal with one function (`vpl_frame` in `common.wgsl`),
+/// which leaves room for the glossy lobe at the same size.
 #[repr(C)]
 #[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
 pub(super) struct GpuVpl {
     position: [f32; 4],
     normal: [f32; 4],
-    tangent: [f32; 4],
-    bitangent: [f32; 4],
+    /// The delayed glossy lobe: `incident · ρs` of the VPL's material (zero: none) and, in
+    /// `w`, its Phong exponent.
+    lobe: [f32; 4],
+    /// The direction the VPL's light arrived from (for the lobe).
+    incoming: [f32; 4],
     /// `w`: the interleaving subset.
     power: [f32; 4],
 }
@@ -34,7 +40,9 @@ pub(super) struct Params {
     depth_bias: f32,
     interleave: u32,
     width: u32,
-    pad: [u32; 2],
+    /// 1 if some surface or VPL has a glossy lobe (the shader's general path), else 0.
+    glossy: u32,
+    pad: u32,
 }
 
 impl Params {
@@ -52,18 +60,21 @@ impl Params {
             depth_bias: g.depth_bias,
             interleave: s.interleave,
             width: s.width as u32,
-            pad: [0; 2],
+            glossy: u32::from(scene.has_glossy()),
+            pad: 0,
         }
     }
 }
 
 /// The VPL records of the pass slices, pass after pass, and the number each pass keeps.
 ///
-/// Without interleaving (`interleave` 1) zero-power VPLs are dropped. With it each record
+/// Without interleaving (`interleave` 1) VPLs that carry no light (zero power and no glossy
+/// lobe) are dropped. With it each record
 /// carries its subset (position within the pass slice mod n²) and zero-power VPLs are kept,
 /// so that the subsets cycle regularly through a draw's range (the shader strides through
 /// it). The buffer is never empty (bindings may not be), so it may hold one unused record.
 pub(super) fn gpu_vpls(
+    scene: &Scene,
     vpls: &VplSet,
     slices: &[Vec<PassVpl>],
     interleave: u32,
@@ -75,15 +86,15 @@ pub(super) fn gpu_vpls(
         let before = out.len();
         for pv in slice {
             let v = &vpls.vpls[pv.index];
-            if interleave == 1 && v.power == Vec3::ZERO {
+            let lobe = lobe(scene, v);
+            if interleave == 1 && v.power == Vec3::ZERO && lobe == Vec4::ZERO {
                 continue;
             }
-            let (t, b) = v.normal.any_orthonormal_pair();
             out.push(GpuVpl {
                 position: v.position.extend(1.0).to_array(),
                 normal: v.normal.extend(0.0).to_array(),
-                tangent: t.extend(0.0).to_array(),
-                bitangent: b.extend(0.0).to_array(),
+                lobe: lobe.to_array(),
+                incoming: v.incoming.extend(0.0).to_array(),
                 power: v.power.extend((pv.position % subsets) as f32).to_array(),
             });
         }
@@ -95,19 +106,43 @@ pub(super) fn gpu_vpls(
     (out, lens)
 }
 
+/// The glossy lobe a VPL carries to the gather: `incident · ρs` and the exponent of its
+/// material's lobe, or zero (a diffuse surface, a luminaire, no incident flux).
+fn lobe(scene: &Scene, v: &crate::vpl::Vpl) -> Vec4 {
+    match scene
+        .materials()
+        .get(v.material as usize)
+        .map(|m| m.specular)
+    {
+        Some(Specular::Glossy {
+            reflectance,
+            exponent,
+        }) if v.incident != Vec3::ZERO => (v.incident * reflectance).extend(exponent),
+        _ => Vec4::ZERO,
+    }
+}
+
 /// Scene triangles, unindexed (flat attributes per triangle): position, normal,
-/// reflectance, emission.
-pub(super) fn vertices(scene: &Scene) -> Vec<[f32; 12]> {
+/// reflectance, emission, and the glossy lobe (`ρs`, exponent; zero for none).
+pub(super) fn vertices(scene: &Scene) -> Vec<[f32; 16]> {
     let mut verts = Vec::with_capacity(3 * scene.triangle_count());
     for i in 0..scene.triangle_count() {
         let n = scene.triangle_normal(i);
         let mat = scene.material(scene.triangle_material(i));
+        let lobe = match mat.specular {
+            Specular::Glossy {
+                reflectance,
+                exponent,
+            } => reflectance.extend(exponent),
+            _ => Vec4::ZERO,
+        };
         for p in scene.triangle(i) {
-            let mut v = [0.0; 12];
+            let mut v = [0.0; 16];
             v[0..3].copy_from_slice(&p.to_array());
             v[3..6].copy_from_slice(&n.to_array());
             v[6..9].copy_from_slice(&mat.reflectance.to_array());
             v[9..12].copy_from_slice(&mat.emission.to_array());
+            v[12..16].copy_from_slice(&lobe.to_array());
             verts.push(v);
         }
     }
@@ -191,21 +226,59 @@ mod tests {
         };
         let pv = |index, position| PassVpl { index, position };
         let slices = [vec![pv(0, 0), pv(1, 1)], vec![], vec![pv(2, 5)]];
-        let (recs, lens) = gpu_vpls(&set, &slices, 1);
+        let scene = crate::cornell_box().unwrap();
+        let (recs, lens) = gpu_vpls(&scene, &set, &slices, 1);
         assert_eq!(lens, [1, 0, 1]);
         assert_eq!(recs.len(), 2);
-        let (recs, lens) = gpu_vpls(&set, &slices, 2);
+        let (recs, lens) = gpu_vpls(&scene, &set, &slices, 2);
         assert_eq!(lens, [2, 0, 1]);
         // Subsets: positions mod 4.
         let w: Vec<f32> = recs.iter().map(|r| r.power[3]).collect();
         assert_eq!(w, [0.0, 1.0, 1.0]);
-        // The tangent frame is orthonormal to the normal.
-        let n = Vec3::from_slice(&recs[0].normal[..3]);
-        let t = Vec3::from_slice(&recs[0].tangent[..3]);
-        let b = Vec3::from_slice(&recs[0].bitangent[..3]);
-        assert!(n.dot(t).abs() < 1e-6 && n.dot(b).abs() < 1e-6 && t.dot(b).abs() < 1e-6);
         // Nothing to draw still binds one record.
-        let (recs, lens) = gpu_vpls(&set, &[vec![pv(1, 0)]], 1);
+        let (recs, lens) = gpu_vpls(&scene, &set, &[vec![pv(1, 0)]], 1);
         assert_eq!((recs.len(), lens), (1, vec![0]));
+    }
+
+    #[test]
+    fn a_glossy_vpl_of_no_diffuse_power_is_kept_with_its_lobe() {
+        let scene = crate::cornell::cornell_variant("cornell-glossy").unwrap();
+        let (glossy, (reflectance, exponent)) = scene
+            .materials()
+            .iter()
+            .enumerate()
+            .find_map(|(i, m)| match m.specular {
+                Specular::Glossy {
+                    reflectance,
+                    exponent,
+                } => Some((i as u32, (reflectance, exponent))),
+                _ => None,
+            })
+            .unwrap();
+        let v = |material, incident: Vec3| Vpl {
+            position: Vec3::ONE,
+            normal: Vec3::Y,
+            incoming: Vec3::X,
+            power: Vec3::ZERO,
+            incident,
+            material,
+            path: 0,
+            depth: 1,
+        };
+        let set = VplSet {
+            // On the glossy material with incident flux; the same flux on a diffuse one
+            // carries nothing.
+            vpls: vec![v(glossy, Vec3::splat(2.0)), v(0, Vec3::splat(2.0))],
+            depth_counts: vec![1, 2],
+            absorption: 0.5,
+        };
+        let pv = |index, position| PassVpl { index, position };
+        let (recs, lens) = gpu_vpls(&scene, &set, &[vec![pv(0, 0), pv(1, 1)]], 1);
+        assert_eq!(lens, [1]);
+        assert_eq!(
+            recs[0].lobe,
+            (2.0 * reflectance).extend(exponent).to_array()
+        );
+        assert_eq!(recs[0].incoming, [1.0, 0.0, 0.0, 0.0]);
     }
 }
