@@ -152,3 +152,26 @@ fn bad_faces_are_one_error_line() {
     assert!(files_in(&dir).is_empty());
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn glossy_and_mirror_boxes_render_on_the_gpu_without_interleaving() {
+    for scene in ["cornell-glossy", "cornell-mirror"] {
+        let dir = scratch(&format!("gpu-{scene}"));
+        let out = dir.join("box.exr");
+        let (ok, stderr) = render(&out, &["--scene", scene]);
+        if no_adapter(&stderr) {
+            return;
+        }
+        assert!(ok, "{stderr}");
+        // Interleaving (on by default) is turned off for such a scene, as the record says.
+        let record: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(dir.join("box.json")).unwrap()).unwrap();
+        let s = &record["settings"];
+        assert_eq!(
+            (&s["backend"], &s["interleave"], &s["compensation"]),
+            (&"gpu".into(), &1.into(), &true.into()),
+            "{s}"
+        );
+        std::fs::remove_dir_all(&dir).ok();
+    }
+}

@@ -1,8 +1,15 @@
-//! The GPU gather with the clamp's bias compensation: the GPU sums the VPLs (shadow maps,
-//! [`GpuGather`]) while the CPU computes the Kollig–Keller compensation of the same pixels
-//! concurrently (the camera rays, interleaving subsets and filter of the CPU gatherer the scene
-//! needs, [`crate::gather::cpu_for`], without its VPL sums: BRDF-sampled paths on a glossy
-//! scene), and the two accumulations are added.
+//! The GPU gather with the clamp's bias compensation and the specular chains: the GPU sums
+//! the VPLs at the camera's first hits (shadow maps, [`GpuGather`]) while the CPU computes the
+//! rest of the same pixels concurrently — the Kollig–Keller compensation, with the camera
+//! rays, interleaving subsets and filter of the CPU gatherer the scene needs
+//! ([`crate::gather::cpu_for`]; BRDF-sampled paths on a glossy scene), and with mirrors or
+//! glass the light past the camera chains' specular bounces, the luminaires' mirror images and
+//! the via-mirror rays — and the two accumulations are added.
+//!
+//! A rasteriser sees only first hits: on a mirror or glass pixel it shades nothing (their
+//! triangles have no diffuse part or lobe), and the CPU's chain adds what lies beyond. The
+//! chains are a few rays per pixel and pass, plus one VPL sum at the end of every chain and
+//! every via-mirror ray that meets a mirror or glass: far fewer points than the first hits.
 //!
 //! The compensation adds back the light the clamp removed: `∫ f·L·(G − min(G, b))`, by short
 //! cosine-sampled paths from each camera hit that recurse only where the clamp acts. Both
@@ -14,13 +21,13 @@
 
 use crate::error::Result;
 use crate::gather::{
-    Accumulation, Capabilities, GatherSettings, Gatherer, Job, PartSettings, Progress,
-    gather_compensation,
+    Accumulation, Capabilities, GatherSettings, Gatherer, Job, Materials, PartSettings, Progress,
+    gather_beyond_first_hits,
 };
 use crate::gpu_gather::GpuGather;
 use std::time::Instant;
 
-/// [`GpuGather`] plus the CPU's bias compensation, run concurrently.
+/// [`GpuGather`] plus the CPU's share (compensation, specular chains), run concurrently.
 ///
 /// ```no_run
 /// use radiosity::gather;
@@ -57,6 +64,8 @@ impl Gatherer for GpuCompensatedGather {
     fn capabilities(&self) -> Capabilities {
         Capabilities {
             compensation: true,
+            // The CPU's share follows the mirror and glass chains.
+            materials: Materials::All,
             ..self.gpu.capabilities()
         }
     }
@@ -67,7 +76,7 @@ impl Gatherer for GpuCompensatedGather {
 
     fn part_times(&self) -> Vec<(&'static str, f64)> {
         self.times.map_or_else(Vec::new, |(g, c, w)| {
-            vec![("gpu_gather", g), ("cpu_compensation", c), ("both", w)]
+            vec![("gpu_gather", g), ("cpu_share", c), ("both", w)]
         })
     }
 
@@ -77,6 +86,9 @@ impl Gatherer for GpuCompensatedGather {
 
     fn gather(&mut self, job: &Job, progress: Progress) -> Result<Accumulation> {
         let compensating = job.settings.compensate && job.settings.clamp.is_some();
+        // With mirrors or glass the CPU also gathers the light past the camera chains'
+        // specular bounces, compensation or not.
+        let cpu_share = compensating || job.scene.has_specular();
         let gpu_settings = GatherSettings {
             compensate: false,
             ..job.settings.clone()
@@ -90,12 +102,18 @@ impl Gatherer for GpuCompensatedGather {
         let ((vpls, t_gpu), comp) = rayon::join(
             || {
                 let t = Instant::now();
-                (gpu.gather(&gpu_job, progress), t.elapsed().as_secs_f64())
+                (
+                    gpu.gather_first_hits(&gpu_job, progress),
+                    t.elapsed().as_secs_f64(),
+                )
             },
             || {
-                compensating.then(|| {
+                cpu_share.then(|| {
                     let t = Instant::now();
-                    (gather_compensation(job, &|_| {}), t.elapsed().as_secs_f64())
+                    (
+                        gather_beyond_first_hits(job, &|_| {}),
+                        t.elapsed().as_secs_f64(),
+                    )
                 })
             },
         );
@@ -107,6 +125,11 @@ impl Gatherer for GpuCompensatedGather {
                 for (a, b) in acc.vpl_sum.iter_mut().zip(&c.vpl_sum) {
                     *a += *b;
                 }
+                for (a, b) in acc.emitted_sum.iter_mut().zip(&c.emitted_sum) {
+                    *a += *b;
+                }
+                acc.kept_energy += c.kept_energy;
+                acc.clamped_energy += c.clamped_energy;
                 acc.compensated_energy += c.compensated_energy;
                 acc.shadow_rays += c.shadow_rays;
                 t

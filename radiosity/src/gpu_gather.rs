@@ -45,6 +45,24 @@ impl GpuGather {
     pub fn renderer(&self) -> &GpuRenderer {
         &self.renderer
     }
+
+    /// The gather of the camera's first hits alone ([`GpuRenderer::gather_first_hits`]): the
+    /// whole gather of a scene without mirrors or glass, the GPU's share of one with them.
+    pub(crate) fn gather_first_hits(
+        &mut self,
+        job: &Job,
+        progress: Progress,
+    ) -> Result<Accumulation> {
+        let acc = self.renderer.gather_first_hits(
+            job.scene,
+            job.vpls,
+            job.settings,
+            &self.settings,
+            job.slicing,
+        )?;
+        progress(job.settings.height as u64);
+        Ok(acc)
+    }
 }
 
 impl Gatherer for GpuGather {

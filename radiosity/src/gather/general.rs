@@ -42,7 +42,7 @@ use crate::geometry::mean3;
 use crate::geometry::{Ray, offset_origin};
 use crate::hash::hash3;
 use crate::hash::keyed_unit2;
-use crate::mirror::{first_unit, follow_specular, follow_specular_counted, specular_bounce};
+use crate::mirror::{first_unit, follow_specular_counted, specular_bounce};
 use crate::mirror_nee::MirrorImages;
 use crate::scene::{Scene, SurfaceHit};
 use glam::{DVec3, Vec3};
@@ -118,27 +118,45 @@ impl Gatherer for GeneralGather {
     }
 
     fn gather(&mut self, job: &Job, progress: Progress) -> Result<Accumulation> {
-        gather(self.options, job, progress, false)
+        gather(self.options, job, progress, Terms::All)
     }
 }
 
-/// The Kollig–Keller compensation of the clamp alone, as [`GeneralGather`] computes it (same
-/// camera rays, BRDF-sampled paths and keys), for a gatherer that sums the VPLs elsewhere (the
-/// GPU): the accumulation holds the compensation in `vpl_sum`, no emission and no kept or
-/// clamped energy, so that it adds to an uncompensated gather of the same VPLs and settings.
-pub(crate) fn gather_compensation(job: &Job, progress: Progress) -> Result<Accumulation> {
-    gather(ShadeOptions::for_scene(job.scene), job, progress, true)
+/// What a general gather adds up.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Terms {
+    /// The whole render.
+    All,
+    /// All but what a rasteriser of the camera's first hits gives (the GPU's share): the
+    /// VPL sums and the emission where the camera ray's first hit is not specular are left
+    /// out; the compensation everywhere, and with mirrors or glass the light past a camera
+    /// chain's specular bounces, the luminaires' mirror images and the via-mirror rays, stay.
+    BeyondFirstHits,
 }
 
-/// The general gather: everything, or (`only_compensation`) the compensation alone.
+/// What [`GeneralGather`] adds beyond the camera's first hits (same camera rays, chains,
+/// BRDF-sampled paths and keys), for a gatherer that sums the VPLs at those hits elsewhere
+/// (the GPU): without mirrors or glass, the compensation alone. Its accumulation adds to the
+/// other gatherer's uncompensated first-hit gather of the same VPLs and settings to give the
+/// whole render.
+pub(crate) fn gather_beyond_first_hits(job: &Job, progress: Progress) -> Result<Accumulation> {
+    gather(
+        ShadeOptions::for_scene(job.scene),
+        job,
+        progress,
+        Terms::BeyondFirstHits,
+    )
+}
+
+/// The general gather of `terms`.
 fn gather(
     options: ShadeOptions,
     job: &Job,
     progress: Progress,
-    only_compensation: bool,
+    terms: Terms,
 ) -> Result<Accumulation> {
     let chains = options.specular_chains;
-    let mirrors = if chains && !only_compensation {
+    let mirrors = if chains {
         MirrorImages::new(job.scene)
     } else {
         MirrorImages::default()
@@ -157,7 +175,7 @@ fn gather(
         chains,
         mirrors,
         passes: s.passes as usize,
-        only_compensation,
+        terms,
     };
     let w = s.width;
     let mut vpl_sum = vec![DVec3::ZERO; w * s.height];
@@ -261,8 +279,8 @@ struct Shading<'a> {
     /// The planar mirrors, for the luminaire VPLs' virtual images (empty: none).
     mirrors: MirrorImages,
     passes: usize,
-    /// Only the compensation: no VPL sums, emission, mirror images or via-mirror rays.
-    only_compensation: bool,
+    /// What the pixels add up.
+    terms: Terms,
 }
 
 impl Shading<'_> {
@@ -281,15 +299,17 @@ impl Shading<'_> {
             let mut thr = Vec3::ONE;
             let found = if self.chains {
                 let chain = hash3(key[0] ^ CAMERA_CHAIN_SALT, key[1], key[2]);
-                follow_specular(scene, ray, &mut thr, Transport::Radiance, chain)
+                follow_specular_counted(scene, ray, &mut thr, Transport::Radiance, chain, 0)
             } else {
-                scene.intersect(&ray, f32::INFINITY).map(|h| (h, ray))
+                scene.intersect(&ray, f32::INFINITY).map(|h| (h, ray, 0))
             };
-            let Some((hit, ray)) = found else {
+            let Some((hit, ray, bounces)) = found else {
                 continue;
             };
+            // The VPL sum and the emission at a first hit are the other gatherer's share.
+            let first_hit_elsewhere = self.terms == Terms::BeyondFirstHits && bounces == 0;
             let mat = scene.material(hit.material);
-            if hit.front_face && !self.only_compensation {
+            if hit.front_face && !first_hit_elsewhere {
                 eacc += (thr * mat.emission).as_dvec3();
             }
             let brdf = mat.brdf();
@@ -300,7 +320,7 @@ impl Shading<'_> {
             let owns = self.slices.owns_emission[k];
             if !slice.is_empty() {
                 let mut c = DVec3::ZERO;
-                if !self.only_compensation {
+                if !first_hit_elsewhere {
                     let (acc, removed, n) = shade_point(scene, &hit, wo, &brdf, slice, bound, eps);
                     st.3 += n;
                     st.0 += f64::from(mean3(thr * acc));
@@ -335,7 +355,7 @@ impl Shading<'_> {
                 }
                 vacc += c;
             }
-            if self.chains && !self.only_compensation {
+            if self.chains {
                 let owns = Emission {
                     owns,
                     one_mirror: self.mirrors.is_empty(),

@@ -230,13 +230,13 @@ pub fn fit(gatherer: &dyn Gatherer, scene: &Scene, s: &GatherSettings) -> Result
             "the {name} gatherer does not interleave; rendering with interleave 1 instead of {}",
             s.interleave
         ));
-    } else if s.interleave > 1 && scene.has_glossy() {
-        // The filter demodulates the diffuse albedo (radiance = ρ · irradiance), which a
-        // view-dependent lobe breaks.
+    } else if s.interleave > 1 && (scene.has_glossy() || scene.has_specular()) {
+        // The filter demodulates the diffuse albedo (radiance = ρ · irradiance) at each
+        // pixel's first hit, which a view-dependent lobe or a specular chain breaks.
         settings.interleave = 1;
         notes.push(format!(
-            "interleaving filters diffuse light only and this scene is glossy; the {name} \
-             gatherer renders with interleave 1 instead of {}",
+            "interleaving filters diffuse light only and this scene has glossy, mirror or glass \
+             materials; the {name} gatherer renders with interleave 1 instead of {}",
             s.interleave
         ));
     }
@@ -272,12 +272,14 @@ pub fn run(
     gatherer.gather(&job, progress)
 }
 
-/// The Kollig–Keller compensation alone, as the CPU gatherer `scene` needs ([`cpu_for`])
-/// computes it, for a gatherer that sums the VPLs elsewhere (the GPU): it adds to an
-/// uncompensated gather of the same VPLs and settings to give the CPU's compensated render.
-pub(crate) fn gather_compensation(job: &Job, progress: Progress) -> Result<Accumulation> {
+/// What the CPU gatherer `scene` needs ([`cpu_for`]) adds beyond the VPL sums and the
+/// emission at the camera rays' first hits, for a gatherer that computes those elsewhere (the
+/// GPU's rasteriser): the Kollig–Keller compensation, and with mirrors or glass the light past
+/// the camera chains' specular bounces and via mirrors. It adds to the other gatherer's
+/// uncompensated first-hit gather of the same VPLs and settings to give the CPU's render.
+pub(crate) fn gather_beyond_first_hits(job: &Job, progress: Progress) -> Result<Accumulation> {
     if job.scene.has_glossy() || job.scene.has_specular() {
-        general::gather_compensation(job, progress)
+        general::gather_beyond_first_hits(job, progress)
     } else {
         lambertian::gather_compensation(job, progress)
     }
@@ -411,13 +413,20 @@ mod tests {
             "{:?}",
             f.notes
         );
+        let mirror = crate::cornell::cornell_variant("cornell-mirror").unwrap();
+        assert_eq!(
+            fit(&probe(all), &mirror, &strat)
+                .unwrap()
+                .settings
+                .interleave,
+            1
+        );
         // Lambertian-and-glossy gatherers take the glossy box and refuse a mirror.
         let some = Capabilities {
             materials: Materials::Glossy,
             ..all
         };
         assert!(fit(&probe(some), &glossy, &small()).is_ok());
-        let mirror = crate::cornell::cornell_variant("cornell-mirror").unwrap();
         let e = fit(&probe(some), &mirror, &small()).unwrap_err();
         assert!(e.to_string().contains("mirror or glass"), "{e}");
     }

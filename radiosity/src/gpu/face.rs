@@ -24,7 +24,7 @@
 
 use super::{GpuRenderer, GpuSettings};
 use crate::error::Result;
-use crate::gather::{self, AntiAliasing, GatherSettings};
+use crate::gather::{self, AntiAliasing, GatherSettings, GeneralGather, PassSlicing, ShadeOptions};
 use crate::scene::Scene;
 use crate::vpl::VplSet;
 
@@ -160,8 +160,20 @@ pub(super) fn choose(
         shadow_size: Some(PILOT_FACE),
         ..g.clone()
     };
-    let shadow_mapped = gpu.gather(scene, vpls, &pilot, &at_pilot)?;
-    let traced = gather::cpu(scene, vpls, &pilot, &|_| {})?;
+    let slicing = PassSlicing::new(vpls, 1)?;
+    let shadow_mapped = gpu.gather_first_hits(scene, vpls, &pilot, &at_pilot, &slicing)?;
+    // The same first hits on the CPU: without specular chains, a mirror or glass first hit
+    // adds nothing there either.
+    let mut cpu = GeneralGather {
+        options: ShadeOptions {
+            specular_chains: false,
+        },
+    };
+    let traced = if scene.has_specular() {
+        gather::run(&mut cpu, scene, vpls, &pilot, &|_| {})?
+    } else {
+        gather::cpu(scene, vpls, &pilot, &|_| {})?
+    };
     let rmse = relative_rmse(&shadow_mapped.vpl_sum, &traced.vpl_sum);
     let face = face_for_pilot(rmse, max_face(gpu.max_texture(), gpu.is_software()));
     Ok(FaceChoice {

@@ -39,8 +39,8 @@ impl fmt::Debug for GpuRenderer {
     }
 }
 
-/// Refuses what the GPU gather does not do: bias compensation, mirror or glass materials,
-/// per-pixel stratified anti-aliasing.
+/// Refuses what the GPU gather does not do: bias compensation, per-pixel stratified
+/// anti-aliasing, interleaving a glossy scene.
 fn check_supported(scene: &Scene, s: &GatherSettings) -> Result<()> {
     if s.compensate {
         return Err(Error::InvalidSetting {
@@ -48,19 +48,11 @@ fn check_supported(scene: &Scene, s: &GatherSettings) -> Result<()> {
             reason: "the GPU backend has no bias compensation (it is CPU-only); turn it off".into(),
         });
     }
-    if scene.has_specular() {
-        return Err(Error::InvalidSetting {
-            name: "backend",
-            reason: "the GPU backend shades Lambertian and glossy surfaces; this scene has \
-                     mirror or glass materials (use the CPU backend)"
-                .into(),
-        });
-    }
-    if scene.has_glossy() && s.interleave > 1 {
+    if (scene.has_glossy() || scene.has_specular()) && s.interleave > 1 {
         return Err(Error::InvalidSetting {
             name: "interleave",
-            reason: "the interleaving filter assumes diffuse receivers; a glossy scene needs \
-                     interleave 1"
+            reason: "the interleaving filter assumes diffuse receivers; a glossy, mirror or \
+                     glass scene needs interleave 1"
                 .into(),
         });
     }
@@ -179,8 +171,34 @@ impl GpuRenderer {
     }
 
     /// [`GpuRenderer::gather`] with the VPLs already sliced into passes (`slicing` must be
-    /// `PassSlicing::new(vpls, s.passes)`, as [`crate::gather::run`] makes it).
+    /// `PassSlicing::new(vpls, s.passes)`, as [`crate::gather::run`] makes it). A scene with
+    /// mirrors or glass is refused: the rasteriser sees only the camera's first hits
+    /// ([`GpuRenderer::gather_first_hits`]).
     pub fn gather_sliced(
+        &mut self,
+        scene: &Scene,
+        vpls: &VplSet,
+        s: &GatherSettings,
+        g: &GpuSettings,
+        slicing: &PassSlicing,
+    ) -> Result<Accumulation> {
+        if scene.has_specular() {
+            return Err(Error::InvalidSetting {
+                name: "backend",
+                reason: "the GPU rasteriser shades the camera's first hits only, and this \
+                         scene has mirror or glass materials: the CPU must follow their \
+                         chains (GpuCompensatedGather does)"
+                    .into(),
+            });
+        }
+        self.gather_first_hits(scene, vpls, s, g, slicing)
+    }
+
+    /// The VPL sums and emission at the camera's first hits: with mirrors or glass in the
+    /// scene, a specular first hit adds nothing and the light past it is left to the CPU
+    /// ([`crate::gpu_compensated::GpuCompensatedGather`] adds it); otherwise the whole gather,
+    /// as [`GpuRenderer::gather_sliced`].
+    pub fn gather_first_hits(
         &mut self,
         scene: &Scene,
         vpls: &VplSet,

@@ -1,8 +1,10 @@
-//! Glossy scenes on the GPU: the shading pass evaluates the receiver's modified-Phong lobe
-//! towards the camera and each VPL's own lobe towards the receiver (delayed last BRDF
-//! evaluation), so the GPU image of a glossy box is the CPU's image of the same VPLs up to
-//! the shadow maps' error; with the CPU's BRDF-sampled compensation added, it is the CPU's
-//! compensated render. Mirrors and glass stay refused.
+//! Glossy, mirror and glass scenes on the GPU. The shading pass evaluates the receiver's
+//! modified-Phong lobe towards the camera and each VPL's own lobe towards the receiver
+//! (delayed last BRDF evaluation), so the GPU image of a glossy box is the CPU's image of the
+//! same VPLs up to the shadow maps' error; with the CPU's BRDF-sampled compensation added, it
+//! is the CPU's compensated render. With mirrors or glass the rasteriser shades the first
+//! hits and the CPU adds the light past the specular chains: the sum is again the CPU's
+//! render. The GPU gatherer alone (no CPU share) refuses mirrors and glass.
 //!
 //! Like `gpu.rs`, these tests need an adapter: under CI (`CI=true`) a missing one is a
 //! failure, elsewhere they skip, saying so.
@@ -11,7 +13,7 @@ mod common;
 
 use common::gpu::{settings, unless_no_adapter, walk};
 use radiosity::cornell::cornell_variant;
-use radiosity::gather::{self, Gatherer};
+use radiosity::gather::{self, Gatherer, GeneralGather, ShadeOptions};
 use radiosity::gpu_compensated::GpuCompensatedGather;
 use radiosity::gpu_gather::GpuGather;
 use radiosity::{Error, GatherSettings, Image, Scene, VplSet, metrics};
@@ -116,7 +118,56 @@ fn the_glossy_gpu_with_the_cpus_compensation_is_the_cpus_compensated_render() {
 }
 
 #[test]
-fn mirrors_and_glass_stay_refused_on_the_gpu() {
+fn the_mirror_and_glass_boxes_on_the_gpu_with_the_cpus_chains_are_the_cpus_renders() {
+    let Some(gpu) = gpu() else { return };
+    let mut g = GpuCompensatedGather::new(gpu);
+    for name in ["cornell-mirror", "cornell-glass"] {
+        let scene = cornell_variant(name).unwrap();
+        let vpls = walk(&scene, 512);
+        for compensate in [false, true] {
+            let s = GatherSettings {
+                compensate,
+                ..settings(48, 48, 8)
+            };
+            let fitted = gather::fit(&g, &scene, &s).unwrap();
+            assert!(fitted.notes.is_empty(), "{:?}", fitted.notes);
+            let gpu = gather::run(&mut g, &scene, &vpls, &s, &|_| {}).unwrap();
+            let cpu = gather::cpu(&scene, &vpls, &s, &|_| {}).unwrap();
+            let (gi, ci) = (gpu.image(), cpu.image());
+            // What the chains carry, for scale: the first hits alone (the CPU without
+            // specular chains) miss what the mirror or glass shows.
+            let mut first_hits = GeneralGather {
+                options: ShadeOptions {
+                    specular_chains: false,
+                },
+            };
+            let fi = gather::run(&mut first_hits, &scene, &vpls, &s, &|_| {})
+                .unwrap()
+                .image();
+            let chains = rmse(&scene, &fi, &ci);
+            let e = rmse(&scene, &gi, &ci);
+            assert!(chains > 3.0 * e, "{name}: chains {chains} vs error {e}");
+            eprintln!(
+                "{name}, compensation {compensate}: GPU + CPU chains vs CPU {:.3} %, mean {:.4} \
+                 (chains' share {:.1} %); parts {:?}",
+                100.0 * e,
+                mean(&gi) / mean(&ci),
+                100.0 * chains,
+                g.part_times()
+            );
+            assert!(e < RMSE_BAR, "{name} {compensate}: {e}");
+            assert!(
+                (mean(&gi) / mean(&ci) - 1.0).abs() < 0.01,
+                "{name} {compensate}"
+            );
+            let kept = (gpu.kept_energy / cpu.kept_energy - 1.0).abs();
+            assert!(kept < 0.02, "{name}: kept energy off by {kept}");
+        }
+    }
+}
+
+#[test]
+fn the_gpu_gatherer_alone_refuses_mirrors_and_glass() {
     let Some(g) = gpu() else { return };
     for name in ["cornell-mirror", "cornell-glass"] {
         let scene = cornell_variant(name).unwrap();
