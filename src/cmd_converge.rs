@@ -14,7 +14,7 @@ mod plot;
 use crate::output::write_atomic;
 use anyhow::{Context, Result};
 use radiosity::convergence::cornell::{
-    CornellStudy, TimeStudy, equal_error_speedup, error_at_time,
+    CornellStudy, StudyScene, TimeStudy, equal_error_speedup, error_at_time,
 };
 use radiosity::convergence::integrals::{IntegralStudy, PixelStudy, expected_slope};
 use radiosity::convergence::shard::{PartRows, Shard};
@@ -51,6 +51,25 @@ impl Study {
             Study::Pixels => "pixels",
             Study::Cornell => "cornell",
             Study::Time => "time",
+        }
+    }
+}
+
+/// The scene of study 4.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TimeScene {
+    /// The Cornell box; the second error measure leaves out the luminaire (case `masked`).
+    Cornell,
+    /// The two rooms; the second error measure covers the pixels that see room A (case
+    /// `room-a`).
+    TwoRooms,
+}
+
+impl From<TimeScene> for StudyScene {
+    fn from(s: TimeScene) -> StudyScene {
+        match s {
+            TimeScene::Cornell => StudyScene::Cornell,
+            TimeScene::TwoRooms => StudyScene::TwoRooms,
         }
     }
 }
@@ -96,6 +115,18 @@ pub struct Args {
     /// counts (series `ir-lightcuts` and `ir-stochastic`, default error and cut size).
     #[arg(long, value_name = "N,…", value_delimiter = ',')]
     pub tree_paths: Vec<u32>,
+    /// Study 4 also times Instant Radiosity with the VPLs sampled where the camera looks, at
+    /// these light-path counts (series `ir-bidirectional` and `ir-metropolis`, the default
+    /// parameters of `ir render --vpl-sampling bidirectional|metropolis`).
+    #[arg(long, value_name = "N,…", value_delimiter = ',')]
+    pub sampling_paths: Vec<u32>,
+    /// Study 4's scene: the Cornell box, or the two rooms (error also over the pixels whose
+    /// primary hit is in room A).
+    #[arg(long, value_enum, default_value = "cornell")]
+    pub scene: TimeScene,
+    /// Study 4's image side (width = height), instead of the preset's.
+    #[arg(long, value_name = "PIXELS")]
+    pub size: Option<usize>,
     /// Run only part K of N of each study's work list (units i with i mod N = K − 1), written
     /// as `S.part.csv` + `S.part.json` for `ir converge merge`. Seeds do not depend on the
     /// part. The path-traced references of studies 3 and 4 are only read (see
@@ -179,6 +210,11 @@ impl Prepared {
                     s.gpu_paths = s.paths.clone();
                 }
                 s.tree_paths = args.tree_paths.clone();
+                s.sampling_paths = args.sampling_paths.clone();
+                s.scene = args.scene.into();
+                if let Some(side) = args.size {
+                    (s.width, s.height) = (side, side);
+                }
                 Prepared::Time(s)
             }
         }
@@ -224,11 +260,12 @@ impl Prepared {
                 "error": "relative RMSE against the path-traced reference, its noise subtracted; all pixels, or without the luminaire and its 1-pixel border (masked); masked-bias: error of the mean of the repetitions",
             }),
             Prepared::Time(s) => json!({
-                "scene": "cornell", "width": s.width, "height": s.height, "paths": s.paths, "spp": s.spp,
-                "gpu_paths": s.gpu_paths, "tree_paths": s.tree_paths,
+                "scene": s.scene.name(), "width": s.width, "height": s.height, "paths": s.paths, "spp": s.spp,
+                "gpu_paths": s.gpu_paths, "tree_paths": s.tree_paths, "sampling_paths": s.sampling_paths,
                 "sequence": s.sequence.name(), "reference_spp": s.reference_spp, "seed": s.seed,
-                "n": "nominal VPLs (ir-cpu, ir-gpu, ir-lightcuts, ir-stochastic) or samples per pixel (path-tracer)",
-                "wall_s": "whole render on all threads (ir-gpu: walk + GPU gather, device created beforehand)",
+                "n": "nominal VPLs of Keller's walk at the series' light-path count (every ir-* series) or samples per pixel (path-tracer)",
+                "error": format!("relative RMSE against the path-traced reference, its noise subtracted; all: all pixels; {}", s.scene.mask_description()),
+                "wall_s": "whole render on all threads (ir-gpu: walk + GPU gather, device created beforehand; ir-bidirectional, ir-metropolis: candidate walk and selection, or chain, + gather)",
             }),
         }
     }
@@ -245,12 +282,7 @@ impl Prepared {
                 shard,
                 compute_reference,
             )?,
-            Prepared::Time(s) => s.run_shard(
-                &radiosity::cornell_box()?,
-                Some(cache),
-                shard,
-                compute_reference,
-            )?,
+            Prepared::Time(s) => s.run_shard(Some(cache), shard, compute_reference)?,
         })
     }
 
@@ -258,7 +290,7 @@ impl Prepared {
     fn make_reference(&self, cache: &Path) -> Result<bool> {
         match self {
             Prepared::Cornell(s) => s.reference(&radiosity::cornell_box()?, Some(cache))?,
-            Prepared::Time(s) => s.reference(&radiosity::cornell_box()?, Some(cache))?,
+            Prepared::Time(s) => s.reference(Some(cache))?,
             _ => return Ok(false),
         };
         Ok(true)
@@ -373,7 +405,7 @@ fn finish(dir: &Path, doc: &Summary, rows: &[Row], no_plots: bool) -> Result<()>
     let series = summarise(rows, expected_slope);
     write_outputs(dir, doc, rows, &series)?;
     if !no_plots {
-        plot_study(dir, doc.study, &series)?;
+        plot_study(dir, doc, &series)?;
     }
     print_table(name, &series, doc.elapsed);
     if doc.study == Study::Time {
@@ -406,8 +438,8 @@ fn write_outputs(dir: &Path, doc: &Summary, rows: &[Row], series: &[Series]) -> 
     })
 }
 
-fn plot_study(dir: &Path, study: Study, series: &[Series]) -> Result<()> {
-    match study {
+fn plot_study(dir: &Path, doc: &Summary, series: &[Series]) -> Result<()> {
+    match doc.study {
         Study::Integrals => {
             let mut dims: Vec<usize> = series.iter().map(|s| s.dims).collect();
             dims.sort_unstable();
@@ -439,12 +471,12 @@ fn plot_study(dir: &Path, study: Study, series: &[Series]) -> Result<()> {
         Study::Time => {
             // VPLs and samples per pixel share no axis: only the time plot is meaningful.
             let group: Vec<&Series> = series.iter().collect();
-            plot::figure(
-                &dir.join("time"),
-                "Cornell box: Instant Radiosity and path tracing",
-                &group,
-                false,
-            )?;
+            let scene = match doc.settings["scene"].as_str() {
+                Some("two-rooms") => "Two rooms",
+                _ => "Cornell box",
+            };
+            let title = format!("{scene}: Instant Radiosity and path tracing");
+            plot::figure(&dir.join("time"), &title, &group, false)?;
         }
     }
     Ok(())
@@ -487,7 +519,14 @@ fn print_table(name: &str, series: &[Series], elapsed: f64) {
 /// tracer, at each path-traced render's error, and equal-time error ratios at each IR render's
 /// time.
 fn print_ratios(series: &[Series]) {
-    for case in ["all", "masked"] {
+    // `all`, then the scene's mask (`masked` or `room-a`), in the order of the rows.
+    let mut cases: Vec<&str> = Vec::new();
+    for s in series {
+        if !cases.contains(&s.case.as_str()) {
+            cases.push(&s.case);
+        }
+    }
+    for case in cases {
         let find = |seq: &str| series.iter().find(|s| s.case == case && s.sequence == seq);
         let curve = |seq: &str| -> Vec<(f64, f64)> {
             find(seq)
@@ -498,7 +537,15 @@ fn print_ratios(series: &[Series]) {
         let pt_n: Vec<u64> = find("path-tracer")
             .map(|s| s.points.iter().map(|p| p.n).collect())
             .unwrap_or_default();
-        for fast in ["ir-cpu", "ir-gpu", "ir-lightcuts", "ir-stochastic"] {
+        let fast_series = [
+            "ir-cpu",
+            "ir-gpu",
+            "ir-lightcuts",
+            "ir-stochastic",
+            "ir-bidirectional",
+            "ir-metropolis",
+        ];
+        for fast in fast_series {
             let ir = curve(fast);
             if ir.is_empty() {
                 continue;

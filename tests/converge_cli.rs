@@ -107,3 +107,49 @@ fn bad_settings_are_clear_errors() {
     assert!(!o.status.success());
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The one non-empty line of `ir converge ARGS`' stderr, which must fail.
+fn one_error_line(args: &[&str]) -> String {
+    let o = ir(args);
+    assert!(!o.status.success(), "{args:?} succeeded");
+    let err = String::from_utf8_lossy(&o.stderr).into_owned();
+    let lines: Vec<&str> = err.lines().filter(|l| !l.trim().is_empty()).collect();
+    assert_eq!(lines.len(), 1, "{args:?}: not one line: {err}");
+    lines[0].to_string()
+}
+
+#[test]
+fn the_time_study_refuses_an_unknown_scene_and_an_empty_sampled_series() {
+    // Both are refused before the output directory is made or anything runs.
+    let dir = std::env::temp_dir().join(format!("ir-converge-scene-{}", std::process::id()));
+    let out = dir.to_str().unwrap();
+    let line = one_error_line(&["converge", "--study", "time", "--scene", "attic", "-o", out]);
+    assert!(
+        line.starts_with("ir: error:") && line.contains("attic") && line.contains("two-rooms"),
+        "{line}"
+    );
+    for paths in ["0", "1024,0"] {
+        let args = [
+            "converge",
+            "--quick",
+            "--study",
+            "time",
+            "--scene",
+            "two-rooms",
+            "--sampling-paths",
+            paths,
+            "-o",
+            out,
+        ];
+        let line = one_error_line(&args);
+        assert!(
+            line.starts_with("ir: error:")
+                && line.contains("sampling-paths")
+                && line.contains("positive"),
+            "{line}"
+        );
+    }
+    let line = one_error_line(&["converge", "--study", "time", "--size", "0", "-o", out]);
+    assert!(line.contains("empty"), "{line}");
+    assert!(!dir.exists(), "the refused runs made {}", dir.display());
+}

@@ -1,9 +1,11 @@
 //! Comparing images: relative RMSE over a mask, with an optional correction for the noise of
-//! a Monte Carlo reference, and the mask that leaves out the luminaire.
+//! a Monte Carlo reference, the mask that leaves out the luminaire and the mask of the pixels
+//! whose primary hit lies in a region.
 
 use crate::error::{Error, Result};
 use crate::image::Image;
 use crate::scene::Scene;
+use glam::Vec3;
 
 /// Relative RMSE `‖x − r‖₂ / ‖r‖₂` over the pixels where `mask` is true (all pixels for
 /// `None`), all three channels.
@@ -133,4 +135,38 @@ pub fn luminaire_mask(
         }
     }
     Ok(keep)
+}
+
+/// The mask of the pixels whose primary hit, through the pixel's centre, satisfies `keep`
+/// (a pixel whose ray hits nothing is false): a region of the scene as the camera sees it,
+/// for example one room of several.
+///
+/// ```
+/// use radiosity::metrics::primary_hit_mask;
+/// let scene = radiosity::cornell_box()?;
+/// let b = scene.bounds();
+/// let mid = 0.5 * (b.min.x + b.max.x);
+/// // Each half of the box is seen by some pixels, and no pixel sees both.
+/// let left = primary_hit_mask(&scene, 8, 8, |p| p.x < mid)?;
+/// let right = primary_hit_mask(&scene, 8, 8, |p| p.x >= mid)?;
+/// assert!(left.iter().zip(&right).all(|(a, b)| !(*a && *b)));
+/// assert!(left.iter().any(|&m| m) && right.iter().any(|&m| m));
+/// # Ok::<(), radiosity::Error>(())
+/// ```
+pub fn primary_hit_mask(
+    scene: &Scene,
+    width: usize,
+    height: usize,
+    keep: impl Fn(Vec3) -> bool,
+) -> Result<Vec<bool>> {
+    let frame = scene.camera().frame(width, height)?;
+    let mut mask = Vec::with_capacity(width * height);
+    for y in 0..height {
+        for x in 0..width {
+            let ray = frame.ray(x as f32 + 0.5, y as f32 + 0.5);
+            let hit = scene.intersect(&ray, f32::INFINITY);
+            mask.push(hit.is_some_and(|h| keep(h.position)));
+        }
+    }
+    Ok(mask)
 }

@@ -24,7 +24,7 @@ fn err(e: impl std::fmt::Display) -> anyhow::Error {
 
 /// One colour per sequence name, the same in every panel and figure.
 fn color(sequence: &str) -> RGBColor {
-    const ORDER: [&str; 17] = [
+    const ORDER: [&str; 21] = [
         "random",
         "halton",
         "scrambled-halton",
@@ -41,9 +41,13 @@ fn color(sequence: &str) -> RGBColor {
         "shift-interlaced-sobol-a3",
         "lms-interlaced-sobol-a2",
         "lms-interlaced-sobol-a3",
+        "ir-lightcuts",
+        "ir-stochastic",
+        "ir-bidirectional",
+        "ir-metropolis",
         "path-tracer",
     ];
-    const COLORS: [RGBColor; 17] = [
+    const COLORS: [RGBColor; 21] = [
         RGBColor(120, 120, 120),
         RGBColor(31, 119, 180),
         RGBColor(23, 190, 207),
@@ -60,6 +64,10 @@ fn color(sequence: &str) -> RGBColor {
         RGBColor(0, 0, 160),
         RGBColor(255, 152, 150),
         RGBColor(128, 0, 64),
+        RGBColor(44, 160, 44),
+        RGBColor(148, 103, 189),
+        RGBColor(255, 127, 14),
+        RGBColor(23, 190, 207),
         RGBColor(0, 0, 0),
     ];
     // Unknown names share the last colour (black) with the path tracer; every series that

@@ -1,20 +1,20 @@
 //! Study 3 (the Cornell box: image error against the number of VPLs, for several walk
-//! sequences) and study 4 (error against wall time, Instant Radiosity against the path tracer).
+//! sequences) and study 4 ([`TimeStudy`]: error against wall time, Instant Radiosity against
+//! the path tracer, on the Cornell box or the two rooms).
 //!
 //! Both compare against a path-traced reference computed once at a high sample count and cached
-//! ([`reference()`]). The error is the relative RMSE with the reference's own noise taken out
-//! ([`crate::metrics::relative_rmse_debiased`]), reported twice: over all pixels (case
-//! `all`) and without the luminaire and its one-pixel border (case `masked`), whose
-//! anti-aliased edge otherwise dominates.
+//! ([`reference()`], keyed by the scene). The error is the relative RMSE with the reference's
+//! own noise taken out ([`crate::metrics::relative_rmse_debiased`]), reported twice: over all
+//! pixels (case `all`) and over the scene's mask ([`StudyScene::mask`]): on the Cornell box
+//! without the luminaire and its one-pixel border (case `masked`), whose anti-aliased edge
+//! otherwise dominates; on the two rooms over the pixels that see room A (case `room-a`).
 
 use super::shard::{PartRows, Shard, UnitRows};
 use super::{Row, rep_seed};
 use crate::error::{Error, Result};
-use crate::gather::{TreeGather, TreeMethod};
 use crate::image::Image;
-use crate::lighttree::CutSettings;
 use crate::metrics::{luminaire_mask, relative_rmse_debiased};
-use crate::reference::{ReferenceImage, ReferenceSettings, path_trace};
+use crate::reference::ReferenceImage;
 use crate::scene::Scene;
 use crate::{RenderConfig, WalkSettings};
 use glam::DVec3;
@@ -23,8 +23,13 @@ use std::path::Path;
 use std::time::Instant;
 
 mod cache;
+mod sampled;
+mod scene;
+mod time;
 use cache::study_reference;
-pub use cache::{cached_reference, reference};
+pub use cache::{ReferenceKey, cached_reference, reference};
+pub use scene::{ROOM_A_END_X, StudyScene};
+pub use time::TimeStudy;
 
 /// The number of VPLs fractional absorption prescribes for `paths` light paths (`Σ_j ⌊N ρ̄^j⌋`):
 /// the same for every sequence and seed, so rows group by it. The walk itself can store fewer,
@@ -125,14 +130,18 @@ impl CornellStudy {
     /// The study's reference, from `cache` or path-traced (and then cached there).
     pub fn reference(&self, scene: &Scene, cache: Option<&Path>) -> Result<ReferenceImage> {
         self.check()?;
-        reference(
-            scene,
-            self.width,
-            self.height,
-            self.reference_spp,
-            self.seed,
-            cache,
-        )
+        reference(scene, &self.reference_key(), cache)
+    }
+
+    /// The key the study's reference is cached under (scene `cornell`).
+    fn reference_key(&self) -> ReferenceKey<'static> {
+        ReferenceKey {
+            scene: "cornell",
+            width: self.width,
+            height: self.height,
+            spp: self.reference_spp,
+            seed: self.seed,
+        }
     }
 
     /// Runs part `shard` of the study: the work units are sequence × `N`, each with all its
@@ -146,8 +155,7 @@ impl CornellStudy {
         compute_reference: bool,
     ) -> Result<PartRows> {
         self.check()?;
-        let key = (self.width, self.height, self.reference_spp, self.seed);
-        let r = study_reference(scene, key, cache, compute_reference)?;
+        let r = study_reference(scene, &self.reference_key(), cache, compute_reference)?;
         let mask = luminaire_mask(scene, self.width, self.height, 1)?;
         let mut variants: Vec<(String, SequenceKind, bool)> = self
             .sequences
@@ -280,249 +288,6 @@ impl CornellStudy {
     }
 }
 
-/// Study 4: error against wall time, Instant Radiosity (CPU) at growing path counts against
-/// the path tracer at growing samples per pixel, on the same image.
-#[derive(Clone, Debug, PartialEq)]
-pub struct TimeStudy {
-    /// Image width.
-    pub width: usize,
-    /// Image height.
-    pub height: usize,
-    /// Light-path counts of the Instant Radiosity renders.
-    pub paths: Vec<u32>,
-    /// Samples per pixel of the path-traced renders.
-    pub spp: Vec<u32>,
-    /// Walk sequence of Instant Radiosity.
-    pub sequence: SequenceKind,
-    /// Samples per pixel of the reference (must be far above the largest of `spp`).
-    pub reference_spp: u32,
-    /// Base seed (the reference uses another seed than the path-traced renders it judges).
-    pub seed: u64,
-    /// Light-path counts of Instant Radiosity on the wgpu backend (series `ir-gpu`; empty:
-    /// none). The GPU gather has no bias compensation, so this series renders without it
-    /// (interleaved, as the CPU series); the device is created once, before the first timed
-    /// render.
-    pub gpu_paths: Vec<u32>,
-    /// Light-path counts of Instant Radiosity with the light-tree gatherers (series
-    /// `ir-lightcuts` and `ir-stochastic`, at their default error threshold and cut size;
-    /// empty: none). They are meant for many VPLs, so their counts may reach past `paths`.
-    pub tree_paths: Vec<u32>,
-}
-
-impl TimeStudy {
-    /// The reduced study: 48×48, IR with 16 … 4096 paths, the path tracer at 1 … 256 spp,
-    /// a 2048-spp reference (its noise is subtracted from the errors, see the module docs).
-    pub fn quick() -> Self {
-        Self {
-            width: 48,
-            height: 48,
-            paths: vec![16, 64, 256, 1024, 4096],
-            spp: vec![1, 4, 16, 64, 256],
-            sequence: crate::DEFAULT_SEQUENCE,
-            reference_spp: 4096,
-            seed: 1,
-            gpu_paths: Vec::new(),
-            tree_paths: Vec::new(),
-        }
-    }
-
-    /// The full study: 256×256, IR with 16 … 16384 paths, the path tracer at
-    /// 1 … 1024 spp, an 8192-spp reference (about 1 % relative noise, which the error
-    /// subtracts; computed once, then cached).
-    pub fn full() -> Self {
-        Self {
-            width: 256,
-            height: 256,
-            paths: vec![16, 64, 256, 1024, 4096, 16384],
-            spp: vec![1, 4, 16, 64, 256, 1024],
-            reference_spp: 8192,
-            ..Self::quick()
-        }
-    }
-
-    /// Checks the settings without running anything (what [`TimeStudy::run`] checks first).
-    pub fn check(&self) -> Result<()> {
-        crate::camera::check_resolution(self.width, self.height)?;
-        if self.paths.contains(&0)
-            || self.gpu_paths.contains(&0)
-            || self.tree_paths.contains(&0)
-            || self.spp.contains(&0)
-            || self.reference_spp == 0
-        {
-            return Err(Error::InvalidSetting {
-                name: "paths",
-                reason: "path and sample counts must be positive".into(),
-            });
-        }
-        Ok(())
-    }
-
-    /// Runs the study; rows have sequence `ir-cpu` (n = VPLs) or `path-tracer` (n = spp), cases
-    /// `all` and `masked`, and the wall time of the whole render on all cores.
-    pub fn run(&self, scene: &Scene, cache: Option<&Path>) -> Result<Vec<Row>> {
-        Ok(self
-            .run_shard(scene, cache, Shard::WHOLE, true)?
-            .into_rows())
-    }
-
-    /// The study's reference, from `cache` or path-traced (and then cached there). Its seed
-    /// differs from the judged renders', so its noise is independent of theirs.
-    pub fn reference(&self, scene: &Scene, cache: Option<&Path>) -> Result<ReferenceImage> {
-        self.check()?;
-        reference(
-            scene,
-            self.width,
-            self.height,
-            self.reference_spp,
-            self.seed ^ 0x5eed,
-            cache,
-        )
-    }
-
-    /// Runs part `shard` of the study: the work units are the renders (the `ir-cpu` path
-    /// counts, then the `ir-gpu` ones, the `ir-lightcuts` and `ir-stochastic` ones, then the
-    /// path tracer's sample counts). Without
-    /// `compute_reference` the reference must be in `cache` already. The wall times are those
-    /// of whatever else the machine runs meanwhile: parts sharing a machine slow each other.
-    pub fn run_shard(
-        &self,
-        scene: &Scene,
-        cache: Option<&Path>,
-        shard: Shard,
-        compute_reference: bool,
-    ) -> Result<PartRows> {
-        self.check()?;
-        let key = (
-            self.width,
-            self.height,
-            self.reference_spp,
-            self.seed ^ 0x5eed,
-        );
-        let r = study_reference(scene, key, cache, compute_reference)?;
-        let mask = luminaire_mask(scene, self.width, self.height, 1)?;
-        let rows_of = |sequence: &str, n: u64, image: &Image, wall_s: f64| -> Result<Vec<Row>> {
-            let [all, masked] = errors(image, &r, &mask)?;
-            Ok([("all", all), ("masked", masked)]
-                .into_iter()
-                .map(|(case, error)| Row {
-                    study: "time".into(),
-                    case: case.into(),
-                    dims: 0,
-                    sequence: sequence.into(),
-                    n,
-                    rep: 0,
-                    seed: self.seed,
-                    estimate: mean_radiance(image),
-                    exact: mean_radiance(&r.mean),
-                    error,
-                    wall_s,
-                })
-                .collect())
-        };
-        // The render settings of both IR series: the defaults at this size and seed.
-        let config = |paths: u32| {
-            let mut cfg = RenderConfig {
-                sequence: self.sequence,
-                seed: self.seed,
-                ..RenderConfig::default()
-            };
-            cfg.walk = WalkSettings {
-                paths,
-                ..WalkSettings::default()
-            };
-            cfg.gather.width = self.width;
-            cfg.gather.height = self.height;
-            cfg.gather.seed = self.seed;
-            cfg
-        };
-        let (cpu, gpu) = (self.paths.len(), self.gpu_paths.len());
-        let tree = 2 * self.tree_paths.len();
-        let units_total = cpu + gpu + tree + self.spp.len();
-        let mut units = Vec::new();
-        for (unit, &paths) in self.paths.iter().enumerate() {
-            if !shard.contains(unit) {
-                continue;
-            }
-            let t = Instant::now();
-            let (_, acc) = crate::render::render(scene, &config(paths))?;
-            let image = acc.image();
-            let wall_s = t.elapsed().as_secs_f64();
-            let rows = rows_of("ir-cpu", nominal_vpls(scene, paths)?, &image, wall_s)?;
-            units.push(UnitRows { unit, rows });
-        }
-        if (cpu..cpu + gpu).any(|u| shard.contains(u)) {
-            let mut device = crate::gpu_gather::GpuGather::new(Default::default())?;
-            for (i, &paths) in self.gpu_paths.iter().enumerate() {
-                let unit = cpu + i;
-                if !shard.contains(unit) {
-                    continue;
-                }
-                let cfg = config(paths);
-                // The defaults, less what the GPU gatherer does not have (compensation).
-                let fitted = crate::gather::fit(&device, scene, &cfg.gather)?;
-                let t = Instant::now();
-                let vpls = crate::walk(scene, &cfg)?;
-                let acc = crate::gather::run(&mut device, scene, &vpls, &fitted.settings, &|_| {})?;
-                let image = acc.image();
-                let wall_s = t.elapsed().as_secs_f64();
-                let rows = rows_of("ir-gpu", nominal_vpls(scene, paths)?, &image, wall_s)?;
-                units.push(UnitRows { unit, rows });
-            }
-        }
-        let methods = [
-            ("ir-lightcuts", TreeMethod::Lightcut(CutSettings::default())),
-            (
-                "ir-stochastic",
-                TreeMethod::Stochastic {
-                    samples: crate::gather::DEFAULT_STOCHASTIC_SAMPLES,
-                },
-            ),
-        ];
-        let tree_units = methods
-            .iter()
-            .flat_map(|m| self.tree_paths.iter().map(move |&p| (m, p)));
-        for (i, (&(series, method), paths)) in tree_units.enumerate() {
-            let unit = cpu + gpu + i;
-            if !shard.contains(unit) {
-                continue;
-            }
-            let cfg = config(paths);
-            let mut gatherer = TreeGather::new(method);
-            // The defaults, less what a tree gather does not take (interleaving).
-            let fitted = crate::gather::fit(&gatherer, scene, &cfg.gather)?;
-            let t = Instant::now();
-            let vpls = crate::walk(scene, &cfg)?;
-            let acc = crate::gather::run(&mut gatherer, scene, &vpls, &fitted.settings, &|_| {})?;
-            let image = acc.image();
-            let wall_s = t.elapsed().as_secs_f64();
-            let rows = rows_of(series, nominal_vpls(scene, paths)?, &image, wall_s)?;
-            units.push(UnitRows { unit, rows });
-        }
-        for (i, &spp) in self.spp.iter().enumerate() {
-            let unit = cpu + gpu + tree + i;
-            if !shard.contains(unit) {
-                continue;
-            }
-            let t = Instant::now();
-            let pt = path_trace(
-                scene,
-                &ReferenceSettings {
-                    width: self.width,
-                    height: self.height,
-                    spp,
-                    seed: self.seed,
-                    ..ReferenceSettings::default()
-                },
-                &|_| {},
-            )?;
-            let wall_s = t.elapsed().as_secs_f64();
-            let rows = rows_of("path-tracer", u64::from(spp), &pt.mean, wall_s)?;
-            units.push(UnitRows { unit, rows });
-        }
-        Ok(PartRows { units_total, units })
-    }
-}
-
 /// How much faster method `fast` reaches the error `target` than method `slow`: the ratio of
 /// their wall times at that error, each interpolated linearly in log error – log time between
 /// the two measurements around it. `None` when either curve does not reach `target` (no
@@ -585,44 +350,6 @@ mod tests {
         assert!(time_at_error(&c, 0.001).is_none());
         assert!(time_at_error(&c, 0.5).is_none());
         assert!(time_at_error(&c, f64::NAN).is_none());
-    }
-
-    #[test]
-    fn the_tree_series_estimate_the_same_image_as_the_brute_force_series() {
-        // Lightcuts bound each cluster by 2 % of the pixel's estimate and stochastic
-        // lightcuts are unbiased for the brute-force sum, so at the same VPLs both land
-        // near the brute-force error; a tree gather that dropped or doubled light would not.
-        let scene = crate::cornell_box().unwrap();
-        let study = TimeStudy {
-            width: 24,
-            height: 24,
-            paths: vec![1024],
-            spp: vec![2],
-            reference_spp: 256,
-            tree_paths: vec![1024],
-            ..TimeStudy::quick()
-        };
-        let rows = study.run(&scene, None).unwrap();
-        let error = |seq: &str| {
-            let r: Vec<&Row> = rows
-                .iter()
-                .filter(|r| r.sequence == seq && r.case == "masked")
-                .collect();
-            assert_eq!(r.len(), 1, "{seq}");
-            (r[0].error, r[0].n, r[0].estimate)
-        };
-        let (brute, n, mean) = error("ir-cpu");
-        for seq in ["ir-lightcuts", "ir-stochastic"] {
-            let (e, m, mu) = error(seq);
-            assert_eq!(m, n, "{seq}: the same nominal VPLs");
-            assert!(
-                (mu / mean - 1.0).abs() < 0.02,
-                "{seq}: mean {mu} against {mean}"
-            );
-            assert!(e < brute + 0.05, "{seq}: {e} against brute force {brute}");
-        }
-        let (pt, ..) = error("path-tracer");
-        assert!(brute < pt, "{brute} against the 2-spp path tracer's {pt}");
     }
 
     #[test]

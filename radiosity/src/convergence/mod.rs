@@ -7,7 +7,8 @@
 //! * [`higher_order`]: study 1's series of Dick's interlaced Sobol nets of order 1…4 on smooth,
 //!   non-periodic integrands.
 //! * [`cornell`]: study 3, the Cornell box image against the number of VPLs, and study 4,
-//!   error against wall time for Instant Radiosity and the path tracer.
+//!   error against wall time for Instant Radiosity (Keller's walk, and the VPLs sampled where
+//!   the camera looks) and the path tracer, on the Cornell box or the two rooms.
 //!
 //! Every study returns [`Row`]s, one per sequence × N × repetition, which [`summarise`] groups
 //! into [`Series`] (RMSE over the repetitions at each N) with a least-squares [`fit::LogLogFit`].
