@@ -38,7 +38,7 @@ pub enum Backend {
     /// Multi-threaded CPU renderer (rayon).
     Cpu,
     /// wgpu: a shadow-mapped render pass per group of VPLs, accumulated in f32 and folded
-    /// into f64 (a real GPU, else lavapipe, else GL). Lambertian and glossy scenes; the bias compensation runs on the CPU meanwhile.
+    /// into f64 (a real GPU, else lavapipe, else GL). Every material: the CPU meanwhile adds the bias compensation and the light past mirrors and glass.
     Gpu,
 }
 

@@ -8,8 +8,9 @@
 //!
 //! A rasteriser sees only first hits: on a mirror or glass pixel it shades nothing (their
 //! triangles have no diffuse part or lobe), and the CPU's chain adds what lies beyond. The
-//! chains are a few rays per pixel and pass, plus one VPL sum at the end of every chain and
-//! every via-mirror ray that meets a mirror or glass: far fewer points than the first hits.
+//! chains are a few rays per pixel and pass, plus one VPL sum at the end of every camera chain
+//! and of every via-mirror ray that meets a mirror or glass: few points where little of the
+//! scene is specular, about as many as the first hits where a large mirror faces the camera.
 //!
 //! The compensation adds back the light the clamp removed: `∫ f·L·(G − min(G, b))`, by short
 //! cosine-sampled paths from each camera hit that recurse only where the clamp acts. Both

@@ -9,7 +9,20 @@
 
 use crate::error::Result;
 use crate::gather::{Accumulation, Capabilities, Gatherer, Job, Materials, Progress};
+use crate::gather::{GatherSettings, PassSlicing};
 use crate::gpu::{GpuRenderer, GpuSettings};
+use crate::scene::Scene;
+use crate::vpl::VplSet;
+
+/// One of [`GpuRenderer`]'s sliced gathers.
+type RendererGather = fn(
+    &mut GpuRenderer,
+    &Scene,
+    &VplSet,
+    &GatherSettings,
+    &GpuSettings,
+    &PassSlicing,
+) -> Result<Accumulation>;
 
 /// The GPU gatherer: a wgpu device and the GPU-only settings.
 ///
@@ -53,7 +66,18 @@ impl GpuGather {
         job: &Job,
         progress: Progress,
     ) -> Result<Accumulation> {
-        let acc = self.renderer.gather_first_hits(
+        self.gather_with(GpuRenderer::gather_first_hits, job, progress)
+    }
+
+    /// Runs one of the renderer's gathers on `job`.
+    fn gather_with(
+        &mut self,
+        gather: RendererGather,
+        job: &Job,
+        progress: Progress,
+    ) -> Result<Accumulation> {
+        let acc = gather(
+            &mut self.renderer,
             job.scene,
             job.vpls,
             job.settings,
@@ -104,14 +128,6 @@ impl Gatherer for GpuGather {
     }
 
     fn gather(&mut self, job: &Job, progress: Progress) -> Result<Accumulation> {
-        let acc = self.renderer.gather_sliced(
-            job.scene,
-            job.vpls,
-            job.settings,
-            &self.settings,
-            job.slicing,
-        )?;
-        progress(job.settings.height as u64);
-        Ok(acc)
+        self.gather_with(GpuRenderer::gather_sliced, job, progress)
     }
 }

@@ -154,6 +154,23 @@ fn visibility(v: Vpl, slot: u32, x: vec3<f32>, n: vec3<f32>, r: f32) -> f32 {
     return textureSampleCompareLevel(atlas, atlas_sampler, p * params.atlas_inv, depth);
 }
 
+// The unclamped geometry term (cx/r²)(cy/r²) between the VPL `v` and the receiver at
+// `v.position − dv` with unit normal `n`, as on the CPU; 0 where either faces away from the
+// other, and for coincident points (infinite or NaN G), which carry no light.
+fn geometry_term(v: Vpl, dv: vec3<f32>, n: vec3<f32>) -> f32 {
+    let cx = dot(n, dv);
+    let cy = -dot(v.normal.xyz, dv);
+    if cx <= 0.0 || cy <= 0.0 {
+        return 0.0;
+    }
+    let r2 = dot(dv, dv);
+    let g = (cx / r2) * (cy / r2);
+    if !(g <= 3.0e38) {
+        return 0.0;
+    }
+    return g;
+}
+
 @fragment
 fn fs_shade(in: VsOut) -> FsOut {
     let dr = draws[in.draw];
@@ -195,17 +212,11 @@ fn fs_shade(in: VsOut) -> FsOut {
         let vi = dr.first + i;
         let v = vpls[vi];
         let dv = v.position.xyz - x;
-        let cx = dot(n, dv);
-        let cy = -dot(v.normal.xyz, dv);
-        if cx <= 0.0 || cy <= 0.0 {
+        let g = geometry_term(v, dv, n);
+        if g == 0.0 {
             continue;
         }
         let r2 = dot(dv, dv);
-        // (cx/r²)(cy/r²), as on the CPU; skip coincident points (infinite or NaN G).
-        let g = (cx / r2) * (cy / r2);
-        if !(g <= 3.0e38) {
-            continue;
-        }
         let gc = min(g, params.bound);
         tests += 1.0;
         let vis = visibility(v, vi - dr.group_first, x, n, sqrt(r2));
@@ -248,17 +259,11 @@ fn shade_glossy(in: VsOut, x: vec3<f32>, n: vec3<f32>, dr: Draw, start: u32, ste
         let vi = dr.first + i;
         let v = vpls[vi];
         let dv = v.position.xyz - x;
-        let cx = dot(n, dv);
-        let cy = -dot(v.normal.xyz, dv);
-        if cx <= 0.0 || cy <= 0.0 {
+        let g = geometry_term(v, dv, n);
+        if g == 0.0 {
             continue;
         }
-        let r2 = dot(dv, dv);
-        let g = (cx / r2) * (cy / r2);
-        if !(g <= 3.0e38) {
-            continue;
-        }
-        let r = sqrt(r2);
+        let r = length(dv);
         let wi = dv / r;
         var intensity = v.power.xyz * INV_PI;
         if v.lobe.x + v.lobe.y + v.lobe.z > 0.0 {
