@@ -107,8 +107,8 @@ pub struct Args {
     /// Worker threads [default: all cores].
     #[arg(long)]
     pub threads: Option<usize>,
-    /// Study 4 also times Instant Radiosity on the wgpu backend (series `ir-gpu`, without the
-    /// bias compensation that backend lacks); fails if no adapter exists.
+    /// Study 4 also times Instant Radiosity on the wgpu backend (series `ir-gpu`, its defaults:
+    /// the CPU's compensation runs beside the GPU gather); fails if no adapter exists.
     #[arg(long)]
     pub gpu: bool,
     /// Study 4 also times Instant Radiosity with the light-tree gatherers at these light-path

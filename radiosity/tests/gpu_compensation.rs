@@ -90,3 +90,39 @@ fn gpu_with_cpu_compensation_is_the_cpus_compensated_render() {
         mp / mc
     );
 }
+
+#[test]
+fn the_time_studys_gpu_series_is_the_compensated_cpu_series() {
+    // `ir converge --study time --gpu` times the GPU backend's defaults: with the CPU's
+    // compensation beside it, its image is the CPU series' to the shadow maps' error, so
+    // their means agree within 2.5 % (measured at 24²: 0.990), where the uncompensated GPU
+    // image is the clamp's ~9 % darker (`gpu_with_cpu_compensation_is_…` above).
+    if common::gpu::unless_no_adapter(GpuGather::new(Default::default())).is_none() {
+        return;
+    }
+    use radiosity::convergence::cornell::TimeStudy;
+    let study = TimeStudy {
+        width: 24,
+        height: 24,
+        paths: vec![1024],
+        spp: vec![1],
+        reference_spp: 64,
+        gpu_paths: vec![1024],
+        ..TimeStudy::quick()
+    };
+    let rows = study.run(None).unwrap();
+    let estimate = |series: &str| {
+        let r: Vec<_> = rows
+            .iter()
+            .filter(|r| r.sequence == series && r.case == "all")
+            .collect();
+        assert_eq!(r.len(), 1, "{series}");
+        r[0].estimate
+    };
+    let (gpu, cpu) = (estimate("ir-gpu"), estimate("ir-cpu"));
+    eprintln!(
+        "time study at 24²: ir-gpu mean / ir-cpu mean = {:.4}",
+        gpu / cpu
+    );
+    assert!((gpu / cpu - 1.0).abs() < 0.025, "{gpu} against {cpu}");
+}

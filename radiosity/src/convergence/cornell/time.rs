@@ -9,6 +9,7 @@ use crate::convergence::Row;
 use crate::convergence::shard::{PartRows, Shard, UnitRows};
 use crate::error::{Error, Result};
 use crate::gather::{TreeGather, TreeMethod};
+use crate::gpu_compensated::GpuCompensatedGather;
 use crate::gpu_gather::GpuGather;
 use crate::image::Image;
 use crate::lighttree::CutSettings;
@@ -40,9 +41,9 @@ pub struct TimeStudy {
     /// Base seed (the reference uses another seed than the path-traced renders it judges).
     pub seed: u64,
     /// Light-path counts of Instant Radiosity on the wgpu backend (series `ir-gpu`; empty:
-    /// none). The GPU gather has no bias compensation, so this series renders without it
-    /// (interleaved, as the CPU series); the device is created once, before the first timed
-    /// render.
+    /// none), with the defaults of `ir render --backend gpu` (interleaved, the CPU's
+    /// compensation concurrent with the GPU gather); the device is created once, before the
+    /// first timed render.
     pub gpu_paths: Vec<u32>,
     /// Light-path counts of Instant Radiosity with the light-tree gatherers (series
     /// `ir-lightcuts` and `ir-stochastic`, at their default error threshold and cut size;
@@ -245,7 +246,7 @@ impl TimeStudy {
         &self,
         scene: &Scene,
         job: Job,
-        device: &mut Option<GpuGather>,
+        device: &mut Option<GpuCompensatedGather>,
     ) -> Result<(&'static str, u64, Image, f64)> {
         let t = Instant::now();
         let (series, n, image) = match job {
@@ -256,10 +257,13 @@ impl TimeStudy {
             Job::Gpu(paths) => {
                 let d = match device {
                     Some(d) => d,
-                    None => device.insert(GpuGather::new(Default::default())?),
+                    None => device.insert(GpuCompensatedGather::new(GpuGather::new(
+                        Default::default(),
+                    )?)),
                 };
                 let cfg = self.config(paths);
-                // The defaults, less what the GPU gatherer does not have (compensation).
+                // The defaults, as `ir render --backend gpu` runs them (the CPU's
+                // compensation concurrent with the GPU's gather).
                 let fitted = crate::gather::fit(d, scene, &cfg.gather)?;
                 let t = Instant::now();
                 let vpls = crate::walk(scene, &cfg)?;
