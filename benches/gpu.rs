@@ -1,5 +1,6 @@
 //! VPL passes per second of the GPU gather (wgpu; lavapipe on machines without a GPU) against
-//! the CPU gather, on the Cornell box at 256×256 and 512×512, in the same run.
+//! the CPU gather, on the Cornell box at 256×256 and 512×512 and on the glossy box at 256×256,
+//! in the same run.
 //!
 //! Run with `cargo bench --bench gpu`. Throughput is per VPL (one shadow map and one shaded
 //! contribution per pixel each, or per n² pixels with interleaving). Both backends render the same VPL set with compensation off.
@@ -63,6 +64,36 @@ fn bench(c: &mut Criterion) {
         }
         g.finish();
     }
+    glossy(c, gpu.as_mut());
+}
+
+/// The glossy box at 256² (no interleaving: its filter is for diffuse light), the GPU's
+/// general shading loop against the CPU's general gatherer, the same VPLs.
+fn glossy(c: &mut Criterion, gpu: Option<&mut GpuGather>) {
+    let scene = radiosity::cornell::cornell_variant("cornell-glossy").expect("built-in scene");
+    let mut cfg = RenderConfig::default();
+    cfg.walk.paths = 1024;
+    let vpls = radiosity::walk(&scene, &cfg).expect("walk");
+    let mut g = c.benchmark_group("vpl_passes_glossy_256");
+    g.sample_size(10);
+    g.throughput(Throughput::Elements(vpls.vpls.len() as u64));
+    let s = GatherSettings {
+        width: 256,
+        height: 256,
+        passes: 16,
+        compensate: false,
+        interleave: 1,
+        ..GatherSettings::default()
+    };
+    if let Some(gpu) = gpu {
+        g.bench_function("gpu", |b| {
+            b.iter(|| gather::run(gpu, &scene, &vpls, &s, &|_| {}).expect("gpu gather"))
+        });
+    }
+    g.bench_function("cpu", |b| {
+        b.iter(|| gather::cpu(&scene, &vpls, &s, &|_| {}).expect("cpu gather"))
+    });
+    g.finish();
 }
 
 criterion_group! {
