@@ -19,7 +19,7 @@
 //! Culling keeps [`VplSet::depth_counts`], so the surviving VPLs keep their powers and passes;
 //! VPL indices (`--vpl-range`) then refer to the culled set.
 
-use crate::brdf::{Specular, phong_lobe};
+use crate::brdf::phong_lobe;
 use crate::error::{Error, Result};
 use crate::geometry::mean3;
 use crate::geometry::{Frame, Ray, offset_origin};
@@ -237,17 +237,7 @@ fn probe(scene: &Scene, s: &CullSettings) -> Result<Vec<ProbeHit>> {
 
 /// Unoccluded, clamped contribution of `v` summed over the probes (channel mean).
 fn estimate(scene: &Scene, v: &Vpl, probes: &[Probe], bound: f32) -> f64 {
-    let lobe = match scene
-        .materials()
-        .get(v.material as usize)
-        .map(|m| m.specular)
-    {
-        Some(Specular::Glossy {
-            reflectance,
-            exponent,
-        }) if v.incident != Vec3::ZERO => Some((reflectance, exponent)),
-        _ => None,
-    };
+    let lobe = v.delayed_lobe(scene);
     let mut sum = 0.0f64;
     for p in probes {
         let d = v.position - p.position;

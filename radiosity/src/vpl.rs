@@ -58,6 +58,31 @@ pub struct Vpl {
     pub depth: u32,
 }
 
+impl Vpl {
+    /// The glossy lobe whose evaluation the VPL delays to the gather: its material's Phong
+    /// reflectance `ρs` and exponent, if that material is glossy and flux arrived
+    /// ([`Vpl::incident`] ≠ 0); `None` on a diffuse surface, a luminaire, or an unknown
+    /// material index.
+    ///
+    /// ```
+    /// let scene = radiosity::cornell::cornell_variant("cornell-glossy")?;
+    /// let set = radiosity::walk(&scene, &radiosity::RenderConfig::default())?;
+    /// for v in &set.vpls {
+    ///     assert_eq!(v.delayed_lobe(&scene).is_some(), v.incident != glam::Vec3::ZERO);
+    /// }
+    /// # Ok::<(), radiosity::Error>(())
+    /// ```
+    pub fn delayed_lobe(&self, scene: &Scene) -> Option<(Vec3, f32)> {
+        match scene.materials().get(self.material as usize)?.specular {
+            crate::brdf::Specular::Glossy {
+                reflectance,
+                exponent,
+            } if self.incident != Vec3::ZERO => Some((reflectance, exponent)),
+            _ => None,
+        }
+    }
+}
+
 /// Settings of the walk.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct WalkSettings {

@@ -237,16 +237,7 @@ impl Slices {
                     images[k].push((v.position, v.normal, v.power));
                 }
                 let (lobe_reflectance, lobe_exponent) =
-                    match scene.materials().get(v.material as usize) {
-                        Some(mat) => match mat.specular {
-                            Specular::Glossy {
-                                reflectance,
-                                exponent,
-                            } if v.incident != Vec3::ZERO => (reflectance, exponent),
-                            _ => (Vec3::ZERO, 0.0),
-                        },
-                        None => (Vec3::ZERO, 0.0),
-                    };
+                    v.delayed_lobe(scene).unwrap_or((Vec3::ZERO, 0.0));
                 slices[k].push(ShadeVpl {
                     position: v.position,
                     normal: v.normal,

@@ -109,17 +109,10 @@ pub(super) fn gpu_vpls(
 /// The glossy lobe a VPL carries to the gather: `incident · ρs` and the exponent of its
 /// material's lobe, or zero (a diffuse surface, a luminaire, no incident flux).
 fn lobe(scene: &Scene, v: &crate::vpl::Vpl) -> Vec4 {
-    match scene
-        .materials()
-        .get(v.material as usize)
-        .map(|m| m.specular)
-    {
-        Some(Specular::Glossy {
-            reflectance,
-            exponent,
-        }) if v.incident != Vec3::ZERO => (v.incident * reflectance).extend(exponent),
-        _ => Vec4::ZERO,
-    }
+    v.delayed_lobe(scene)
+        .map_or(Vec4::ZERO, |(reflectance, exponent)| {
+            (v.incident * reflectance).extend(exponent)
+        })
 }
 
 /// Scene triangles, unindexed (flat attributes per triangle): position, normal,

@@ -13,7 +13,7 @@
 //! the fast path's `ρ/π² · power · min(G, clamp)`. The shadow ray is the caller's: the cut
 //! kernels ask a closure for the visible contribution.
 
-use crate::brdf::{Brdf, Specular, phong_lobe};
+use crate::brdf::{Brdf, phong_lobe};
 use crate::error::{Error, Result};
 use crate::scene::Scene;
 use crate::vpl::Vpl;
@@ -69,20 +69,12 @@ impl Light {
     /// assert!(l.lobe.is_none() && l.power == set.vpls[0].power);
     /// ```
     pub fn from_vpl(vpl: &Vpl, scene: &Scene, scale: f32) -> Self {
-        let lobe = match scene
-            .materials()
-            .get(vpl.material as usize)
-            .map(|m| m.specular)
-        {
-            Some(Specular::Glossy {
+        let lobe = vpl
+            .delayed_lobe(scene)
+            .map(|(reflectance, exponent)| PhongLobe {
                 reflectance,
                 exponent,
-            }) if vpl.incident != Vec3::ZERO => Some(PhongLobe {
-                reflectance,
-                exponent,
-            }),
-            _ => None,
-        };
+            });
         Self {
             position: vpl.position,
             normal: vpl.normal,
