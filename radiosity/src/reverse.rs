@@ -187,7 +187,7 @@ pub fn reverse(
             reason: format!("{aspect} must be a positive number"),
         });
     }
-    if scene.has_glossy() || scene.has_specular() {
+    if !scene.is_lambertian() {
         return Err(Error::InvalidSetting {
             name: "reverse-vpls",
             reason: "reverse VPLs need a Lambertian scene (no glossy, mirror or glass material)"

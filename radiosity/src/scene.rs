@@ -361,6 +361,20 @@ impl Scene {
         self.materials.iter().any(|m| m.brdf().is_specular())
     }
 
+    /// Whether every material is Lambertian: no glossy lobe, mirror or glass (the integrators'
+    /// fast paths, and the interleaving filter, which demodulates a diffuse albedo).
+    ///
+    /// ```
+    /// use radiosity::cornell::cornell_variant;
+    /// assert!(radiosity::cornell_box()?.is_lambertian());
+    /// assert!(!cornell_variant("cornell-glossy")?.is_lambertian());
+    /// assert!(!cornell_variant("cornell-mirror")?.is_lambertian());
+    /// # Ok::<(), radiosity::Error>(())
+    /// ```
+    pub fn is_lambertian(&self) -> bool {
+        !(self.has_glossy() || self.has_specular())
+    }
+
     /// The material of a hit.
     pub fn material(&self, index: u32) -> &Material {
         &self.materials[index as usize]

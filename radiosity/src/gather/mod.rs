@@ -196,7 +196,7 @@ pub fn fit(gatherer: &dyn Gatherer, scene: &Scene, s: &GatherSettings) -> Result
         gatherer: name,
         reason: format!("{what}; {instead}"),
     };
-    if caps.materials == Materials::Lambertian && (scene.has_glossy() || scene.has_specular()) {
+    if caps.materials == Materials::Lambertian && !scene.is_lambertian() {
         return Err(refuse(
             "it shades Lambertian surfaces only and this scene has glossy, mirror or glass \
              materials",
@@ -230,7 +230,7 @@ pub fn fit(gatherer: &dyn Gatherer, scene: &Scene, s: &GatherSettings) -> Result
             "the {name} gatherer does not interleave; rendering with interleave 1 instead of {}",
             s.interleave
         ));
-    } else if s.interleave > 1 && (scene.has_glossy() || scene.has_specular()) {
+    } else if s.interleave > 1 && !scene.is_lambertian() {
         // The filter demodulates the diffuse albedo (radiance = ρ · irradiance) at each
         // pixel's first hit, which a view-dependent lobe or a specular chain breaks.
         settings.interleave = 1;
@@ -278,7 +278,7 @@ pub fn run(
 /// the camera chains' specular bounces and via mirrors. It adds to the other gatherer's
 /// uncompensated first-hit gather of the same VPLs and settings to give the CPU's render.
 pub(crate) fn gather_beyond_first_hits(job: &Job, progress: Progress) -> Result<Accumulation> {
-    if job.scene.has_glossy() || job.scene.has_specular() {
+    if !job.scene.is_lambertian() {
         general::gather_beyond_first_hits(job, progress)
     } else {
         lambertian::gather_compensation(job, progress)
@@ -288,7 +288,7 @@ pub(crate) fn gather_beyond_first_hits(job: &Job, progress: Progress) -> Result<
 /// The CPU gatherer `scene` needs: [`LambertianGather`] for a Lambertian scene, else
 /// [`GeneralGather`] (with the specular chains only if the scene has a mirror or glass).
 pub fn cpu_for(scene: &Scene) -> Box<dyn Gatherer + Send> {
-    if scene.has_glossy() || scene.has_specular() {
+    if !scene.is_lambertian() {
         Box::new(GeneralGather::for_scene(scene))
     } else {
         Box::new(LambertianGather)

@@ -48,7 +48,7 @@ fn check_supported(scene: &Scene, s: &GatherSettings) -> Result<()> {
             reason: "the GPU backend has no bias compensation (it is CPU-only); turn it off".into(),
         });
     }
-    if (scene.has_glossy() || scene.has_specular()) && s.interleave > 1 {
+    if !scene.is_lambertian() && s.interleave > 1 {
         return Err(Error::InvalidSetting {
             name: "interleave",
             reason: "the interleaving filter assumes diffuse receivers; a glossy, mirror or \
