@@ -126,8 +126,9 @@ pub struct RenderArgs {
     /// Keller's ρ̄, the fraction of paths continued per bounce [default: the scene's mean reflectance].
     #[arg(long)]
     pub absorption: Option<f32>,
-    /// Geometry-term bound in units of 1/D² (D: scene diagonal), `auto` (10, raised where a pilot
-    /// estimates it would remove over 10% of the VPL light), or `none` [default: auto].
+    /// Geometry-term bound in units of 1/D² (D: scene diagonal), `auto` (10, or one per 24
+    /// VPLs of a pass with a tree --gather, raised where a pilot estimates it would remove over 10% of the VPL light), or
+    /// `none` [default: auto].
     #[arg(long)]
     pub clamp: Option<String>,
     /// Sub-pixel pattern: hammersley (whole-image shift per pass), stratified (per pixel), none [default: hammersley].
@@ -513,6 +514,9 @@ pub fn run_render(a: RenderArgs) -> Result<()> {
     let total_vpls = sampling.planned_vpls(&scene, &config.walk, &plan)?
         + reverse.map_or(0, |r| u64::from(r.count));
     a.method.check_memory(width, height, total_vpls)?;
+    if layer.clamp_setting() == Clamp::Auto {
+        config.gather.clamp = Some(a.method.auto_clamp(total_vpls, config.gather.passes));
+    }
     let reference = match &a.compare {
         Some(p) => Some(load_reference(p, width, height)?),
         None => None,

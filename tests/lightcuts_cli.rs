@@ -72,7 +72,7 @@ fn a_tree_render_records_its_cuts() {
             "--height",
             "8",
             "--paths",
-            "200",
+            "4000",
             "--passes",
             "2",
             "--gather",
@@ -86,6 +86,23 @@ fn a_tree_render_records_its_cuts() {
             serde_json::from_slice(&std::fs::read(out.with_extension("json")).unwrap()).unwrap();
         assert_eq!(rec["settings"]["gather_method"], method);
         assert_eq!(rec["settings"]["interleave"], 1);
+        // `--clamp auto` starts a tree gather from its own bound, which follows the VPLs
+        // per pass (the pilot may only raise it).
+        let clamp = rec["settings"]["clamp"].as_f64().unwrap();
+        let planned = radiosity::WalkPlan::new(
+            &radiosity::cornell_box().unwrap(),
+            &radiosity::WalkSettings {
+                paths: 4000,
+                ..radiosity::RenderConfig::default().walk
+            },
+        )
+        .unwrap()
+        .max_vpls();
+        let start = f64::from(radiosity::gather::tree_clamp(planned, 2));
+        assert!(
+            start > 100.0 && clamp >= start,
+            "{method}: clamp {clamp}, {start}"
+        );
         let t = &rec["lightcuts"];
         assert_eq!(t["method"], method);
         assert!(t["mean_cut_size"].as_f64().unwrap() >= 1.0, "{t}");

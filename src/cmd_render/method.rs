@@ -39,7 +39,8 @@ impl GatherMethod {
 #[derive(clap::Args, Debug, Clone)]
 pub struct MethodArgs {
     /// Gather method: brute (every VPL), lightcuts or stochastic (light tree, CPU only; no
-    /// interleaving, no mirror scenes). The tree methods want few passes (e.g. --passes 4).
+    /// interleaving, no mirror scenes). The tree methods want few passes (e.g. --passes 4), and
+    /// their `--clamp auto` starts from one unit per 24 VPLs of a pass (at least 10).
     #[arg(long, value_enum, default_value = "brute")]
     pub gather: GatherMethod,
     /// Lightcuts: relative error threshold of a cluster, strictly between 0 and 1 [default: 0.02].
@@ -97,6 +98,17 @@ impl MethodArgs {
             }
         }
         Ok(())
+    }
+
+    /// The bound `--clamp auto` starts from, before the pilot raises it, for a render of
+    /// `vpls` planned VPLs over `passes`: the brute-force default, or the tree gatherers'
+    /// weaker one ([`gather::tree_clamp`]). It reads only the plan, so every part of a
+    /// split render starts from the same bound.
+    pub(super) fn auto_clamp(&self, vpls: u64, passes: u32) -> f32 {
+        match self.gather {
+            GatherMethod::Brute => gather::DEFAULT_CLAMP,
+            GatherMethod::Lightcuts | GatherMethod::Stochastic => gather::tree_clamp(vpls, passes),
+        }
     }
 
     /// The relative error of `compare.pixels_over_threshold`: `--compare-threshold`, else

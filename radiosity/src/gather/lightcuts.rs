@@ -51,6 +51,33 @@ use std::time::Instant;
 /// Default number of samples (cut size) of a stochastic lightcut per shading point.
 pub const DEFAULT_STOCHASTIC_SAMPLES: usize = 64;
 
+/// VPLs of a pass per unit (of `1/D²`) of the tree gatherers' default clamp ([`tree_clamp`]).
+pub const TREE_CLAMP_VPLS: f64 = 24.0;
+
+/// The tree gatherers' default geometry-term clamp, in units of `1/D²`, for `vpls` VPLs over
+/// `passes` passes: one unit per [`TREE_CLAMP_VPLS`] VPLs of a pass, and never below the
+/// brute-force [`super::DEFAULT_CLAMP`].
+///
+/// Each VPL of a pass carries about `1/n` of the pass's light (`n` VPLs per pass), so the
+/// brightest splotch one VPL can leave under a clamp `c` scales as `c/n`: holding `c/n` fixed
+/// keeps the splotches as faint while the clamp, and the compensation that adds back what it
+/// removes, shrink as the VPLs grow. That matters for a tree gather, which is for 10⁵–10⁶ VPLs
+/// and few passes: the brute-force default, chosen for about 10⁴ VPLs and 64 passes, removes
+/// about 9 % of the light, and 4 compensation rays per pixel carry it back with more noise
+/// than the cut has error. The constant is measured (the README's lightcuts section): at
+/// 2,400, 24,000 and 240,000 VPLs per pass it is within the best of the bounds tried.
+///
+/// ```
+/// use radiosity::gather::{DEFAULT_CLAMP, tree_clamp};
+/// assert_eq!(tree_clamp(96_000, 4), 1000.0);
+/// assert_eq!(tree_clamp(500, 64), DEFAULT_CLAMP);
+/// assert_eq!(tree_clamp(1_000, 0), DEFAULT_CLAMP.max(1_000.0 / 24.0));
+/// ```
+pub fn tree_clamp(vpls: u64, passes: u32) -> f32 {
+    let per_pass = vpls as f64 / f64::from(passes.max(1));
+    (per_pass / TREE_CLAMP_VPLS).max(f64::from(super::DEFAULT_CLAMP)) as f32
+}
+
 /// Which cut a [`TreeGather`] takes.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum TreeMethod {

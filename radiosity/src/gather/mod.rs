@@ -67,7 +67,9 @@ pub use accumulation::{Accumulation, PartSettings};
 pub use general::{GeneralGather, ShadeOptions};
 pub(crate) use interleave::InterleaveGeometry;
 pub use lambertian::LambertianGather;
-pub use lightcuts::{DEFAULT_STOCHASTIC_SAMPLES, TreeGather, TreeMethod, TreeStats};
+pub use lightcuts::{
+    DEFAULT_STOCHASTIC_SAMPLES, TREE_CLAMP_VPLS, TreeGather, TreeMethod, TreeStats, tree_clamp,
+};
 pub(crate) use offsets::pass_offsets;
 pub use passes::{PassSlicing, pass_of};
 pub(crate) use settings::validate;

@@ -81,6 +81,16 @@ pub struct Cluster {
     pub representative_intensity: Vec3,
 }
 
+/// A node as the cut kernels bound it ([`LightTree::view`]).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct NodeView {
+    pub bounds: Aabb,
+    pub cone: Cone,
+    pub intensity: Vec3,
+    /// The representative's leaf (tree order), not its light index.
+    pub rep_leaf: u32,
+}
+
 #[derive(Clone, Copy, Debug, Default)]
 #[repr(C)]
 struct Node {
@@ -245,15 +255,16 @@ impl LightTree {
         self.leaves[leaf as usize].id
     }
 
-    /// The cluster data of a node; for a leaf: its point, a cone of the leaf normal's
-    /// quantisation angle, and its own light as representative.
+    /// What a cut reads of node `r` to bound it: the box, cone and intensity, and the leaf
+    /// of its representative, which is read only when the representative is evaluated (a
+    /// random access into the leaves that a child sharing its parent's representative
+    /// never needs).
     #[inline]
-    pub fn cluster(&self, r: NodeRef) -> Cluster {
+    pub(crate) fn view(&self, r: NodeRef) -> NodeView {
         match r {
             NodeRef::Node(i) => {
                 let n = &self.nodes[i as usize];
-                let rep = &self.leaves[n.rep as usize];
-                Cluster {
+                NodeView {
                     bounds: Aabb {
                         min: n.min,
                         max: n.max,
@@ -263,23 +274,49 @@ impl LightTree {
                         angle: n.angle,
                     },
                     intensity: n.intensity,
-                    representative: rep.id,
-                    representative_intensity: rep.intensity,
+                    rep_leaf: n.rep,
                 }
             }
             NodeRef::Leaf(i) => {
                 let l = &self.leaves[i as usize];
-                Cluster {
+                NodeView {
                     bounds: Aabb::point(l.position),
                     cone: Cone {
                         axis: oct_decode(l.normal),
                         angle: self.leaf_angle,
                     },
                     intensity: l.intensity,
-                    representative: l.id,
-                    representative_intensity: l.intensity,
+                    rep_leaf: i,
                 }
             }
+        }
+    }
+
+    /// The intensity bound of leaf `leaf`.
+    #[inline]
+    pub(crate) fn leaf_intensity(&self, leaf: u32) -> Vec3 {
+        self.leaves[leaf as usize].intensity
+    }
+
+    /// The light index and intensity bound of leaf `leaf`.
+    #[inline]
+    pub(crate) fn leaf_representative(&self, leaf: u32) -> (u32, Vec3) {
+        let l = &self.leaves[leaf as usize];
+        (l.id, l.intensity)
+    }
+
+    /// The cluster data of a node; for a leaf: its point, a cone of the leaf normal's
+    /// quantisation angle, and its own light as representative.
+    #[inline]
+    pub fn cluster(&self, r: NodeRef) -> Cluster {
+        let v = self.view(r);
+        let (representative, representative_intensity) = self.leaf_representative(v.rep_leaf);
+        Cluster {
+            bounds: v.bounds,
+            cone: v.cone,
+            intensity: v.intensity,
+            representative,
+            representative_intensity,
         }
     }
 

@@ -10,8 +10,8 @@
 //! evaluation (one shadow ray), not two.
 
 use crate::error::{Error, Result};
-use crate::lighttree::bounds::cluster_bound;
-use crate::lighttree::build::{Cluster, LightTree, NodeRef};
+use crate::lighttree::bounds::{ReceiverBounds, cluster_bound};
+use crate::lighttree::build::{LightTree, NodeRef, NodeView};
 use crate::lighttree::light::{Contribution, Receiver};
 use glam::{DVec3, Vec3};
 use std::cmp::Ordering;
@@ -96,8 +96,9 @@ pub(crate) struct Entry {
     /// Channel mean of the error bound (the heap's key).
     pub key: f32,
     pub node: NodeRef,
-    /// The representative's light index and its unscaled contribution.
+    /// The representative's leaf, its intensity bound and its unscaled contribution.
     pub rep: u32,
+    pub rep_intensity: Vec3,
     pub rep_value: Contribution,
     /// The cluster's estimate.
     pub estimate: Contribution,
@@ -137,9 +138,8 @@ impl CutScratch {
 /// `intensity / representative_intensity` (Walter et al.'s `M_j G_j V_j Σ I_i`); a channel the
 /// representative lacks estimates 0 (its error stays within the bound).
 #[inline]
-pub(crate) fn scaled(c: &Cluster, rep_value: Contribution) -> Contribution {
+pub(crate) fn scaled(i: Vec3, r: Vec3, rep_value: Contribution) -> Contribution {
     let ratio = |i: f32, r: f32| if r > 0.0 { i / r } else { 0.0 };
-    let (i, r) = (c.intensity, c.representative_intensity);
     rep_value * Vec3::new(ratio(i.x, r.x), ratio(i.y, r.y), ratio(i.z, r.z))
 }
 
@@ -205,6 +205,7 @@ impl LightTree {
         let Some(root) = self.root() else {
             return CutResult::default();
         };
+        let rb = ReceiverBounds::new(rx);
         let mut rays = 0u32;
         // Sums of the finished part of the cut (leaves and clusters bounded by zero) and of
         // the running estimate, in f64.
@@ -212,38 +213,46 @@ impl LightTree {
         let mut total = (DVec3::ZERO, DVec3::ZERO);
         let mut finished = 0usize;
         let mut visit = |node: NodeRef,
-                         parent: Option<(u32, Contribution)>,
+                         parent: Option<(u32, Vec3, Contribution)>,
                          heap: &mut BinaryHeap<Entry>,
                          total: &mut (DVec3, DVec3),
                          done: &mut (DVec3, DVec3),
                          finished: &mut usize| {
-            let c = self.cluster(node);
-            let bound = self.node_bound(node, rx, clamp);
-            if c.intensity == Vec3::ZERO
-                || (bound == Vec3::ZERO && matches!(node, NodeRef::Node(_)))
-            {
-                return; // nothing below can contribute: no evaluation, not counted in the cut
-            }
-            let rep_value = match parent {
-                Some((rep, v)) if rep == c.representative => v,
-                _ => {
-                    rays += 1;
-                    eval(c.representative)
+            // A leaf is evaluated exactly: it needs no bound, so neither its cone nor its box.
+            let (leaf, bound, intensity, rep_leaf) = match node {
+                NodeRef::Leaf(i) => (true, Vec3::ZERO, self.leaf_intensity(i), i),
+                NodeRef::Node(_) => {
+                    let v: NodeView = self.view(node);
+                    let b = rb.cluster_bound(&v.bounds, &v.cone, v.intensity, clamp);
+                    (false, b, v.intensity, v.rep_leaf)
                 }
             };
-            let estimate = match node {
-                NodeRef::Leaf(_) => rep_value,
-                NodeRef::Node(_) => scaled(&c, rep_value),
+            if intensity == Vec3::ZERO || (bound == Vec3::ZERO && !leaf) {
+                return; // nothing below can contribute: no evaluation, not counted in the cut
+            }
+            let (rep_intensity, rep_value) = match parent {
+                Some((rep, ri, value)) if rep == rep_leaf => (ri, value),
+                _ => {
+                    let (light, ri) = self.leaf_representative(rep_leaf);
+                    rays += 1;
+                    (ri, eval(light))
+                }
+            };
+            let estimate = if leaf {
+                rep_value
+            } else {
+                scaled(intensity, rep_intensity, rep_value)
             };
             add(total, estimate, 1.0);
-            if let NodeRef::Leaf(_) = node {
+            if leaf {
                 add(done, estimate, 1.0);
                 *finished += 1;
             } else {
                 heap.push(Entry {
                     key: mean3(bound),
                     node,
-                    rep: c.representative,
+                    rep: rep_leaf,
+                    rep_intensity,
                     rep_value,
                     estimate,
                 });
@@ -258,7 +267,7 @@ impl LightTree {
             let Some(top) = heap.pop() else { break };
             add(&mut total, top.estimate, -1.0);
             if let Some((a, b)) = self.children(top.node) {
-                let parent = Some((top.rep, top.rep_value));
+                let parent = Some((top.rep, top.rep_intensity, top.rep_value));
                 visit(a, parent, heap, &mut total, &mut done, &mut finished);
                 visit(b, parent, heap, &mut total, &mut done, &mut finished);
             }

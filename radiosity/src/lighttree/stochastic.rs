@@ -6,7 +6,7 @@
 //! is unbiased for the sum over all lights; its variance falls as the cut grows, and the cut
 //! size is the number of samples (shadow rays) per receiver.
 
-use crate::lighttree::bounds::importance;
+use crate::lighttree::bounds::{ReceiverBounds, importance};
 use crate::lighttree::build::{LightTree, NodeRef};
 use crate::lighttree::cut::{CutResult, CutScratch, CutStats, Entry, mean3};
 use crate::lighttree::light::{Contribution, Receiver};
@@ -30,6 +30,12 @@ impl LightTree {
         importance(rx, &c.bounds, &c.cone, c.intensity, clamp)
     }
 
+    #[inline]
+    fn view_importance(&self, r: NodeRef, rb: &ReceiverBounds, clamp: f32) -> f64 {
+        let v = self.view(r);
+        rb.importance(&v.bounds, &v.cone, v.intensity, clamp)
+    }
+
     /// Draws one light below `r` by importance: its light index and probability, or `None`
     /// when nothing below can contribute at `rx`.
     pub fn sample_light<R: Rng + ?Sized>(
@@ -39,11 +45,21 @@ impl LightTree {
         clamp: f32,
         rng: &mut R,
     ) -> Option<(u32, f64)> {
+        self.sample_with(r, &ReceiverBounds::new(rx), clamp, rng)
+    }
+
+    fn sample_with<R: Rng + ?Sized>(
+        &self,
+        r: NodeRef,
+        rb: &ReceiverBounds,
+        clamp: f32,
+        rng: &mut R,
+    ) -> Option<(u32, f64)> {
         let mut node = r;
         let mut p = 1.0f64;
         while let Some((a, b)) = self.children(node) {
-            let ia = self.node_importance(a, rx, clamp);
-            let ib = self.node_importance(b, rx, clamp);
+            let ia = self.view_importance(a, rb, clamp);
+            let ib = self.view_importance(b, rb, clamp);
             let sum = ia + ib;
             if sum.is_nan() || sum <= 0.0 {
                 return None;
@@ -105,6 +121,7 @@ impl LightTree {
             return CutResult::default();
         };
         let samples = samples.max(1);
+        let rb = ReceiverBounds::new(rx);
         // Leaves are evaluated exactly as they enter the cut; clusters bounded by zero are
         // dropped (nothing below them contributes, and they need no sample).
         let mut acc = (DVec3::ZERO, DVec3::ZERO);
@@ -113,7 +130,7 @@ impl LightTree {
         let mut pending = [Some(root), None];
         loop {
             for node in pending.iter_mut().filter_map(Option::take) {
-                match self.entering(node, rx, clamp) {
+                match self.entering(node, &rb, clamp) {
                     Entering::Zero => {}
                     Entering::Leaf(light) => {
                         rays += 1;
@@ -137,7 +154,7 @@ impl LightTree {
         }
         let cut_size = (heap.len() + leaves) as u32;
         for e in heap.drain() {
-            if let Some((light, p)) = self.sample_light(e.node, rx, clamp, rng) {
+            if let Some((light, p)) = self.sample_with(e.node, &rb, clamp, rng) {
                 rays += 1;
                 let c = eval(light);
                 acc.0 += c.value.as_dvec3() / p;
@@ -158,22 +175,24 @@ impl LightTree {
     }
 
     /// How a node enters a stochastic cut.
-    fn entering(&self, node: NodeRef, rx: &Receiver, clamp: f32) -> Entering {
-        let c = self.cluster(node);
-        if c.intensity == Vec3::ZERO {
-            return Entering::Zero;
-        }
+    fn entering(&self, node: NodeRef, rb: &ReceiverBounds, clamp: f32) -> Entering {
         match node {
-            NodeRef::Leaf(_) => Entering::Leaf(c.representative),
+            NodeRef::Leaf(i) if self.leaf_intensity(i) == Vec3::ZERO => Entering::Zero,
+            NodeRef::Leaf(i) => Entering::Leaf(self.leaf_light(i)),
             NodeRef::Node(_) => {
-                let bound = self.node_bound(node, rx, clamp);
+                let v = self.view(node);
+                if v.intensity == Vec3::ZERO {
+                    return Entering::Zero;
+                }
+                let bound = rb.cluster_bound(&v.bounds, &v.cone, v.intensity, clamp);
                 if bound == Vec3::ZERO {
                     Entering::Zero
                 } else {
                     Entering::Cluster(Entry {
                         key: mean3(bound),
                         node,
-                        rep: c.representative,
+                        rep: v.rep_leaf,
+                        rep_intensity: Vec3::ZERO,
                         rep_value: Contribution::ZERO,
                         estimate: Contribution::ZERO,
                     })

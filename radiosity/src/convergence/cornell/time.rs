@@ -46,8 +46,8 @@ pub struct TimeStudy {
     /// first timed render.
     pub gpu_paths: Vec<u32>,
     /// Light-path counts of Instant Radiosity with the light-tree gatherers (series
-    /// `ir-lightcuts` and `ir-stochastic`, at their default error threshold and cut size;
-    /// empty: none). They are meant for many VPLs, so their counts may reach past `paths`.
+    /// `ir-lightcuts` and `ir-stochastic`, at their default error threshold, cut size and
+    /// clamp, [`crate::gather::tree_clamp`]; empty: none). They are meant for many VPLs, so their counts may reach past `paths`.
     pub tree_paths: Vec<u32>,
     /// Light-path counts of Instant Radiosity with the VPLs sampled where the camera looks
     /// (series `ir-bidirectional`: the selection from 8× the walk's candidates, and
@@ -272,9 +272,11 @@ impl TimeStudy {
                 return Ok(("ir-gpu", n, acc.image(), t.elapsed().as_secs_f64()));
             }
             Job::Tree(series, method, paths) => {
-                let cfg = self.config(paths);
+                let mut cfg = self.config(paths);
+                let planned = crate::WalkPlan::new(scene, &cfg.walk)?.max_vpls();
+                cfg.gather.clamp = Some(crate::gather::tree_clamp(planned, cfg.gather.passes));
                 let mut gatherer = TreeGather::new(method);
-                // The defaults, less what a tree gather does not take (interleaving).
+                // The tree gatherers' defaults (their clamp; no interleaving).
                 let fitted = crate::gather::fit(&gatherer, scene, &cfg.gather)?;
                 let t = Instant::now();
                 let vpls = crate::walk(scene, &cfg)?;
