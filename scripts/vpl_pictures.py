@@ -126,7 +126,9 @@ def curves(study):
     rows = list(csv.DictReader(open(study)))
     err = [k for k in rows[0] if k.endswith('relative_rmse')][0]
     out = {}
-    for m in [m for m in METHODS if any(r['method'] == m for r in rows)]:
+    # The known methods in their order, then any others (such as bidirectional-k8-g16) as they come.
+    named = [m for m in METHODS if any(r['method'] == m for r in rows)]
+    for m in named + [m for m in dict.fromkeys(r['method'] for r in rows) if m not in named]:
         rs = [r for r in rows if r['method'] == m]
         paths = sorted({int(r['paths']) for r in rs})
         t = [np.mean([float(r['time_s']) for r in rs if int(r['paths']) == n]) for n in paths]
@@ -155,9 +157,12 @@ def ratios(study):
 
 def error_time(out, title, ylabel, study):
     fig, ax = plt.subplots(figsize=(5.5, 4))
+    # Methods without a colour of their own take the ones the four named methods leave.
+    spare = iter(['tab:purple', 'tab:brown', 'tab:pink', 'tab:gray', 'tab:olive', 'tab:cyan'])
     for m, (paths, t, e, rs) in curves(study).items():
-        ax.loglog(t, e, 'o-', color=COLOURS[m], label=m)
-        ax.scatter([r[0] for r in rs], [r[1] for r in rs], color=COLOURS[m], s=8, alpha=0.4)
+        colour = COLOURS.get(m) or next(spare, 'black')
+        ax.loglog(t, e, 'o-', color=colour, label=m)
+        ax.scatter([r[0] for r in rs], [r[1] for r in rs], color=colour, s=8, alpha=0.4)
         for n, x, y in zip(paths, t, e):
             ax.annotate(f'{n}', (x, y), textcoords='offset points', xytext=(4, 4), fontsize=6)
     # Plain tick labels on both log axes (matplotlib's minor labels overlap on short ranges).

@@ -607,6 +607,28 @@ fn bidirectional_vpl_sampling_records_its_selection_and_refuses_bad_parameters()
     );
     assert_eq!(draws, candidates / 4, "{v}");
     assert_eq!(rec["vpl_count"], v["kept"], "{v}");
+    // The defaults `--help` states: 16 candidates per VPL on an 8 × 8 grid, a uniform share of
+    // 0.2 (Metropolis keeps its own 16 × 16 grid).
+    let rec = two_rooms_vpl_sampling(
+        "bidirectional-defaults",
+        &["--vpl-sampling", "bidirectional"],
+        true,
+    );
+    let v = &rec["vpl_sampling"];
+    assert_eq!(v["candidates_per_vpl"], 16, "{v}");
+    assert_eq!(v["camera_grid"], 8, "{v}");
+    assert_eq!(v["uniform_share"], 0.2, "{v}");
+    let (candidates, draws) = (
+        v["candidates"].as_u64().unwrap(),
+        v["draws"].as_u64().unwrap(),
+    );
+    assert_eq!(draws, candidates / 16, "{v}");
+    let rec = two_rooms_vpl_sampling(
+        "metropolis-defaults",
+        &["--vpl-sampling", "metropolis"],
+        true,
+    );
+    assert_eq!(rec["vpl_sampling"]["camera_grid"], 16, "{rec}");
     for bad in [
         &["--vpl-sampling", "bidirectional", "--candidates", "0"][..],
         &["--vpl-sampling", "bidirectional", "--uniform-share", "0"],

@@ -79,7 +79,7 @@ pub struct VplSamplingArgs {
     /// kept where the camera looks) or metropolis (light paths sampled where the camera looks).
     #[arg(long, value_enum, default_value = "standard")]
     pub vpl_sampling: VplSamplingMethod,
-    /// Bidirectional: candidates per kept VPL, in 1..=64 [default: 8].
+    /// Bidirectional: candidates per kept VPL, in 1..=64 [default: 16].
     #[arg(long, value_name = "K")]
     pub candidates: Option<u32>,
     /// Bidirectional: share of the draws made uniformly over the candidates, in (0, 1]
@@ -87,7 +87,7 @@ pub struct VplSamplingArgs {
     #[arg(long, value_name = "F")]
     pub uniform_share: Option<f64>,
     /// Bidirectional and metropolis: side of the jittered grid of camera rays the importance is measured
-    /// on, in 1..=256 [default: 16].
+    /// on, in 1..=256 [default: 8 for bidirectional, 16 for metropolis and --reverse-vpls].
     #[arg(long, value_name = "N")]
     pub camera_grid: Option<u32>,
     /// Metropolis: steps of the chain (each stores at most one light path), in
