@@ -50,9 +50,10 @@ pub struct TimeStudy {
     /// empty: none). They are meant for many VPLs, so their counts may reach past `paths`.
     pub tree_paths: Vec<u32>,
     /// Light-path counts of Instant Radiosity with the VPLs sampled where the camera looks
-    /// (series `ir-bidirectional`: the selection from 8× the walk's candidates, and
-    /// `ir-metropolis`: a Metropolis chain of as many steps as paths; each at its default
-    /// parameters, gathered as the `ir-cpu` series is; empty: none).
+    /// (series `ir-bidirectional`: the selection from `K`× the walk's candidates, `K` the
+    /// selection's default, and `ir-metropolis`: a Metropolis chain of as many steps as
+    /// paths; each at its default parameters, gathered as the `ir-cpu` series is; empty:
+    /// none).
     pub sampling_paths: Vec<u32>,
 }
 
