@@ -127,8 +127,8 @@ pub struct RenderArgs {
     #[arg(long)]
     pub absorption: Option<f32>,
     /// Geometry-term bound in units of 1/D² (D: scene diagonal), `auto` (10, or one per 24
-    /// VPLs of a pass with a tree --gather, raised where a pilot estimates it would remove over 10% of the VPL light), or
-    /// `none` [default: auto].
+    /// VPLs of a pass with a tree --gather, raised where a pilot estimates it would remove
+    /// over 10% of the VPL light), or `none` [default: auto].
     #[arg(long)]
     pub clamp: Option<String>,
     /// Sub-pixel pattern: hammersley (whole-image shift per pass), stratified (per pixel), none [default: hammersley].

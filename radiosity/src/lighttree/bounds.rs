@@ -306,17 +306,24 @@ impl ReceiverBounds {
         (f, cos_x)
     }
 
+    /// The material bound and both cosine bounds towards the box, or `None` where one of
+    /// them rules out any light: what the cluster bound and the importance share.
+    #[inline]
+    fn factors(&self, bx: &Aabb, cone: &Cone) -> Option<(Vec3, f32, f32)> {
+        let (f, cos_x) = self.material(bx);
+        if cos_x <= 0.0 || f == Vec3::ZERO {
+            return None;
+        }
+        let cos_y = cone_cos_bound(cone, bx, self.position);
+        (cos_y > 0.0).then_some((f, cos_x, cos_y))
+    }
+
     /// [`cluster_bound`] at this receiver.
     #[inline]
     pub fn cluster_bound(&self, bx: &Aabb, cone: &Cone, intensity: Vec3, clamp: f32) -> Vec3 {
-        let (f, cos_x) = self.material(bx);
-        if cos_x <= 0.0 || f == Vec3::ZERO {
+        let Some((f, cos_x, cos_y)) = self.factors(bx, cone) else {
             return Vec3::ZERO;
-        }
-        let cos_y = cone_cos_bound(cone, bx, self.position);
-        if cos_y <= 0.0 {
-            return Vec3::ZERO;
-        }
+        };
         let d2 = bx.distance_squared(self.position);
         let g = if d2 > 0.0 {
             (cos_x * cos_y / d2).min(clamp)
@@ -329,14 +336,9 @@ impl ReceiverBounds {
     /// [`importance`] at this receiver.
     #[inline]
     pub fn importance(&self, bx: &Aabb, cone: &Cone, intensity: Vec3, clamp: f32) -> f64 {
-        let (f, cos_x) = self.material(bx);
-        if cos_x <= 0.0 || f == Vec3::ZERO {
+        let Some((f, cos_x, cos_y)) = self.factors(bx, cone) else {
             return 0.0;
-        }
-        let cos_y = cone_cos_bound(cone, bx, self.position);
-        if cos_y <= 0.0 {
-            return 0.0;
-        }
+        };
         let d2 = f64::from(bx.centre().distance_squared(self.position))
             .max(f64::from(bx.half_diagonal_squared()))
             .max(1e-30);

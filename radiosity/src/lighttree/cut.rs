@@ -160,8 +160,8 @@ impl LightTree {
         match r {
             NodeRef::Leaf(_) => Vec3::ZERO,
             NodeRef::Node(_) => {
-                let c = self.cluster(r);
-                cluster_bound(rx, &c.bounds, &c.cone, c.intensity, clamp)
+                let v = self.view(r);
+                cluster_bound(rx, &v.bounds, &v.cone, v.intensity, clamp)
             }
         }
     }

@@ -6,7 +6,7 @@
 //! is unbiased for the sum over all lights; its variance falls as the cut grows, and the cut
 //! size is the number of samples (shadow rays) per receiver.
 
-use crate::lighttree::bounds::{ReceiverBounds, importance};
+use crate::lighttree::bounds::ReceiverBounds;
 use crate::lighttree::build::{LightTree, NodeRef};
 use crate::lighttree::cut::{CutResult, CutScratch, CutStats, Entry, mean3};
 use crate::lighttree::light::{Contribution, Receiver};
@@ -24,10 +24,9 @@ pub fn sample_rng(key: u64) -> SampleRng {
 }
 
 impl LightTree {
-    /// Importance of node `r` at `rx` for the descent ([`importance`]).
+    /// Importance of node `r` at `rx` for the descent ([`crate::lighttree::bounds::importance`]).
     pub fn node_importance(&self, r: NodeRef, rx: &Receiver, clamp: f32) -> f64 {
-        let c = self.cluster(r);
-        importance(rx, &c.bounds, &c.cone, c.intensity, clamp)
+        self.view_importance(r, &ReceiverBounds::new(rx), clamp)
     }
 
     #[inline]

@@ -47,7 +47,8 @@ pub struct TimeStudy {
     pub gpu_paths: Vec<u32>,
     /// Light-path counts of Instant Radiosity with the light-tree gatherers (series
     /// `ir-lightcuts` and `ir-stochastic`, at their default error threshold, cut size and
-    /// clamp, [`crate::gather::tree_clamp`]; empty: none). They are meant for many VPLs, so their counts may reach past `paths`.
+    /// clamp, [`crate::gather::tree_clamp`]; empty: none). They are meant for many VPLs, so
+    /// their counts may reach past `paths`.
     pub tree_paths: Vec<u32>,
     /// Light-path counts of Instant Radiosity with the VPLs sampled where the camera looks
     /// (series `ir-bidirectional`: the selection from `K`× the walk's candidates, `K` the
@@ -274,8 +275,8 @@ impl TimeStudy {
             }
             Job::Tree(series, method, paths) => {
                 let mut cfg = self.config(paths);
-                let planned = crate::WalkPlan::new(scene, &cfg.walk)?.max_vpls();
-                cfg.gather.clamp = Some(crate::gather::tree_clamp(planned, cfg.gather.passes));
+                let n = nominal_vpls(scene, paths)?;
+                cfg.gather.clamp = Some(crate::gather::tree_clamp(n, cfg.gather.passes));
                 let mut gatherer = TreeGather::new(method);
                 // The tree gatherers' defaults (their clamp; no interleaving).
                 let fitted = crate::gather::fit(&gatherer, scene, &cfg.gather)?;
@@ -283,7 +284,6 @@ impl TimeStudy {
                 let vpls = crate::walk(scene, &cfg)?;
                 let acc =
                     crate::gather::run(&mut gatherer, scene, &vpls, &fitted.settings, &|_| {})?;
-                let n = nominal_vpls(scene, paths)?;
                 return Ok((series, n, acc.image(), t.elapsed().as_secs_f64()));
             }
             Job::Sampled(sampling, paths) => {
