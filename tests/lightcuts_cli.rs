@@ -41,6 +41,7 @@ fn bad_tree_options_are_one_clear_line() {
         (&["--gather", "lightcuts", "--backend", "gpu"], "CPU only"),
         (&["--gather", "stochastic", "--backend", "gpu"], "CPU only"),
         (&["--lightcut-error", "0.01"], "--gather lightcuts"),
+        (&["--tree-shading", "surfaces"], "--gather lightcuts"),
         (
             &["--gather", "lightcuts", "--scene", "cornell-mirror"],
             "mirror",
@@ -63,8 +64,12 @@ fn bad_tree_options_are_one_clear_line() {
 fn a_tree_render_records_its_cuts() {
     let dir = std::env::temp_dir().join(format!("ir-lightcuts-rec-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    for method in ["lightcuts", "stochastic"] {
-        let out = dir.join(format!("{method}.exr"));
+    for (method, shading) in [
+        ("lightcuts", "surfaces"),
+        ("stochastic", "surfaces"),
+        ("lightcuts", "passes"),
+    ] {
+        let out = dir.join(format!("{method}-{shading}.exr"));
         let o = ir(&[
             "render",
             "--width",
@@ -77,6 +82,8 @@ fn a_tree_render_records_its_cuts() {
             "2",
             "--gather",
             method,
+            "--tree-shading",
+            shading,
             "-q",
             "-o",
             out.to_str().unwrap(),
@@ -87,7 +94,7 @@ fn a_tree_render_records_its_cuts() {
         assert_eq!(rec["settings"]["gather_method"], method);
         assert_eq!(rec["settings"]["interleave"], 1);
         // `--clamp auto` starts a tree gather from its own bound, which follows the VPLs
-        // per pass (the pilot may only raise it).
+        // per pass, or all of them shading surfaces (the pilot may only raise it).
         let clamp = rec["settings"]["clamp"].as_f64().unwrap();
         let planned = radiosity::WalkPlan::new(
             &radiosity::cornell_box().unwrap(),
@@ -98,13 +105,17 @@ fn a_tree_render_records_its_cuts() {
         )
         .unwrap()
         .max_vpls();
-        let start = f64::from(radiosity::gather::tree_clamp(planned, 2));
+        let start = f64::from(match shading {
+            "passes" => radiosity::gather::tree_clamp(planned, 2),
+            _ => radiosity::gather::TreeShading::Surfaces.clamp(planned, 2),
+        });
         assert!(
-            start > 100.0 && clamp >= start,
+            start > f64::from(radiosity::gather::DEFAULT_CLAMP) && clamp >= start,
             "{method}: clamp {clamp}, {start}"
         );
         let t = &rec["lightcuts"];
         assert_eq!(t["method"], method);
+        assert_eq!(t["shading"], shading);
         assert!(t["mean_cut_size"].as_f64().unwrap() >= 1.0, "{t}");
         assert!(t["largest_cut_size"].as_u64().unwrap() >= 1, "{t}");
         assert!(t["tree_bytes"].as_u64().unwrap() > 0, "{t}");

@@ -136,6 +136,12 @@ pub struct CameraFrame {
 }
 
 impl CameraFrame {
+    /// The eye: the origin of every primary ray (a pinhole camera).
+    #[inline]
+    pub(crate) fn origin(&self) -> Vec3 {
+        self.origin
+    }
+
     /// The primary ray through the film point `(x, y)` (in pixels); its direction is not normalised.
     #[inline]
     pub fn ray(&self, x: f32, y: f32) -> Ray {

@@ -3,30 +3,14 @@
 //! lightcuts unbiased (the mean over independent seeds equals the brute-force image within
 //! its standard error).
 
+mod common;
+
+use common::tree_setup;
+
 use radiosity::gather::{self, GatherSettings, Gatherer, GeneralGather, TreeGather, TreeMethod};
 use radiosity::lighttree::CutSettings;
 use radiosity::metrics::{luminaire_mask, relative_rmse};
-use radiosity::{AntiAliasing, Image, RenderConfig, Scene, VplSet, WalkSettings};
-
-fn setup(name: &str, paths: u32, size: usize, passes: u32) -> (Scene, VplSet, GatherSettings) {
-    let scene = radiosity::cornell::cornell_variant(name).unwrap();
-    let cfg = RenderConfig {
-        walk: WalkSettings {
-            paths,
-            ..Default::default()
-        },
-        ..Default::default()
-    };
-    let vpls = radiosity::walk(&scene, &cfg).unwrap();
-    let s = GatherSettings {
-        width: size,
-        height: size,
-        passes,
-        interleave: 1,
-        ..GatherSettings::default()
-    };
-    (scene, vpls, s)
-}
+use radiosity::{AntiAliasing, Image, Scene, VplSet};
 
 fn render(g: &mut dyn Gatherer, scene: &Scene, vpls: &VplSet, s: &GatherSettings) -> (Image, u64) {
     let fitted = gather::fit(g, scene, s).unwrap();
@@ -41,7 +25,7 @@ fn lightcuts_match_brute_force_with_far_fewer_shadow_rays() {
     // directions (same keys, BRDF sampling) as the tree gatherer's, so only the VPL sums
     // differ. Both the Lambertian and the glossy box.
     for name in ["cornell", "cornell-glossy"] {
-        let (scene, vpls, s) = setup(name, 12_000, 24, 2);
+        let (scene, vpls, s) = tree_setup(name, 12_000, 24, 2);
         let (brute, brute_rays) = render(&mut GeneralGather::for_scene(&scene), &scene, &vpls, &s);
         // At the default ε = 2 % the cluster errors add up to 1.5 % RMSE here (measured:
         // 1.53 % Cornell, 1.48 % glossy, 32× and 21× fewer rays); ε = 0.5 % gives 0.48 % and
@@ -71,55 +55,25 @@ fn lightcuts_match_brute_force_with_far_fewer_shadow_rays() {
 fn stochastic_lightcuts_average_to_the_brute_force_image() {
     // Pixel centres and no compensation: the brute-force image then does not depend on the
     // seed, and the stochastic image's only randomness is its light sampling.
-    let (scene, vpls, mut s) = setup("cornell", 600, 12, 2);
+    let (scene, vpls, mut s) = tree_setup("cornell", 600, 12, 2);
     s.aa = AntiAliasing::None;
     s.compensate = false;
     let (brute, _) = render(&mut GeneralGather::for_scene(&scene), &scene, &vpls, &s);
-    let seeds = 24;
-    let n = brute.pixels.len();
-    let (mut sum, mut sq) = (vec![0.0f64; n], vec![0.0f64; n]);
-    for seed in 0..seeds {
+    common::assert_unbiased(&brute, |seed| {
         s.seed = 1000 + seed;
-        let mut g = TreeGather::new(TreeMethod::Stochastic { samples: 6 });
-        let (im, _) = render(&mut g, &scene, &vpls, &s);
-        for (i, p) in im.pixels.iter().enumerate() {
-            let v = f64::from(p.x + p.y + p.z) / 3.0;
-            sum[i] += v;
-            sq[i] += v * v;
-        }
-    }
-    let k = seeds as f64;
-    let (mut z2, mut count, mut dev, mut var) = (0.0, 0usize, 0.0, 0.0);
-    for i in 0..n {
-        let b = brute.pixels[i];
-        let b = f64::from(b.x + b.y + b.z) / 3.0;
-        let mean = sum[i] / k;
-        let se2 = ((sq[i] / k - mean * mean).max(0.0) * k / (k - 1.0)) / k;
-        if se2 <= 1e-14 * b.abs().max(1e-30) {
-            // A pixel the cut evaluates exactly (every light a leaf of the cut, or none).
-            assert!(
-                (mean - b).abs() <= 1e-4 * b.abs() + 1e-9,
-                "pixel {i}: {mean} vs {b}"
-            );
-            continue;
-        }
-        z2 += (mean - b) * (mean - b) / se2;
-        dev += mean - b;
-        var += se2;
-        count += 1;
-    }
-    let mean_z2 = z2 / count as f64;
-    let total_z = dev / var.sqrt();
-    eprintln!("{count} noisy pixels: mean z² {mean_z2:.3}, image-sum z {total_z:.2}");
-    assert!(count > n / 2, "only {count} of {n} pixels are noisy");
-    // Student t with 23 degrees of freedom: E[t²] = 23/21 ≈ 1.1.
-    assert!(mean_z2 < 1.5, "mean z² {mean_z2}");
-    assert!(total_z.abs() < 4.0, "image-sum z {total_z}");
+        render(
+            &mut TreeGather::new(TreeMethod::Stochastic { samples: 6 }),
+            &scene,
+            &vpls,
+            &s,
+        )
+        .0
+    });
 }
 
 #[test]
 fn tree_gatherers_refuse_interleave_and_mirrors_and_merge_parts() {
-    let (scene, vpls, s) = setup("cornell", 200, 8, 2);
+    let (scene, vpls, s) = tree_setup("cornell", 200, 8, 2);
     let g = TreeGather::new(TreeMethod::Stochastic { samples: 4 });
     let il = GatherSettings {
         interleave: 3,
@@ -153,7 +107,7 @@ fn per_pixel_cut_sizes_add_up_to_the_recorded_mean() {
     // The same cuts counted two ways: per pixel (sum over its passes / passes) and over the
     // whole gather (sum / cuts). A pass whose ray hits the black-BRDF luminaire takes no cut,
     // so the per-pixel mean is the recorded one times the share of passes that took a cut.
-    let (scene, vpls, s) = setup("cornell", 6_000, 24, 2);
+    let (scene, vpls, s) = tree_setup("cornell", 6_000, 24, 2);
     let mut lc = TreeGather::new(TreeMethod::Lightcut(CutSettings::default()));
     assert!(lc.pixel_cut_sizes().is_none());
     render(&mut lc, &scene, &vpls, &s);

@@ -3,7 +3,7 @@
 
 use super::Backend;
 use anyhow::{Result, bail};
-use radiosity::gather::{self, Gatherer, TreeGather, TreeMethod, TreeStats};
+use radiosity::gather::{self, Gatherer, TreeGather, TreeMethod, TreeShading, TreeStats};
 use radiosity::lighttree::{CutSettings, DEFAULT_ERROR, DEFAULT_MAX_CUT};
 use radiosity::{Accumulation, Scene};
 use serde::Serialize;
@@ -17,8 +17,8 @@ const DEFAULT_COMPARE_THRESHOLD: f64 = 0.02;
 pub enum GatherMethod {
     /// Every VPL of the pass slice, one shadow ray each.
     Brute,
-    /// Lightcuts (Walter et al. 2005): a cut through a light tree per pass slice, refined
-    /// until every cluster's error bound is below --lightcut-error of the estimate.
+    /// Lightcuts (Walter et al. 2005): a cut through a light tree, refined until every
+    /// cluster's error bound is below --lightcut-error of the estimate.
     Lightcuts,
     /// Stochastic lightcuts (Yuksel 2019): --max-cut clusters, one importance-sampled VPL
     /// each; unbiased for the brute-force sum.
@@ -39,8 +39,10 @@ impl GatherMethod {
 #[derive(clap::Args, Debug, Clone)]
 pub struct MethodArgs {
     /// Gather method: brute (every VPL), lightcuts or stochastic (light tree, CPU only; no
-    /// interleaving, no mirror scenes). The tree methods want few passes (e.g. --passes 4), and
-    /// their `--clamp auto` starts from one unit per 24 VPLs of a pass (at least 10).
+    /// interleaving, no mirror scenes). The tree methods shade a pixel's rays on one surface
+    /// with one cut (see --tree-shading; --passes 16 resolves the edges), and their `--clamp
+    /// auto` starts from one unit per 96 VPLs (per 24 VPLs of a pass with --tree-shading
+    /// passes; at least 10).
     #[arg(long, value_enum, default_value = "brute")]
     pub gather: GatherMethod,
     /// Lightcuts: relative error threshold of a cluster, strictly between 0 and 1 [default: 0.02].
@@ -60,9 +62,39 @@ pub struct MethodArgs {
     /// lightcuts, else 0.02].
     #[arg(long, value_name = "F", allow_negative_numbers = true)]
     pub compare_threshold: Option<f64>,
+    /// Lightcuts and stochastic: how a pixel's camera rays (one per pass) are shaded
+    /// [default: surfaces].
+    #[arg(long, value_enum)]
+    pub tree_shading: Option<ShadingArg>,
+}
+
+/// `--tree-shading`: [`TreeShading`] on the command line.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ShadingArg {
+    /// A tree per pass slice and a cut per pass and pixel: the brute-force sum, exactly.
+    Passes,
+    /// One tree over all VPLs; the rays of a pixel on one plane share a cut at their
+    /// centroid, weighted by their share (multisample anti-aliasing), so many passes cost
+    /// about one cut per pixel.
+    Surfaces,
+}
+
+impl ShadingArg {
+    fn shading(self) -> TreeShading {
+        match self {
+            ShadingArg::Passes => TreeShading::Passes,
+            ShadingArg::Surfaces => TreeShading::Surfaces,
+        }
+    }
 }
 
 impl MethodArgs {
+    /// How the tree gatherers shade a pixel's rays (`--tree-shading`).
+    pub(super) fn shading(&self) -> TreeShading {
+        self.tree_shading
+            .map_or(TreeShading::Surfaces, ShadingArg::shading)
+    }
+
     /// The memory pre-check of a `width × height` render of at most `total_vpls` VPLs with
     /// this gather method (the tree methods add their light trees).
     pub(super) fn check_memory(&self, width: usize, height: usize, total_vpls: u64) -> Result<()> {
@@ -102,12 +134,14 @@ impl MethodArgs {
 
     /// The bound `--clamp auto` starts from, before the pilot raises it, for a render of
     /// `vpls` planned VPLs over `passes`: the brute-force default, or the tree gatherers'
-    /// weaker one ([`gather::tree_clamp`]). It reads only the plan, so every part of a
+    /// weaker one ([`TreeShading::clamp`]). It reads only the plan, so every part of a
     /// split render starts from the same bound.
     pub(super) fn auto_clamp(&self, vpls: u64, passes: u32) -> f32 {
         match self.gather {
             GatherMethod::Brute => gather::DEFAULT_CLAMP,
-            GatherMethod::Lightcuts | GatherMethod::Stochastic => gather::tree_clamp(vpls, passes),
+            GatherMethod::Lightcuts | GatherMethod::Stochastic => {
+                self.shading().clamp(vpls, passes)
+            }
         }
     }
 
@@ -147,6 +181,9 @@ impl MethodArgs {
             if self.lightcut_error.is_some() || self.max_cut.is_some() {
                 bail!("--lightcut-error and --max-cut need --gather lightcuts or stochastic");
             }
+            if self.tree_shading.is_some() {
+                bail!("--tree-shading needs --gather lightcuts or stochastic");
+            }
             return backend.gatherer(scene, shadow_face);
         }
         if backend == Backend::Gpu {
@@ -164,7 +201,7 @@ impl MethodArgs {
                 self.max_cut.unwrap_or(DEFAULT_MAX_CUT),
             )?),
         };
-        Ok(Box::new(TreeGather::new(method)))
+        Ok(Box::new(TreeGather::with_shading(method, self.shading())))
     }
 }
 
@@ -172,6 +209,8 @@ impl MethodArgs {
 #[derive(Serialize)]
 pub(super) struct TreeRecord {
     pub(super) method: &'static str,
+    /// `passes` or `surfaces` (`--tree-shading`).
+    pub(super) shading: &'static str,
     pub(super) lightcut_error: Option<f32>,
     pub(super) max_cut: usize,
     pub(super) cuts: u64,
@@ -196,6 +235,7 @@ impl TreeRecord {
         let stochastic = a.gather == GatherMethod::Stochastic;
         Self {
             method: a.gather.name(),
+            shading: a.shading().name(),
             lightcut_error: (!stochastic).then(|| a.lightcut_error.unwrap_or(DEFAULT_ERROR)),
             max_cut: a.max_cut.unwrap_or(if stochastic {
                 gather::DEFAULT_STOCHASTIC_SAMPLES

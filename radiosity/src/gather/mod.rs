@@ -62,13 +62,15 @@ pub(crate) mod offsets;
 pub mod passes;
 pub(crate) mod point;
 pub mod settings;
+mod surfaces;
 
 pub use accumulation::{Accumulation, PartSettings};
 pub use general::{GeneralGather, ShadeOptions};
 pub(crate) use interleave::InterleaveGeometry;
 pub use lambertian::LambertianGather;
 pub use lightcuts::{
-    DEFAULT_STOCHASTIC_SAMPLES, TREE_CLAMP_VPLS, TreeGather, TreeMethod, TreeStats, tree_clamp,
+    DEFAULT_STOCHASTIC_SAMPLES, SURFACE_CLAMP_VPLS, TREE_CLAMP_VPLS, TreeGather, TreeMethod,
+    TreeShading, TreeStats, tree_clamp,
 };
 pub(crate) use offsets::pass_offsets;
 pub use passes::{PassSlicing, pass_of};

@@ -124,3 +124,83 @@ pub fn mean_over_seeds(seeds: u64, value: impl FnMut(u64) -> f64) -> (f64, f64) 
     let v: Vec<f64> = (0..seeds).map(value).collect();
     mean_se(&v)
 }
+
+/// How the mean of `seeds` renders agrees with an image they are unbiased for: per pixel
+/// (channel mean), `render(seed)` is accumulated and the mean's squared z-score against
+/// `exact` taken with the standard error of the seeds; a pixel without spread (evaluated
+/// exactly) must equal `exact`. Returns the noisy pixels, their mean z² (Student t with
+/// `seeds − 1` degrees of freedom: about `(s − 1)/(s − 3)`) and the z of the image's sum.
+fn seed_agreement(
+    exact: &Image,
+    seeds: u64,
+    mut render: impl FnMut(u64) -> Image,
+) -> (usize, f64, f64) {
+    let n = exact.pixels.len();
+    let (mut sum, mut sq) = (vec![0.0f64; n], vec![0.0f64; n]);
+    for seed in 0..seeds {
+        for (i, p) in render(seed).pixels.iter().enumerate() {
+            let v = f64::from(p.x + p.y + p.z) / 3.0;
+            sum[i] += v;
+            sq[i] += v * v;
+        }
+    }
+    let k = seeds as f64;
+    let (mut z2, mut count, mut dev, mut var) = (0.0, 0usize, 0.0, 0.0);
+    for i in 0..n {
+        let b = exact.pixels[i];
+        let b = f64::from(b.x + b.y + b.z) / 3.0;
+        let mean = sum[i] / k;
+        let se2 = ((sq[i] / k - mean * mean).max(0.0) * k / (k - 1.0)) / k;
+        if se2 <= 1e-14 * b.abs().max(1e-30) {
+            assert!(
+                (mean - b).abs() <= 1e-4 * b.abs() + 1e-9,
+                "pixel {i}: {mean} vs {b}"
+            );
+            continue;
+        }
+        z2 += (mean - b) * (mean - b) / se2;
+        dev += mean - b;
+        var += se2;
+        count += 1;
+    }
+    (count, z2 / count as f64, dev / var.sqrt())
+}
+
+/// Asserts that `render(seed)` over 24 seeds averages to `exact` ([`seed_agreement`]): over
+/// half the pixels noisy, their mean z² below 1.5 (t₂₃: 23/21 ≈ 1.1) and the image-sum z
+/// within ±4.
+pub fn assert_unbiased(exact: &Image, render: impl FnMut(u64) -> Image) {
+    let (count, mean_z2, total_z) = seed_agreement(exact, 24, render);
+    let n = exact.pixels.len();
+    eprintln!("{count} noisy pixels: mean z² {mean_z2:.3}, image-sum z {total_z:.2}");
+    assert!(count > n / 2, "only {count} of {n} pixels are noisy");
+    assert!(mean_z2 < 1.5, "mean z² {mean_z2}");
+    assert!(total_z.abs() < 4.0, "image-sum z {total_z}");
+}
+
+/// A built-in Cornell variant, its walk of `paths` light paths (default settings) and
+/// square gather settings without interleaving: what the tree gatherers are compared on.
+pub fn tree_setup(
+    name: &str,
+    paths: u32,
+    size: usize,
+    passes: u32,
+) -> (Scene, radiosity::VplSet, radiosity::gather::GatherSettings) {
+    let scene = radiosity::cornell::cornell_variant(name).unwrap();
+    let cfg = radiosity::RenderConfig {
+        walk: radiosity::WalkSettings {
+            paths,
+            ..Default::default()
+        },
+        ..Default::default()
+    };
+    let vpls = radiosity::walk(&scene, &cfg).unwrap();
+    let s = radiosity::gather::GatherSettings {
+        width: size,
+        height: size,
+        passes,
+        interleave: 1,
+        ..Default::default()
+    };
+    (scene, vpls, s)
+}

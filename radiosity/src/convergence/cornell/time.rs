@@ -8,7 +8,7 @@ use super::{errors, mean_radiance, nominal_vpls};
 use crate::convergence::Row;
 use crate::convergence::shard::{PartRows, Shard, UnitRows};
 use crate::error::{Error, Result};
-use crate::gather::{TreeGather, TreeMethod};
+use crate::gather::{TreeGather, TreeMethod, TreeShading};
 use crate::gpu_compensated::GpuCompensatedGather;
 use crate::gpu_gather::GpuGather;
 use crate::image::Image;
@@ -46,8 +46,9 @@ pub struct TimeStudy {
     /// first timed render.
     pub gpu_paths: Vec<u32>,
     /// Light-path counts of Instant Radiosity with the light-tree gatherers (series
-    /// `ir-lightcuts` and `ir-stochastic`, at their default error threshold, cut size and
-    /// clamp, [`crate::gather::tree_clamp`]; empty: none). They are meant for many VPLs, so
+    /// `ir-lightcuts` and `ir-stochastic`, shading surfaces over 16 passes, at their default
+    /// error threshold, cut size and clamp, [`crate::gather::TreeShading::clamp`]; empty:
+    /// none). They are meant for many VPLs, so
     /// their counts may reach past `paths`.
     pub tree_paths: Vec<u32>,
     /// Light-path counts of Instant Radiosity with the VPLs sampled where the camera looks
@@ -57,6 +58,10 @@ pub struct TimeStudy {
     /// none).
     pub sampling_paths: Vec<u32>,
 }
+
+/// Camera rays per pixel (passes) of the tree series: shading surfaces, 16 rays resolve the
+/// edges nearly as well as 64 at half the time (their compensation rays cost cuts).
+const TREE_PASSES: u32 = 16;
 
 /// One timed render of the study: a work unit.
 #[derive(Clone, Copy, Debug)]
@@ -276,9 +281,11 @@ impl TimeStudy {
             Job::Tree(series, method, paths) => {
                 let mut cfg = self.config(paths);
                 let n = nominal_vpls(scene, paths)?;
-                cfg.gather.clamp = Some(crate::gather::tree_clamp(n, cfg.gather.passes));
-                let mut gatherer = TreeGather::new(method);
-                // The tree gatherers' defaults (their clamp; no interleaving).
+                cfg.gather.passes = TREE_PASSES;
+                let shading = TreeShading::Surfaces;
+                cfg.gather.clamp = Some(shading.clamp(n, cfg.gather.passes));
+                let mut gatherer = TreeGather::with_shading(method, shading);
+                // The tree gatherers' defaults (surfaces, their clamp, no interleaving).
                 let fitted = crate::gather::fit(&gatherer, scene, &cfg.gather)?;
                 let t = Instant::now();
                 let vpls = crate::walk(scene, &cfg)?;
