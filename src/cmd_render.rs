@@ -25,11 +25,12 @@ mod cutmap;
 mod method;
 mod record;
 mod renderer;
+mod target;
 mod vpl_export;
 mod vpl_sampling;
 use compare::{compare, load_reference};
 pub use method::{GatherMethod, MethodArgs};
-use record::{CullRecord, RenderRecord, SettingsRecord, TargetRecord, Times};
+use record::{CullRecord, RenderRecord, SettingsRecord, Times};
 use renderer::{OPEN_END, Renderer};
 
 /// Compute backend of the gathering phase.
@@ -256,20 +257,6 @@ pub(crate) fn progress_bar(rows: u64, quiet: bool, msg: &'static str) -> indicat
     pb
 }
 
-fn target_progress(quiet: bool, ts: &radiosity::target::TargetSettings) -> indicatif::ProgressBar {
-    if quiet {
-        return indicatif::ProgressBar::hidden();
-    }
-    let pb = indicatif::ProgressBar::new(u64::from(ts.max_batches));
-    if let Ok(style) =
-        indicatif::ProgressStyle::with_template("batches {pos} (at most {len}), {elapsed}: {msg}")
-    {
-        pb.set_style(style);
-    }
-    pb.set_message(format!("target {:.3}%", 100.0 * ts.target));
-    pb
-}
-
 pub(crate) fn write_images(o: &Outputs, im: &Image, exposure: f32, record: &Value) -> Result<()> {
     write_atomic(&o.exr, |w| Ok(radiosity::io::write_exr(im, w)?))?;
     write_atomic(&o.png, |w| Ok(radiosity::io::write_png(im, exposure, w)?))?;
@@ -382,82 +369,6 @@ impl Destination {
     }
 }
 
-/// The error-target settings `--target-rmse` asks for, checked against the rest.
-fn target_settings(
-    a: &RenderArgs,
-    config: &RenderConfig,
-) -> Result<Option<radiosity::target::TargetSettings>> {
-    let Some(t) = a.target_rmse else {
-        return Ok(None);
-    };
-    if config.gather.vpl_range.is_some() {
-        bail!("--target-rmse renders whole images: it cannot be combined with --vpl-range");
-    }
-    if !config.sequence.is_randomized() {
-        bail!(
-            "--target-rmse needs a randomised sequence ('{}' gives the same VPLs for every batch): use lms-sobol, owen-sobol, scrambled-halton or random",
-            config.sequence.name()
-        );
-    }
-    let ts = radiosity::target::TargetSettings {
-        target: t,
-        max_batches: a.max_batches,
-        min_batches: 4.min(a.max_batches.max(2)),
-    };
-    ts.check()?;
-    Ok(Some(ts))
-}
-
-/// Renders independent batches until the target is met; the mean and the record's part.
-fn render_to_target(
-    r: &mut Renderer,
-    ts: &radiosity::target::TargetSettings,
-    quiet: bool,
-) -> Result<(Accumulation, TargetRecord)> {
-    let (scene, s) = (r.scene, &r.config.gather);
-    let mask = radiosity::metrics::luminaire_mask(scene, s.width, s.height, 1)?;
-    let pb = target_progress(quiet, ts);
-    let hidden = indicatif::ProgressBar::hidden();
-    let seed = r.config.seed;
-    let out = radiosity::target::render_to_target(
-        ts,
-        Some(&mask),
-        // Batch 0 is the plain render with `seed`; the others are further scramblings.
-        |b| {
-            r.render(
-                seed.wrapping_add(b.wrapping_mul(0x9e37_79b9_7f4a_7c15)),
-                &hidden,
-            )
-        },
-        &|b, e| {
-            pb.set_position(u64::from(b));
-            if e.is_finite() {
-                pb.set_message(format!("estimated relative RMSE {:.3}%", 100.0 * e));
-            }
-        },
-    )?;
-    pb.finish_and_clear();
-    if !out.met && !quiet {
-        eprintln!(
-            "ir: warning: --target-rmse {} not met after {} batches (estimate {:.3}%)",
-            ts.target,
-            out.batches,
-            100.0 * out.estimate()
-        );
-    }
-    let record = TargetRecord {
-        target_relative_rmse: ts.target,
-        met: out.met,
-        batches: out.batches,
-        paths_per_batch: r.config.walk.paths,
-        estimated_relative_rmse: out.estimate(),
-        estimates: out.estimates.clone(),
-        vpls_total: r.vpl_count,
-        estimate_covers: "variance between independent batches, outside the luminaire and its 1-px border; not the clamp bias or the interleaving filter's blur",
-    };
-    Ok((out.mean, record))
-}
-
 /// The settings part of the record, as the render runs them (`config` already fit to the
 /// gatherer; the clamp is the requested one until the pilot has chosen).
 fn settings_record(
@@ -521,7 +432,7 @@ pub fn run_render(a: RenderArgs) -> Result<()> {
         Some(p) => Some(load_reference(p, width, height)?),
         None => None,
     };
-    let target = target_settings(&a, &config)?;
+    let target = target::target_settings(&a, &config)?;
     let pool = pool(a.common.threads)?;
     let gatherer = a.method.gatherer(a.backend, &scene, a.shadow_face)?;
     let adapter = gatherer.device();
@@ -578,43 +489,21 @@ pub fn run_render(a: RenderArgs) -> Result<()> {
             (acc, None)
         }
         Some(ts) => {
-            let (acc, t) = render_to_target(&mut r, ts, a.common.quiet)?;
+            let (acc, t) = target::render_to_target(&mut r, ts, a.common.quiet)?;
             (acc, Some(t))
         }
     };
     settings.clamp = r.clamp_used();
     renderer::clamp_warning(&r, &acc);
     let threads = pool.current_num_threads();
-    let mut record = RenderRecord {
-        command: "render",
-        settings: &settings,
-        triangles: scene.triangle_count(),
-        vpl_count: r.vpl_count,
-        vpl_power: r.vpl_power,
-        depth_counts: &r.depth_counts,
-        vpl_range: r.range.as_ref().map(|r| [r.start, r.end]),
-        threads,
-        time_s: Times {
-            scene: t_scene,
-            walk: r.t_walk,
-            gather: r.t_gather,
-            total: t0.elapsed().as_secs_f64(),
-        },
-        clamped_energy_fraction: acc.clamped_fraction(),
-        compensated_energy_fraction: acc.compensated_fraction(),
-        vpl_sampling: r.sampling_record(),
-        reverse_vpls: r.reverse_record(),
-        clamp_pilot: r.clamp_record(),
-        shadow_rays: acc.shadow_rays,
-        ns_per_vpl_pixel: r.t_gather * 1e9 * threads as f64
-            / (r.vpl_count.max(1) as f64 * (width * height) as f64),
-        target: target_record,
-        cull: r.cull_report.as_ref().map(CullRecord::from),
-        lightcuts: method::TreeRecord::of(&a.method, r.gatherer.as_ref(), &acc),
-        gather_parts_s: r.gatherer.part_times().into_iter().collect(),
-        gatherer_choices: r.gatherer.choices().into_iter().collect(),
-        compare: None,
+    let times = Times {
+        scene: t_scene,
+        walk: r.t_walk,
+        gather: r.t_gather,
+        total: t0.elapsed().as_secs_f64(),
     };
+    let mut record = render_record(&a, &scene, &settings, &r, &acc, threads, times);
+    record.target = target_record;
     let out = match dest {
         Destination::Images(out) => out,
         Destination::Partial { part, json } => {
@@ -644,6 +533,44 @@ pub fn run_render(a: RenderArgs) -> Result<()> {
         print_summary(&record, config.walk.paths, &acc, &out.exr);
     }
     Ok(())
+}
+
+/// The record of a finished render `acc` by `r` with `settings`, before its error target,
+/// comparison and cut map.
+fn render_record<'a>(
+    a: &RenderArgs,
+    scene: &Scene,
+    settings: &'a SettingsRecord,
+    r: &'a Renderer,
+    acc: &Accumulation,
+    threads: usize,
+    times: Times,
+) -> RenderRecord<'a> {
+    RenderRecord {
+        command: "render",
+        settings,
+        triangles: scene.triangle_count(),
+        vpl_count: r.vpl_count,
+        vpl_power: r.vpl_power,
+        depth_counts: &r.depth_counts,
+        vpl_range: r.range.as_ref().map(|r| [r.start, r.end]),
+        threads,
+        time_s: times,
+        clamped_energy_fraction: acc.clamped_fraction(),
+        compensated_energy_fraction: acc.compensated_fraction(),
+        vpl_sampling: r.sampling_record(),
+        reverse_vpls: r.reverse_record(),
+        clamp_pilot: r.clamp_record(),
+        shadow_rays: acc.shadow_rays,
+        ns_per_vpl_pixel: r.t_gather * 1e9 * threads as f64
+            / (r.vpl_count.max(1) as f64 * (acc.width * acc.height) as f64),
+        target: None,
+        cull: r.cull_report.as_ref().map(CullRecord::from),
+        lightcuts: method::TreeRecord::of(&a.method, r.gatherer.as_ref(), acc),
+        gather_parts_s: r.gatherer.part_times().into_iter().collect(),
+        gatherer_choices: r.gatherer.choices().into_iter().collect(),
+        compare: None,
+    }
 }
 
 /// The one-line summary of a finished render on stderr (and the comparison, if any).
