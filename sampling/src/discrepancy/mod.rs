@@ -25,6 +25,7 @@
 //! # Ok::<(), sampling::discrepancy::DiscrepancyError>(())
 //! ```
 
+mod bracket;
 mod error;
 pub mod l2;
 mod points;

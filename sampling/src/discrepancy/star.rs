@@ -35,10 +35,9 @@
 //! the volume products (a few units of 2⁻⁵³), and the bracketing widens its interval by
 //! `(d + 2)·2⁻⁵²` on each side to cover that rounding.
 
+pub use super::bracket::{MAX_FRONTIER_BYTES, star_bounds};
 use super::{DiscrepancyError, PointSet};
 use rayon::prelude::*;
-use std::cmp::Ordering;
-use std::collections::BinaryHeap;
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicU64, Ordering as AtomicOrdering};
 
@@ -234,7 +233,7 @@ pub fn star_exact(points: &PointSet<'_>) -> StarDiscrepancy {
 }
 
 /// `j/N` for `j = 0..=N`.
-fn fractions(n: usize) -> Vec<f64> {
+pub(super) fn fractions(n: usize) -> Vec<f64> {
     (0..=n).map(|j| j as f64 / n as f64).collect()
 }
 
@@ -256,11 +255,11 @@ fn star_1d(xs: &[f64]) -> StarDiscrepancy {
 
 /// The best box of a search: value, the last two corner coordinates, kind and count.
 #[derive(Debug, Clone, Copy)]
-struct Best {
-    value: f64,
-    xi: f64,
-    eta: f64,
-    closed: bool,
+pub(super) struct Best {
+    pub(super) value: f64,
+    pub(super) xi: f64,
+    pub(super) eta: f64,
+    pub(super) closed: bool,
     count: usize,
 }
 
@@ -309,7 +308,13 @@ impl Best {
 /// for the whole set (the points given may be a subset; a table rather than `j·(1/N)` so
 /// that every count is rounded once, like `j as f64 / N as f64`). `open` and `closed` select which
 /// supremum to search: the enumeration of `d ≥ 3` gives the two different subsets.
-fn sweep2(pts: &[[f64; 2]], fracs: &[f64], scale: f64, open: bool, closed: bool) -> Best {
+pub(super) fn sweep2(
+    pts: &[[f64; 2]],
+    fracs: &[f64],
+    scale: f64,
+    open: bool,
+    closed: bool,
+) -> Best {
     let mut best = Best::NONE;
     let mut ys: Vec<f64> = Vec::with_capacity(pts.len());
     let mut g = 0;
@@ -528,262 +533,6 @@ impl Ctx<'_, '_> {
     }
 }
 
-/// A cell `[a, b]` of corners of the branch-and-bound, with `na = A([0,a))` and the points
-/// of `[0,b]` not in `[0,a)` (so `A([0,b]) = na + list.len()`).
-struct Cell {
-    upper: f64,
-    a: Vec<f64>,
-    b: Vec<f64>,
-    na: usize,
-    list: Vec<u32>,
-}
-
-impl PartialEq for Cell {
-    fn eq(&self, o: &Self) -> bool {
-        self.upper.total_cmp(&o.upper) == Ordering::Equal
-    }
-}
-impl Eq for Cell {}
-impl PartialOrd for Cell {
-    fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
-        Some(self.cmp(o))
-    }
-}
-impl Ord for Cell {
-    fn cmp(&self, o: &Self) -> Ordering {
-        self.upper.total_cmp(&o.upper)
-    }
-}
-
-/// Largest `C(d,2)·N²` for which [`star_bounds`] seeds its lower bound with the exact
-/// star discrepancies of all 2-D projections.
-const PROJECTION_SEED_WORK: f64 = 2e9;
-
-/// Total list entries the frontier may hold (bounds the memory of the bracketing).
-const MAX_LIST_ENTRIES: usize = 40_000_000;
-
-/// Bytes the frontier of [`star_bounds`] may hold: its cells' corners (`2·d` numbers each)
-/// and point lists. In high dimension the corners dominate (16 KB a cell at `d = 1000`), so
-/// the cell budget alone would let the frontier grow to gigabytes; past this the
-/// bracketing stops with the interval reached, which still contains `D*`.
-pub const MAX_FRONTIER_BYTES: usize = 1 << 30;
-
-/// Bytes one cell of [`star_bounds`] in `d` dimensions holds, apart from its point list.
-fn cell_bytes(d: usize) -> usize {
-    d.saturating_mul(2 * std::mem::size_of::<f64>())
-        .saturating_add(std::mem::size_of::<Cell>())
-}
-
-/// A rigorous bracketing interval for the star discrepancy, in any dimension (see the
-/// module docs): `lower ≤ D* ≤ upper` always holds.
-///
-/// ```
-/// use sampling::discrepancy::{star_bounds, star_exact, PointSet, StarOptions};
-/// let data: Vec<f64> = (0..60).map(|i| ((i * 37 % 61) as f64 + 0.5) / 61.0).collect();
-/// let p = PointSet::new(&data, 3)?;
-/// let b = star_bounds(&p, &StarOptions { max_cells: 2_000, ..StarOptions::default() });
-/// let e = star_exact(&p).lower;
-/// assert!(b.lower <= e && e <= b.upper);
-/// # Ok::<(), sampling::discrepancy::DiscrepancyError>(())
-/// ```
-pub fn star_bounds(points: &PointSet<'_>, options: &StarOptions) -> StarDiscrepancy {
-    let n = points.len();
-    let d = points.dims();
-    let frac = |c: usize| c as f64 / n as f64;
-    let margin = (d as f64 + 2.0) * f64::EPSILON;
-    let mut lower = 0.0f64;
-    let mut witness = AnchoredBox {
-        corner: vec![0.0; d],
-        closed: false,
-        count: 0,
-    };
-    let strictly_below = |p: &[f64], c: &[f64]| p.iter().zip(c).all(|(x, y)| x < y);
-    let up_to = |p: &[f64], c: &[f64]| p.iter().zip(c).all(|(x, y)| x <= y);
-    // local discrepancies of the four corner boxes of a cell: real boxes, lower bounds
-    let corners = |cell: &Cell, lower: &mut f64, witness: &mut AnchoredBox| {
-        let (va, vb): (f64, f64) = (cell.a.iter().product(), cell.b.iter().product());
-        let mut open_b = cell.na;
-        let mut closed_a = cell.na;
-        for &i in &cell.list {
-            let p = points.point(i as usize);
-            open_b += usize::from(strictly_below(p, &cell.b));
-            closed_a += usize::from(up_to(p, &cell.a));
-        }
-        let closed_b = cell.na + cell.list.len();
-        let cands = [
-            (vb - frac(open_b), &cell.b, false, open_b),
-            (va - frac(cell.na), &cell.a, false, cell.na),
-            (frac(closed_b) - vb, &cell.b, true, closed_b),
-            (frac(closed_a) - va, &cell.a, true, closed_a),
-        ];
-        for (v, c, closed, count) in cands {
-            if v > *lower {
-                *lower = v;
-                *witness = AnchoredBox {
-                    corner: c.clone(),
-                    closed,
-                    count,
-                };
-            }
-        }
-    };
-    let bound = |a: &[f64], b: &[f64], na: usize, len: usize| {
-        let (va, vb): (f64, f64) = (a.iter().product(), b.iter().product());
-        (vb - frac(na)).max(frac(na + len) - va)
-    };
-    // Seed the lower bound with the exact 2-D projections when they are cheap: the box
-    // [0,y_k]×[0,y_l] of a projection, extended by [0,1] (closed) or [0,1) (open) in the
-    // other coordinates, is a real box with the same volume and the same count (closed)
-    // or at most the same count (open), so its local discrepancy is at least as large.
-    if d > 2 && (d * (d - 1) / 2) as f64 * (n as f64).powi(2) <= PROJECTION_SEED_WORK {
-        // The pairs are generated, not collected: with few points C(d, 2) is affordable
-        // work in dimensions where a list of the pairs would take gigabytes.
-        let best = (0..d)
-            .into_par_iter()
-            .flat_map_iter(|k| (k + 1..d).map(move |l| (k, l)))
-            .map(|(k, l)| {
-                let mut pts: Vec<[f64; 2]> = (0..n)
-                    .map(|i| [points.point(i)[k], points.point(i)[l]])
-                    .collect();
-                pts.sort_by(|a, b| a[0].total_cmp(&b[0]));
-                (sweep2(&pts, &fractions(n), 1.0, true, true), k, l)
-            })
-            .max_by(|a, b| a.0.value.total_cmp(&b.0.value));
-        if let Some((b, k, l)) = best {
-            let mut corner = vec![1.0; d];
-            corner[k] = b.xi;
-            corner[l] = b.eta;
-            let count = (0..n)
-                .filter(|&i| {
-                    let p = points.point(i);
-                    if b.closed {
-                        up_to(p, &corner)
-                    } else {
-                        strictly_below(p, &corner)
-                    }
-                })
-                .count();
-            let vol: f64 = corner.iter().product();
-            let v = if b.closed {
-                frac(count) - vol
-            } else {
-                vol - frac(count)
-            };
-            if v > lower {
-                lower = v;
-                witness = AnchoredBox {
-                    corner,
-                    closed: b.closed,
-                    count,
-                };
-            }
-        }
-    }
-    let root = Cell {
-        upper: 1.0,
-        a: vec![0.0; d],
-        b: vec![1.0; d],
-        na: 0,
-        list: (0..n as u32).collect(),
-    };
-    corners(&root, &mut lower, &mut witness);
-    let mut entries = root.list.len();
-    let mut heap = BinaryHeap::new();
-    heap.push(root);
-    let mut splits = 0usize;
-    let per_cell = cell_bytes(d);
-    while let Some(cell) = heap.peek() {
-        // A split replaces one cell by at most two: room for one more must be left.
-        let frontier = (heap.len() + 1)
-            .saturating_mul(per_cell)
-            .saturating_add(entries.saturating_mul(std::mem::size_of::<u32>()));
-        if cell.upper <= lower + options.tolerance
-            || splits >= options.max_cells
-            || entries > MAX_LIST_ENTRIES
-            || frontier > MAX_FRONTIER_BYTES
-        {
-            break;
-        }
-        let Some(cell) = heap.pop() else { break };
-        entries -= cell.list.len();
-        splits += 1;
-        // widest side in volume: maximise (b_k − a_k)·∏_{j≠k} b_j, i.e. 1 − a_k/b_k
-        let k = (0..d)
-            .max_by(|&i, &j| {
-                let wi = 1.0 - cell.a[i] / cell.b[i];
-                let wj = 1.0 - cell.a[j] / cell.b[j];
-                wi.total_cmp(&wj)
-            })
-            .unwrap_or(0);
-        let (lo, hi) = (cell.a[k], cell.b[k]);
-        let mid = 0.5 * (lo + hi);
-        // split at the point coordinate inside (lo, hi) nearest the middle, so corners
-        // land on the critical grid; at the middle if there is none
-        let c = cell
-            .list
-            .iter()
-            .map(|&i| points.point(i as usize)[k])
-            .filter(|&x| x > lo && x < hi)
-            .min_by(|x, y| (x - mid).abs().total_cmp(&(y - mid).abs()))
-            .unwrap_or(mid);
-        if !(c > lo && c < hi) {
-            // a side that can no longer be split (subnormal width): the bound stays
-            heap.push(cell);
-            break;
-        }
-        let mut b_low = cell.b.clone();
-        b_low[k] = c;
-        let low_list: Vec<u32> = cell
-            .list
-            .iter()
-            .copied()
-            .filter(|&i| points.point(i as usize)[k] <= c)
-            .collect();
-        let mut a_up = cell.a.clone();
-        a_up[k] = c;
-        let mut na_up = cell.na;
-        let up_list: Vec<u32> = cell
-            .list
-            .iter()
-            .copied()
-            .filter(|&i| {
-                let inside = strictly_below(points.point(i as usize), &a_up);
-                na_up += usize::from(inside);
-                !inside
-            })
-            .collect();
-        let children = [
-            Cell {
-                upper: bound(&cell.a, &b_low, cell.na, low_list.len()),
-                a: cell.a,
-                b: b_low,
-                na: cell.na,
-                list: low_list,
-            },
-            Cell {
-                upper: bound(&a_up, &cell.b, na_up, up_list.len()),
-                a: a_up,
-                b: cell.b,
-                na: na_up,
-                list: up_list,
-            },
-        ];
-        for child in children {
-            corners(&child, &mut lower, &mut witness);
-            if child.upper > lower {
-                entries += child.list.len();
-                heap.push(child);
-            }
-        }
-    }
-    let upper = heap.peek().map_or(lower, |c| c.upper.max(lower));
-    StarDiscrepancy {
-        lower: (lower - margin).max(0.0),
-        upper: (upper + margin).min(1.0),
-        witness,
-    }
-}
-
 /// Checks a [`StarOptions`] (the command line builds them from user input).
 ///
 /// ```
@@ -916,20 +665,5 @@ mod tests {
                 assert!(b.upper - b.lower < 1e-12, "d={d} seed={seed}: {b:?}");
             }
         }
-    }
-
-    /// One point in 100,000 dimensions: a cell's corners take 1.6 MB, so the default cell
-    /// budget alone would ask for hundreds of gigabytes; the frontier budget stops the
-    /// bracketing first, and the interval still holds `D* = 1 − 2^−d` (the closed box up to
-    /// the point).
-    #[test]
-    fn the_frontier_of_a_high_dimensional_bracketing_is_bounded() {
-        let d = 100_000;
-        let data = vec![0.5; d];
-        let p = PointSet::new(&data, d).unwrap();
-        let b = star_bounds(&p, &StarOptions::default());
-        let exact = 1.0 - 0.5f64.powi(d as i32);
-        assert!(b.lower <= exact && exact <= b.upper, "{b:?}");
-        assert!(cell_bytes(d) * 1000 > MAX_FRONTIER_BYTES);
     }
 }
