@@ -28,6 +28,7 @@
 mod bracket;
 mod error;
 pub mod l2;
+mod l2_kernel;
 mod points;
 mod star;
 mod sum;
