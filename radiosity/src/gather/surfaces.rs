@@ -13,7 +13,8 @@
 //!
 //! Inside a surface this is the midpoint rule over the pixel's footprint, exact for linear
 //! radiance and second order in the pixel size; at an edge each side is weighted by its
-//! coverage, as with `M` cuts. A pixel on one plane costs one cut whatever `M`, so the passes
+//! coverage, as with `M` cuts. Where the eye does not see the centroid (hits around an
+//! occluder standing on the plane) the group is shaded at its first hit instead. A pixel on one plane costs one cut whatever `M`, so the passes
 //! can be as many as the brute-force default's. The trade: the image is no longer the
 //! brute-force gather's sum pass by pass (it sums all VPLs at one point per group, not each
 //! pass slice at its own ray), and a shadow edge inside one plane is shaded at one point,
@@ -31,9 +32,10 @@
 use super::accumulation::RowStats;
 use super::lightcuts::{CutTally, Shading, TreeMethod, receiver};
 use crate::brdf::Brdf;
+use crate::geometry::Ray;
 use crate::hash::hash3;
 use crate::lighttree::CutScratch;
-use crate::scene::SurfaceHit;
+use crate::scene::{Scene, SurfaceHit};
 use glam::{DVec3, Vec3};
 
 /// Largest `1 − cos` between the normals of two hits of one group (about 0.8°): the walls of
@@ -63,6 +65,21 @@ impl Group {
             && hit.front_face == f.front_face
             && hit.normal.dot(f.normal) >= 1.0 - NORMAL_TOLERANCE
             && f.normal.dot(hit.position - f.position).abs() <= tolerance
+    }
+}
+
+/// Where group `g` is shaded: the centroid of its hits if the eye sees the group's plane
+/// there, else its first hit. The hits of one plane can surround an occluder standing on it
+/// (the floor on two sides of a block's corner), and their centroid then lies beneath it,
+/// where every shadow ray would be blocked.
+fn shading_point(scene: &Scene, eye: Vec3, g: &Group, tolerance: f32) -> Vec3 {
+    if g.rays == 1 {
+        return g.first.position;
+    }
+    let centroid = (g.position_sum / f64::from(g.rays)).as_vec3();
+    match scene.intersect(&Ray::new(eye, centroid - eye), f32::INFINITY) {
+        Some(h) if g.holds(&h, tolerance) => centroid,
+        _ => g.first.position,
     }
 }
 
@@ -117,8 +134,9 @@ pub(super) fn pixel(
         let share = f64::from(g.rays) * weight;
         // The centroid of hits on one plane lies on it: a receiver with the group's normal.
         let mut hit = g.first;
-        hit.position = (g.position_sum / f64::from(g.rays)).as_vec3();
-        let wo = (ctx.frame.origin() - hit.position).normalize_or(g.wo);
+        let eye = ctx.frame.origin();
+        hit.position = shading_point(scene, eye, g, tolerance);
+        let wo = (eye - hit.position).normalize_or(g.wo);
         let key = hash3(ctx.seed, pixel, 0x5346_0000 + gi as u64);
         // A stochastic cut keeps its samples per ray: one cut of `m_g` times the samples,
         // spread over more clusters than `m_g` cuts of them would be.
@@ -134,4 +152,92 @@ pub(super) fn pixel(
         vacc += r.estimate.value.as_dvec3() * share;
     }
     (vacc, eacc, size as f32)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::brdf::Brdf;
+    use crate::camera::Camera;
+    use crate::material::Material;
+    use crate::scene::SceneBuilder;
+
+    /// A floor with a unit block standing on it at the origin, and a luminaire above.
+    fn floor_and_block() -> Scene {
+        let mut b = SceneBuilder::new();
+        let grey = b.material(Material::diffuse("grey", Vec3::splat(0.5)));
+        let light = b.material(Material::emissive("light", Vec3::ZERO, Vec3::ONE));
+        let p = Vec3::new;
+        b.quad(
+            "floor",
+            [
+                p(-4., 0., -4.),
+                p(-4., 0., 4.),
+                p(4., 0., 4.),
+                p(4., 0., -4.),
+            ],
+            grey,
+        );
+        let (lo, hi) = (0.0, 1.0);
+        let faces = [
+            [p(lo, hi, lo), p(lo, hi, hi), p(hi, hi, hi), p(hi, hi, lo)],
+            [p(lo, lo, lo), p(lo, hi, lo), p(hi, hi, lo), p(hi, lo, lo)],
+            [p(lo, lo, hi), p(hi, lo, hi), p(hi, hi, hi), p(lo, hi, hi)],
+            [p(lo, lo, lo), p(lo, lo, hi), p(lo, hi, hi), p(lo, hi, lo)],
+            [p(hi, lo, lo), p(hi, hi, lo), p(hi, hi, hi), p(hi, lo, hi)],
+        ];
+        for (i, f) in faces.into_iter().enumerate() {
+            b.quad(format!("block{i}"), f, grey);
+        }
+        b.quad(
+            "light",
+            [
+                p(-1., 6., -1.),
+                p(1., 6., -1.),
+                p(1., 6., 1.),
+                p(-1., 6., 1.),
+            ],
+            light,
+        );
+        b.camera(Camera::new(p(-3., 5., -2.), p(3., -5., 2.), Vec3::Y, 60.0).unwrap());
+        b.build().unwrap()
+    }
+
+    /// A group of floor hits at `xz`, each found by a ray straight down.
+    fn floor_group(scene: &Scene, xz: &[(f32, f32)]) -> Group {
+        let hits: Vec<SurfaceHit> = xz
+            .iter()
+            .map(|&(x, z)| {
+                let down = Ray::new(Vec3::new(x, 3.0, z), -Vec3::Y);
+                let h = scene.intersect(&down, f32::INFINITY).unwrap();
+                assert!(h.position.y.abs() < 1e-5, "({x}, {z}) is not on the floor");
+                h
+            })
+            .collect();
+        Group {
+            first: hits[0],
+            wo: Vec3::Y,
+            brdf: Brdf::lambertian(Vec3::splat(0.5)),
+            position_sum: hits.iter().map(|h| h.position.as_dvec3()).sum(),
+            rays: hits.len() as u32,
+        }
+    }
+
+    #[test]
+    fn a_centroid_beneath_an_occluder_falls_back_to_a_hit() {
+        let scene = floor_and_block();
+        let eye = Vec3::new(-3.0, 5.0, -2.0);
+        let tol = PLANE_TOLERANCE * scene.bounds().diagonal();
+        // Floor on two sides of the block's corner: the centroid (0.3, 0, 0.3) is under it.
+        let around = floor_group(&scene, &[(-0.3, 0.9), (0.9, -0.3)]);
+        assert!(around.holds(&around.first, tol));
+        assert_eq!(
+            shading_point(&scene, eye, &around, tol),
+            around.first.position
+        );
+        // Floor in the open: the centroid is seen, and shaded.
+        let open = floor_group(&scene, &[(-1.0, -1.5), (-1.5, -1.0)]);
+        let c = shading_point(&scene, eye, &open, tol);
+        assert!((c - Vec3::new(-1.25, 0.0, -1.25)).length() < 1e-5, "{c}");
+    }
 }
