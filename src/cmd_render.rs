@@ -127,9 +127,10 @@ pub struct RenderArgs {
     /// Keller's ρ̄, the fraction of paths continued per bounce [default: the scene's mean reflectance].
     #[arg(long)]
     pub absorption: Option<f32>,
-    /// Geometry-term bound in units of 1/D² (D: scene diagonal), `auto` (10, or one per 24
-    /// VPLs of a pass with a tree --gather, raised where a pilot estimates it would remove
-    /// over 10% of the VPL light), or `none` [default: auto].
+    /// Geometry-term bound in units of 1/D² (D: scene diagonal), `auto` (10, or with a tree
+    /// --gather one per 96 VPLs, or per 24 VPLs of a pass with --tree-shading passes; raised
+    /// where a pilot estimates it would remove over 10% of the VPL light), or `none`
+    /// [default: auto].
     #[arg(long)]
     pub clamp: Option<String>,
     /// Sub-pixel pattern: hammersley (whole-image shift per pass), stratified (per pixel), none [default: hammersley].

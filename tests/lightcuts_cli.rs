@@ -105,12 +105,18 @@ fn a_tree_render_records_its_cuts() {
         )
         .unwrap()
         .max_vpls();
-        let start = f64::from(match shading {
-            "passes" => radiosity::gather::tree_clamp(planned, 2),
-            _ => radiosity::gather::TreeShading::Surfaces.clamp(planned, 2),
-        });
+        // Both rules lie well above the brute-force bound of 10 here: about `planned/48`
+        // per pass of two, `planned/96` over all.
+        let (start, above) = match shading {
+            "passes" => (radiosity::gather::tree_clamp(planned, 2), 100.0),
+            _ => (
+                radiosity::gather::TreeShading::Surfaces.clamp(planned, 2),
+                50.0,
+            ),
+        };
+        let start = f64::from(start);
         assert!(
-            start > f64::from(radiosity::gather::DEFAULT_CLAMP) && clamp >= start,
+            start > above && clamp >= start,
             "{method}: clamp {clamp}, {start}"
         );
         let t = &rec["lightcuts"];

@@ -242,8 +242,9 @@ impl TreeGather {
     /// of the pixel's cuts over its passes divided by the passes (shading surfaces, each ray
     /// counts its surface's cut), so a pass whose camera ray shades nothing (a miss, an
     /// emitter without a BRDF) counts 0. `None` before a gather. With a cut per pass, where
-    /// every pass shades, their mean over the pixels is [`TreeStats::mean_cut`] (Walter et al. 2005 show such false-colour cut-size images: the cut grows where many
-    /// clusters matter, as in shadows, where occluded clusters' bounds stay large).
+    /// every pass shades, their mean over the pixels is [`TreeStats::mean_cut`] (Walter et al.
+    /// 2005 show such false-colour cut-size images: the cut grows where many clusters matter,
+    /// as in shadows, where occluded clusters' bounds stay large).
     pub fn pixel_cut_sizes(&self) -> Option<&[f32]> {
         self.pixel_cuts.as_deref()
     }
@@ -327,6 +328,7 @@ impl Gatherer for TreeGather {
             seed: s.seed,
             width: s.width,
             passes: s.passes as usize,
+            diagonal: diag,
         };
         let w = s.width;
         let mut vpl_sum = vec![DVec3::ZERO; w * s.height];
@@ -391,47 +393,38 @@ fn shaded(v: &crate::vpl::Vpl) -> bool {
     v.power != Vec3::ZERO || v.incident != Vec3::ZERO
 }
 
-/// One tree per pass slice over its VPLs in the job's range ([`TreeShading::Passes`]). The
-/// part holding a pass's first shaded VPL owns the pass's emission terms (the part at 0 for a
-/// pass without any), as the brute-force gathers decide.
+/// One tree per pass slice over its VPLs in the job's range ([`TreeShading::Passes`]).
 fn pass_trees(job: &Job) -> Result<Vec<PassTree>> {
-    let (vpls, range) = (job.vpls, &job.range);
-    let mut trees = Vec::with_capacity(job.slicing.passes());
-    for (k, pass) in job.slicing.iter() {
-        let owns_emission = match pass.iter().find(|&&i| shaded(&vpls.vpls[i as usize])) {
-            Some(&first) => range.contains(&(first as usize)),
-            None => range.start == 0,
-        };
-        let lights: Vec<Light> = pass
-            .iter()
-            .map(|&i| i as usize)
-            .filter(|i| range.contains(i) && shaded(&vpls.vpls[*i]))
-            .map(|i| Light::from_vpl(&vpls.vpls[i], job.scene, 1.0))
-            .collect();
-        let tree = LightTree::build(&lights, hash3(job.settings.seed, k as u64, 0x7472_6565))?;
-        trees.push(PassTree {
-            lights,
-            tree,
-            owns_emission,
-        });
-    }
-    Ok(trees)
+    job.slicing
+        .iter()
+        .map(|(k, pass)| part_tree(job, pass.iter().map(|&i| i as usize), k as u64))
+        .collect()
 }
 
-/// One tree over every shaded VPL in the job's range ([`TreeShading::Surfaces`]); the part
-/// holding the first shaded VPL owns the emission terms (the part at 0 when none is).
+/// One tree over every VPL in the job's range ([`TreeShading::Surfaces`]).
 fn whole_tree(job: &Job) -> Result<PassTree> {
+    part_tree(job, 0..job.vpls.vpls.len(), u64::MAX)
+}
+
+/// The tree over the shaded VPLs of `indices` (in order) that lie in the job's range, built
+/// with the seed salted by `salt`. The part holding the first shaded VPL of `indices` owns
+/// their emission terms (the part at 0 when none is shaded), as the brute-force gathers
+/// decide.
+fn part_tree(
+    job: &Job,
+    indices: impl Iterator<Item = usize> + Clone,
+    salt: u64,
+) -> Result<PassTree> {
     let (vpls, range) = (&job.vpls.vpls, &job.range);
-    let owns_emission = match vpls.iter().position(shaded) {
+    let owns_emission = match indices.clone().find(|&i| shaded(&vpls[i])) {
         Some(first) => range.contains(&first),
         None => range.start == 0,
     };
-    let lights: Vec<Light> = vpls[range.clone()]
-        .iter()
-        .filter(|v| shaded(v))
-        .map(|v| Light::from_vpl(v, job.scene, 1.0))
+    let lights: Vec<Light> = indices
+        .filter(|i| range.contains(i) && shaded(&vpls[*i]))
+        .map(|i| Light::from_vpl(&vpls[i], job.scene, 1.0))
         .collect();
-    let tree = LightTree::build(&lights, hash3(job.settings.seed, u64::MAX, 0x7472_6565))?;
+    let tree = LightTree::build(&lights, hash3(job.settings.seed, salt, 0x7472_6565))?;
     Ok(PassTree {
         lights,
         tree,
@@ -473,6 +466,8 @@ pub(super) struct Shading<'a> {
     pub(super) width: usize,
     /// Camera rays per pixel: the passes.
     pub(super) passes: usize,
+    /// The scene's diagonal (the unit of the clamp and of the surfaces' plane tolerance).
+    pub(super) diagonal: f32,
 }
 
 impl Shading<'_> {
@@ -572,11 +567,9 @@ impl Shading<'_> {
                 tally.add(&r, st, 1.0);
                 vacc += r.estimate.value.as_dvec3();
             }
-            if self.compensate && (pt.owns_emission || !pt.lights.is_empty()) {
-                let comp =
-                    self.compensation(pt, (&hit, wo, brdf), m, key, [pixel, k as u64], scratch, st);
-                vacc += comp.as_dvec3();
-            }
+            let comp =
+                self.compensation(pt, (&hit, wo, brdf), m, key, [pixel, k as u64], scratch, st);
+            vacc += comp.as_dvec3();
         }
         let size = ((tally.size_sum - before) as f64 / m.max(1) as f64) as f32;
         (vacc, eacc, size)
@@ -584,7 +577,8 @@ impl Shading<'_> {
 
     /// The Kollig–Keller compensation at a camera hit `(hit, ω_o, f)` with the VPL radiance
     /// at its hits cut from `pt`, for `passes` passes (the emission's share); adds its
-    /// statistics to `st`.
+    /// statistics to `st`. Zero without compensation, or where `pt` has neither lights nor
+    /// the emission terms.
     #[allow(clippy::too_many_arguments)]
     pub(super) fn compensation(
         &self,
@@ -596,6 +590,9 @@ impl Shading<'_> {
         scratch: &mut CutScratch,
         st: &mut RowStats,
     ) -> Vec3 {
+        if !self.compensate || (!pt.owns_emission && pt.lights.is_empty()) {
+            return Vec3::ZERO;
+        }
         let mut level = 0u64;
         let radiance = |y: &SurfaceHit, wo_y: Vec3, brdf_y: &Brdf| {
             if pt.lights.is_empty() {

@@ -97,7 +97,7 @@ pub(super) fn pixel(
     let scene = ctx.scene;
     let (m, pt) = (ctx.passes.max(1), &ctx.trees[0]);
     let weight = 1.0 / m as f64;
-    let tolerance = PLANE_TOLERANCE * scene.bounds().diagonal();
+    let tolerance = PLANE_TOLERANCE * ctx.diagonal;
     let pixel = (row * ctx.width + col) as u64;
     let shift = ctx.jitter.shift(pixel);
     let (mut vacc, mut eacc) = (DVec3::ZERO, DVec3::ZERO);
@@ -106,12 +106,9 @@ pub(super) fn pixel(
         let Some((hit, wo, brdf)) = ctx.camera_hit((row, col), pixel, shift, k, &mut eacc) else {
             continue;
         };
-        if ctx.compensate && (pt.owns_emission || !pt.lights.is_empty()) {
-            let key = hash3(ctx.seed, pixel, k as u64);
-            let comp =
-                ctx.compensation(pt, (&hit, wo, brdf), 1, key, [pixel, k as u64], scratch, st);
-            vacc += comp.as_dvec3() * weight;
-        }
+        let key = hash3(ctx.seed, pixel, k as u64);
+        let comp = ctx.compensation(pt, (&hit, wo, brdf), 1, key, [pixel, k as u64], scratch, st);
+        vacc += comp.as_dvec3() * weight;
         match groups.iter_mut().find(|g| g.holds(&hit, tolerance)) {
             Some(g) => {
                 g.position_sum += hit.position.as_dvec3();

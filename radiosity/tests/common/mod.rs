@@ -152,6 +152,7 @@ fn seed_agreement(
         let mean = sum[i] / k;
         let se2 = ((sq[i] / k - mean * mean).max(0.0) * k / (k - 1.0)) / k;
         if se2 <= 1e-14 * b.abs().max(1e-30) {
+            // A pixel the cut evaluates exactly (every light a leaf of the cut, or none).
             assert!(
                 (mean - b).abs() <= 1e-4 * b.abs() + 1e-9,
                 "pixel {i}: {mean} vs {b}"
