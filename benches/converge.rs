@@ -7,7 +7,7 @@ use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_m
 use radiosity::convergence::fit::fit_loglog;
 use radiosity::convergence::integrals::{IntegralStudy, PixelSampler, PixelStudy};
 use sampling::SequenceKind;
-use sampling::integrands::{GenzFamily, Integrand};
+use sampling::cubature::integrands::{GenzFamily, Integrand};
 use std::hint::black_box;
 
 fn integrands(c: &mut Criterion) {

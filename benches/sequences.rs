@@ -180,7 +180,7 @@ fn halton_random_access(c: &mut Criterion) {
                 })
             },
         );
-        let bases: Vec<u8> = sampling::primes::PRIMES[..dims]
+        let bases: Vec<u8> = sampling::halton::primes::PRIMES[..dims]
             .iter()
             .map(|&p| p as u8)
             .collect();

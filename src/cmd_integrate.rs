@@ -3,8 +3,8 @@
 
 use anyhow::{Result, bail};
 use clap::ValueEnum;
+use sampling::cubature::integrands::{GenzFamily, Integrand};
 use sampling::cubature::{LatticeRule, NetRule, Tolerance, cub_lattice_g, cub_net_g};
-use sampling::integrands::{GenzFamily, Integrand};
 use sampling::normal::{keister, keister_exact};
 use sampling::{Lattice, Sobol, SobolScramble, rqmc_estimate};
 use std::time::Instant;

@@ -1,7 +1,7 @@
 //! The bodies of the fuzz targets, one function per target taking the raw input. Each must
 //! return normally for every input (errors are fine, panics and aborts are the bugs).
 //!
-//! The same file is compiled into the stable test `tests/fuzz_corpus.rs` of the main
+//! The same file is compiled into the stable test `tests/cli/fuzz_corpus.rs` of the main
 //! package, which feeds it every file of `fuzz/corpus/<target>/`, so CI replays the corpus
 //! (the seeds and every crash input found) without nightly or libFuzzer.
 

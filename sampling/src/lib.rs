@@ -20,38 +20,26 @@
 #![cfg_attr(not(test), warn(clippy::unwrap_used, clippy::expect_used))]
 
 pub mod cubature;
-pub mod digits;
 pub mod discrepancy;
 mod error;
 pub mod float;
 pub mod halton;
-pub mod hammersley;
-pub mod integrands;
-pub mod interlaced;
-pub mod kind;
 pub mod lattice;
-mod nested;
-pub mod netquality;
 pub mod normal;
-pub mod primes;
-pub mod radical_inverse;
-pub mod random;
-pub mod rqmc;
 pub mod scramble;
-mod sequence;
-pub mod skip;
+pub mod sequence;
 pub mod sobol;
 pub mod warp;
 
+pub use cubature::rqmc::{RqmcEstimate, rqmc_estimate};
 pub use error::{Error, Result};
+pub use halton::hammersley::{Hammersley, JitteredHammersley};
+pub use halton::radical_inverse::{VanDerCorput, radical_inverse, radical_inverse_f32};
 pub use halton::{Halton, Randomizer};
-pub use hammersley::{Hammersley, JitteredHammersley};
-pub use interlaced::{InterlacedScramble, InterlacedSobol};
-pub use kind::{SequenceKind, SequenceOptions, build_sequence};
 pub use lattice::{Lattice, LatticeOrder};
-pub use radical_inverse::{VanDerCorput, radical_inverse, radical_inverse_f32};
-pub use random::Random;
-pub use rqmc::{RqmcEstimate, rqmc_estimate};
+pub use sequence::kind::{SequenceKind, SequenceOptions, build_sequence};
+pub use sequence::random::Random;
+pub use sequence::skip::Skip;
 pub use sequence::{SampleIter, Sequence};
-pub use skip::Skip;
+pub use sobol::interlaced::{InterlacedScramble, InterlacedSobol};
 pub use sobol::{Sobol, SobolIter, SobolScramble};

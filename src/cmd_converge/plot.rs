@@ -1,7 +1,9 @@
 //! Plots of the convergence studies with plotters: PNG (bitmap backend, text rasterised with
-//! ab_glyph from a bundled DejaVu Sans, so no system font library is needed) and SVG.
+//! ab_glyph from a bundled DejaVu Sans, so no system font library is needed; encoded by
+//! `image`) and SVG, each drawn in memory and written whole.
 
-use anyhow::{Result, anyhow};
+use crate::output::write_atomic;
+use anyhow::{Context, Result, anyhow};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use radiosity::convergence::Series;
@@ -112,22 +114,33 @@ pub fn figure(stem: &Path, title: &str, series: &[&Series], against_n: bool) -> 
         } else {
             title.to_string()
         };
+        // Drawn into memory, then written as whole files: an interrupted run leaves no half plot.
+        let mut rgb = vec![0u8; size.0 as usize * size.1 as usize * 3];
         draw(
-            BitMapBackend::new(&png, size).into_drawing_area(),
+            BitMapBackend::with_buffer(&mut rgb, size).into_drawing_area(),
             &t,
             &cases,
             series,
             time,
             (rows, cols),
         )?;
+        let image = image::RgbImage::from_raw(size.0, size.1, rgb)
+            .context("the plot's pixel buffer does not match its size")?;
+        write_atomic(&png, |w| {
+            let mut bytes = std::io::Cursor::new(Vec::new());
+            image.write_to(&mut bytes, image::ImageFormat::Png)?;
+            Ok(w.write_all(bytes.get_ref())?)
+        })?;
+        let mut text = String::new();
         draw(
-            SVGBackend::new(&svg, size).into_drawing_area(),
+            SVGBackend::with_string(&mut text, size).into_drawing_area(),
             &t,
             &cases,
             series,
             time,
             (rows, cols),
         )?;
+        write_atomic(&svg, |w| Ok(w.write_all(text.as_bytes())?))?;
     }
     Ok(())
 }

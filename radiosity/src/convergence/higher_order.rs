@@ -9,7 +9,7 @@
 //! proves `O(N^{−α−1/2} (log N)^{…})`. The `lms` series here use Matoušek's random linear
 //! scrambling of the `α·d` Sobol dimensions before interlacing, plus a digital shift (QMCPy's
 //! `LMS DS`): every scrambled net is still an order-`α` net within Dick's propagation bound on
-//! its quality (see [`sampling::interlaced`]), so the `−α` rate holds for it, but it is not
+//! its quality (see [`sampling::sobol::interlaced`]), so the `−α` rate holds for it, but it is not
 //! the nested uniform scrambling of the `−α − 1/2` theorem, which is not claimed for it.
 //!
 //! The integrands are smooth and *not* periodic (a lattice rule would not reach these rates on
@@ -19,7 +19,7 @@
 //! (compensated) sums, so that the fitted slopes measure the rule and not the arithmetic.
 
 use crate::error::{Error, Result};
-use sampling::integrands::{GenzFamily, Integrand};
+use sampling::cubature::integrands::{GenzFamily, Integrand};
 use sampling::{
     InterlacedScramble, InterlacedSobol, Sequence, SequenceKind, SequenceOptions, build_sequence,
 };

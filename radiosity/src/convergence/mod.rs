@@ -1,7 +1,7 @@
 //! Convergence studies: measured error against sample count and against run time, with fitted
 //! rates (`ir converge`).
 //!
-//! * [`integrals`]: study 1, integrals with known values ([`sampling::integrands`]: Genz's
+//! * [`integrals`]: study 1, integrals with known values ([`sampling::cubature::integrands`]: Genz's
 //!   families in `d = 2…32`, a disc and a triangle in 2-D), and study 2, anti-aliasing of
 //!   pixels crossed by an edge.
 //! * [`higher_order`]: study 1's series of Dick's interlaced Sobol nets of order 1…4 on smooth,
@@ -60,7 +60,7 @@ pub struct Row {
     /// The exact value.
     pub exact: f64,
     /// The error: relative, `|estimate − exact| / scale`, for integrals (the scale is `|exact|`,
-    /// or the L2 norm for the oscillatory family: [`sampling::integrands::Integrand::error_scale`]);
+    /// or the L2 norm for the oscillatory family: [`sampling::cubature::integrands::Integrand::error_scale`]);
     /// the absolute coverage error for pixels.
     pub error: f64,
     /// Wall time of the estimate on one thread, seconds (point generation and evaluation).

@@ -18,6 +18,9 @@
 //! [`cub_lattice_g`] is the same cone rule for rank-1 lattices with Fourier
 //! coefficients in place of Walsh coefficients (QMCPy's `CubQMCLatticeG`).
 
+pub mod integrands;
+pub mod rqmc;
+
 use crate::{Error, Result, Sequence};
 
 mod coefficients;

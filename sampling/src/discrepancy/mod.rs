@@ -33,6 +33,7 @@ mod points;
 mod star;
 mod sum;
 
+pub use bracket::{MAX_FRONTIER_BYTES, star_bounds};
 pub use error::DiscrepancyError;
 pub use l2::{
     L2Accumulator, L2Method, centered, centered_squared, l2, l2_squared, l2_star, l2_star_squared,
@@ -40,9 +41,30 @@ pub use l2::{
 };
 pub use points::PointSet;
 pub use star::{
-    AnchoredBox, MAX_FRONTIER_BYTES, StarDiscrepancy, StarOptions, check_star_options, star_bounds,
-    star_discrepancy, star_exact, star_exact_work,
+    AnchoredBox, StarDiscrepancy, StarOptions, check_star_options, star_exact, star_exact_work,
 };
+
+/// The star discrepancy, exactly when that is affordable, else a bracketing interval.
+///
+/// Exact in one and two dimensions always, and in higher dimension when
+/// [`star_exact_work`] is at most `options.exact_work_limit`; otherwise [`star_bounds`].
+///
+/// ```
+/// use sampling::discrepancy::{star_discrepancy, PointSet, StarOptions};
+/// let p = PointSet::new(&[0.1, 0.6, 0.3, 0.6, 0.1, 0.8, 0.9, 0.2, 0.5], 3)?;
+/// let s = star_discrepancy(&p, &StarOptions::default());
+/// assert!(s.is_exact());
+/// # Ok::<(), sampling::discrepancy::DiscrepancyError>(())
+/// ```
+pub fn star_discrepancy(points: &PointSet<'_>, options: &StarOptions) -> StarDiscrepancy {
+    if points.dims() <= 2
+        || star_exact_work(points.len(), points.dims()) <= options.exact_work_limit
+    {
+        star_exact(points)
+    } else {
+        star_bounds(points, options)
+    }
+}
 
 /// Any of the measures of this module, by name (what the command line offers).
 ///

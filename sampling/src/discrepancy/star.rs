@@ -35,7 +35,6 @@
 //! the volume products (a few units of 2⁻⁵³), and the bracketing widens its interval by
 //! `(d + 2)·2⁻⁵²` on each side to cover that rounding.
 
-pub use super::bracket::{MAX_FRONTIER_BYTES, star_bounds};
 use super::{DiscrepancyError, PointSet};
 use rayon::prelude::*;
 use std::sync::Mutex;
@@ -141,7 +140,7 @@ impl std::fmt::Display for StarDiscrepancy {
     }
 }
 
-/// Settings of [`star_discrepancy`].
+/// Settings of [`star_discrepancy`](super::star_discrepancy).
 ///
 /// ```
 /// use sampling::discrepancy::StarOptions;
@@ -151,7 +150,7 @@ impl std::fmt::Display for StarDiscrepancy {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StarOptions {
     /// Largest estimated work (see [`star_exact_work`]) for which `d ≥ 3` is computed
-    /// exactly; beyond it [`star_bounds`] is used. Default `2e9`.
+    /// exactly; beyond it [`star_bounds`](super::star_bounds) is used. Default `2e9`.
     pub exact_work_limit: f64,
     /// Budget of the bracketing: the number of cells split. Default `200_000`.
     pub max_cells: usize,
@@ -183,28 +182,6 @@ pub fn star_exact_work(n: usize, dims: usize) -> f64 {
         0 | 1 => n,
         2 => n * n,
         d => (n + 1.0).powi(d as i32 - 2) * n * n,
-    }
-}
-
-/// The star discrepancy, exactly when that is affordable, else a bracketing interval.
-///
-/// Exact in one and two dimensions always, and in higher dimension when
-/// [`star_exact_work`] is at most `options.exact_work_limit`; otherwise [`star_bounds`].
-///
-/// ```
-/// use sampling::discrepancy::{star_discrepancy, PointSet, StarOptions};
-/// let p = PointSet::new(&[0.1, 0.6, 0.3, 0.6, 0.1, 0.8, 0.9, 0.2, 0.5], 3)?;
-/// let s = star_discrepancy(&p, &StarOptions::default());
-/// assert!(s.is_exact());
-/// # Ok::<(), sampling::discrepancy::DiscrepancyError>(())
-/// ```
-pub fn star_discrepancy(points: &PointSet<'_>, options: &StarOptions) -> StarDiscrepancy {
-    if points.dims() <= 2
-        || star_exact_work(points.len(), points.dims()) <= options.exact_work_limit
-    {
-        star_exact(points)
-    } else {
-        star_bounds(points, options)
     }
 }
 
@@ -559,6 +536,7 @@ pub fn check_star_options(o: &StarOptions) -> Result<(), DiscrepancyError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::discrepancy::star_bounds;
     use rand::rngs::SmallRng;
     use rand::{Rng, SeedableRng};
 

@@ -14,6 +14,9 @@
 //! every projection: a random digital shift, Matoušek's random linear scrambling (with
 //! a digital shift), and hash-based nested uniform (Owen) scrambling.
 
+pub mod interlaced;
+pub mod netquality;
+
 use crate::float::{fixed_to_f32, fixed_to_f64};
 use crate::scramble::{OwenKey, apply_lms, derive_seed, lms_rows};
 use crate::{Error, Result, Sequence};

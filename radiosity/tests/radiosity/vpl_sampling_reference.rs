@@ -1,0 +1,99 @@
+//! The three VPL samplings against the independent path tracer: on the Cornell box and the two
+//! rooms, the mean over independent seeds of each method's image agrees with the path-traced
+//! image's mean within the combined standard error. The gather clamps and compensates (the
+//! clamp's removed light is added back in expectation, so no bias term is allowed for) but does
+//! not interleave: on an image this small the interleaving filter's blur across edges moves
+//! the Cornell box's mean by about +1.2 % (256 seeds: 1.27 % ± 0.30 % with it, 0.16 % ± 0.30 %
+//! without), which would hide a sampling error of that size.
+
+use crate::common::{
+    builtin_scene, masked_mean, mean_over_seeds, random_config, reference_mean_se,
+};
+use radiosity::metrics::luminaire_mask;
+use radiosity::metropolis::{MetropolisSettings, metropolis};
+use radiosity::reference::{ReferenceSettings, path_trace};
+use radiosity::selection::{SelectionSettings, select};
+use radiosity::{RenderConfig, Scene, VplSet, WalkPlan, gather, walk};
+
+const SIZE: usize = 12;
+const SEEDS: u64 = 32;
+const PATHS: u32 = 512;
+
+#[derive(Clone, Copy, Debug)]
+enum Method {
+    Standard,
+    Bidirectional,
+    Metropolis,
+}
+
+/// The method's VPLs for `cfg`, each at its default parameters (the camera grid as given).
+fn vpls(scene: &Scene, cfg: &RenderConfig, method: Method) -> VplSet {
+    match method {
+        Method::Standard => walk(scene, cfg).unwrap(),
+        Method::Bidirectional => {
+            let s = SelectionSettings {
+                seed: cfg.seed,
+                ..Default::default()
+            };
+            let mut c = cfg.clone();
+            c.walk.paths *= s.candidates;
+            let candidates = walk(scene, &c).unwrap();
+            let draws = candidates.vpls.len() / s.candidates as usize;
+            select(scene, &candidates, draws, 1.0, &s).unwrap().0
+        }
+        Method::Metropolis => {
+            let plan = WalkPlan::new(scene, &cfg.walk).unwrap();
+            let s = MetropolisSettings {
+                chain_length: cfg.walk.paths,
+                seed: cfg.seed,
+                ..Default::default()
+            };
+            metropolis(scene, &plan, 1.0, &s).unwrap().0
+        }
+    }
+}
+
+#[test]
+fn every_vpl_sampling_agrees_with_the_path_tracer() {
+    for name in ["cornell", "two-rooms"] {
+        let scene = builtin_scene(name);
+        let keep = luminaire_mask(&scene, SIZE, SIZE, 1).unwrap();
+        let r = path_trace(
+            &scene,
+            &ReferenceSettings {
+                width: SIZE,
+                height: SIZE,
+                spp: 4096,
+                seed: 777,
+                ..ReferenceSettings::default()
+            },
+            &|_| {},
+        )
+        .unwrap();
+        let (pt, se_pt) = reference_mean_se(&r, &keep);
+        for (k, method) in [Method::Standard, Method::Bidirectional, Method::Metropolis]
+            .into_iter()
+            .enumerate()
+        {
+            let (ir, se_ir) = mean_over_seeds(SEEDS, |s| {
+                let mut cfg = random_config(PATHS, 100 * k as u64 + s, SIZE);
+                cfg.gather.interleave = 1;
+                let set = vpls(&scene, &cfg, method);
+                let im = gather::cpu(&scene, &set, &cfg.gather, &|_| {})
+                    .unwrap()
+                    .image();
+                masked_mean(&im, &keep)
+            });
+            let se = (se_ir * se_ir + se_pt * se_pt).sqrt();
+            let z = (ir - pt) / se;
+            eprintln!(
+                "{name} {method:?}: IR {ir:.5} ± {se_ir:.5}, PT {pt:.5} ± {se_pt:.5}: {:+.2} % \
+                 ({z:+.2}σ)",
+                100.0 * (ir - pt) / pt
+            );
+            assert!(z.abs() < 3.5, "{name} {method:?}: {ir} vs {pt}, {z:+.2}σ");
+            // The comparison has power: a few per cent of the mean.
+            assert!(se < 0.05 * pt, "{name} {method:?}: σ {se} vs {pt}");
+        }
+    }
+}

@@ -1,0 +1,138 @@
+//! Randomised quasi-Monte Carlo: `R` independent randomisations of a point set give an
+//! unbiased estimate with an honest error bar.
+
+use crate::{Error, Result, Sequence};
+use statrs::distribution::{ContinuousCDF, StudentsT};
+
+/// The result of [`rqmc_estimate`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RqmcEstimate {
+    /// Mean of the `R` replicate estimates.
+    pub mean: f64,
+    /// Standard error of the mean (sample standard deviation / √R).
+    pub std_error: f64,
+    /// Lower end of the Student-t confidence interval.
+    pub ci_low: f64,
+    /// Upper end of the Student-t confidence interval.
+    pub ci_high: f64,
+    /// Number of replicates `R`.
+    pub replicates: usize,
+    /// Points per replicate `N`.
+    pub points: u64,
+}
+
+impl RqmcEstimate {
+    /// Whether `value` lies inside the confidence interval.
+    pub fn covers(&self, value: f64) -> bool {
+        self.ci_low <= value && value <= self.ci_high
+    }
+}
+
+/// Estimates `∫ f` over `[0,1)^d` from `replicates` independent randomisations.
+///
+/// `make(r)` builds replicate `r` (e.g. a scrambled sequence seeded by `r`); each
+/// replicate averages `f` over its first `points` points; the replicate means are
+/// combined into a mean, its standard error and a two-sided Student-t interval at
+/// `confidence` (e.g. 0.95). The `R` means are summed in compensated (Neumaier) form.
+///
+/// ```
+/// use sampling::{rqmc_estimate, Sobol, SobolScramble};
+/// let est = rqmc_estimate(|r| Sobol::scrambled(2, SobolScramble::Owen { seed: r }), 1024, 16, 0.99,
+///     |x| x[0] * x[1]).unwrap();
+/// assert!(est.covers(0.25));
+/// assert!(est.std_error < 1e-4);
+/// ```
+pub fn rqmc_estimate<S, M, F>(
+    make: M,
+    points: u64,
+    replicates: usize,
+    confidence: f64,
+    f: F,
+) -> Result<RqmcEstimate>
+where
+    S: Sequence,
+    M: Fn(u64) -> Result<S>,
+    F: Fn(&[f64]) -> f64,
+{
+    if points == 0 {
+        return Err(Error::ZeroPoints);
+    }
+    if replicates < 2 {
+        return Err(Error::InvalidParameter(format!(
+            "an RQMC estimate needs at least 2 replicates (got {replicates})"
+        )));
+    }
+    if !(confidence > 0.0 && confidence < 1.0) {
+        return Err(Error::InvalidParameter(format!(
+            "confidence {confidence} is not inside (0, 1)"
+        )));
+    }
+    let mut means = Vec::with_capacity(replicates);
+    for r in 0..replicates {
+        let seq = make(r as u64)?;
+        let d = seq.dims();
+        let mut buf = vec![0.0; d * 256];
+        let mut sum = Neumaier::default();
+        let mut start = 0u64;
+        while start < points {
+            let n = (points - start).min(256) as usize;
+            seq.fill(start, &mut buf[..n * d]);
+            for p in buf[..n * d].chunks_exact(d) {
+                sum.add(f(p));
+            }
+            start += n as u64;
+        }
+        means.push(sum.value() / points as f64);
+    }
+    let r = replicates as f64;
+    let mean = means.iter().fold(Neumaier::default(), |mut s, &m| {
+        s.add(m);
+        s
+    });
+    let mean = mean.value() / r;
+    let var = means.iter().map(|m| (m - mean).powi(2)).sum::<f64>() / (r - 1.0);
+    let std_error = (var / r).sqrt();
+    let t = StudentsT::new(0.0, 1.0, r - 1.0)
+        .map_err(|e| Error::InvalidParameter(format!("Student-t: {e}")))?
+        .inverse_cdf(0.5 + confidence / 2.0);
+    Ok(RqmcEstimate {
+        mean,
+        std_error,
+        ci_low: mean - t * std_error,
+        ci_high: mean + t * std_error,
+        replicates,
+        points,
+    })
+}
+
+/// Neumaier's compensated sum: keeps the digits a plain running sum loses.
+///
+/// ```
+/// use sampling::cubature::rqmc::Neumaier;
+/// let mut s = Neumaier::default();
+/// for x in [1.0, 1e100, 1.0, -1e100] { s.add(x); }
+/// assert_eq!(s.value(), 2.0);
+/// ```
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Neumaier {
+    sum: f64,
+    compensation: f64,
+}
+
+impl Neumaier {
+    /// Adds `x`.
+    #[inline]
+    pub fn add(&mut self, x: f64) {
+        let t = self.sum + x;
+        if self.sum.abs() >= x.abs() {
+            self.compensation += (self.sum - t) + x;
+        } else {
+            self.compensation += (x - t) + self.sum;
+        }
+        self.sum = t;
+    }
+    /// The compensated total.
+    pub fn value(&self) -> f64 {
+        self.sum + self.compensation
+    }
+}

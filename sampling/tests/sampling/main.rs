@@ -1,0 +1,12 @@
+//! The integration tests of `sampling`, linked into one binary (one module per concern).
+
+mod common;
+mod cubature;
+mod cubature_lattice;
+mod discrepancy;
+mod interlaced;
+mod kernels;
+mod lattice;
+mod properties;
+mod sequences;
+mod warps;

@@ -1,0 +1,172 @@
+//! `ir render --vpls-out`: the exported VPLs are the ones the record counts, with the power it
+//! states, and the standard walk's luminaire VPLs carry the luminaire's flux.
+
+use crate::common::{ir, s, scratch};
+
+/// The VPL file's rows as numbers (after its header) and the render's record.
+fn render_with_vpls(name: &str, extra: &[&str]) -> (Vec<Vec<f64>>, serde_json::Value) {
+    let dir = scratch(name);
+    let (out, csv) = (dir.join("v.exr"), dir.join("vpls.csv"));
+    let mut args = vec![
+        "render",
+        "--scene",
+        "two-rooms",
+        "--width",
+        "16",
+        "--height",
+        "16",
+        "--passes",
+        "4",
+        "--paths",
+        "256",
+        "-q",
+        "-o",
+        s(&out),
+        "--vpls-out",
+        s(&csv),
+    ];
+    args.extend(extra.iter().copied());
+    let r = ir(&args);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(
+        lines.next(),
+        Some("x,y,z,nx,ny,nz,power_r,power_g,power_b,depth,path")
+    );
+    let rows = lines
+        // Read as f32, the type written, so the sums are of the very values the record added.
+        .map(|l| {
+            l.split(',')
+                .map(|x| f64::from(x.parse::<f32>().unwrap()))
+                .collect::<Vec<f64>>()
+        })
+        .collect::<Vec<_>>();
+    let rec = serde_json::from_str(&std::fs::read_to_string(out.with_extension("json")).unwrap())
+        .unwrap();
+    std::fs::remove_dir_all(&dir).ok();
+    (rows, rec)
+}
+
+fn column_sum(rows: &[Vec<f64>], c: usize, keep: impl Fn(&[f64]) -> bool) -> f64 {
+    rows.iter().filter(|r| keep(r)).map(|r| r[c]).sum()
+}
+
+#[test]
+fn exported_vpls_match_the_records_count_and_power() {
+    for method in ["standard", "bidirectional", "metropolis"] {
+        let (rows, rec) = render_with_vpls(method, &["--vpl-sampling", method]);
+        assert_eq!(
+            rows.len() as u64,
+            rec["vpl_count"].as_u64().unwrap(),
+            "{method}"
+        );
+        assert!(rows.iter().all(|r| r.len() == 11), "{method}");
+        for c in 0..3 {
+            let file = column_sum(&rows, 6 + c, |_| true);
+            let record = rec["vpl_power"][c].as_f64().unwrap();
+            assert!(
+                (file - record).abs() <= 1e-9 * record,
+                "{method} channel {c}: file {file}, record {record}"
+            );
+        }
+        // Normals are unit vectors and every depth is one the record counts paths for.
+        let depths = rec["depth_counts"].as_array().unwrap().len() as f64;
+        for r in &rows {
+            let n2 = r[3] * r[3] + r[4] * r[4] + r[5] * r[5];
+            assert!((n2 - 1.0).abs() < 1e-4 && r[9] < depths, "{method}: {r:?}");
+        }
+    }
+}
+
+#[test]
+fn standard_walk_luminaire_vpls_carry_the_panels_flux() {
+    // The 1 m² ceiling panel of radiance (40, 36, 30) emits π·A·Le, all on its depth-0 VPLs.
+    let (rows, _) = render_with_vpls("flux", &[]);
+    let depth0 = |r: &[f64]| r[9] == 0.0;
+    assert_eq!(rows.iter().filter(|r| depth0(r)).count(), 256);
+    for (c, le) in [40.0, 36.0, 30.0].into_iter().enumerate() {
+        let flux = column_sum(&rows, 6 + c, depth0);
+        let expect = std::f64::consts::PI * le;
+        assert!(
+            (flux - expect).abs() < 1e-4 * expect,
+            "channel {c}: {flux} against {expect}"
+        );
+    }
+    // Depth-0 VPLs lie on the panel and face down into room B.
+    for r in rows.iter().filter(|r| depth0(r)) {
+        assert!(
+            (6.5..=7.5).contains(&r[0]) && (0.5..=1.5).contains(&r[2]),
+            "{r:?}"
+        );
+        assert!((r[1] - 3.0).abs() < 1e-4 && r[4] < -0.999, "{r:?}");
+    }
+}
+
+/// Renders 8×8 with `extra` and asserts the command fails with an error line naming
+/// `needle` (no panic) and writes no image.
+fn assert_refused(tag: &str, extra: &[&str], needle: &str) {
+    let dir = scratch(tag);
+    let out = dir.join("v.exr");
+    let mut args = vec![
+        "render",
+        "--width",
+        "8",
+        "--height",
+        "8",
+        "-q",
+        "-o",
+        s(&out),
+    ];
+    args.extend(extra.iter().copied());
+    let r = ir(&args);
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert!(!r.status.success(), "{extra:?} was accepted");
+    assert!(
+        !err.contains("panicked") && err.contains(needle),
+        "{extra:?}: {err}"
+    );
+    assert!(!out.exists(), "{extra:?} rendered");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn vpls_out_refuses_a_target_rmse_and_an_unwritable_path() {
+    for extra in [
+        &["--target-rmse", "0.1", "--vpls-out", "x.csv"][..],
+        &["--vpls-out", "/nonexistent-dir/vpls.csv"],
+    ] {
+        assert_refused("vpls-bad", extra, "vpls");
+    }
+}
+
+#[test]
+fn reverse_vpls_are_exported_and_recorded() {
+    let (rows, rec) = render_with_vpls(
+        "reverse",
+        &["--vpl-sampling", "bidirectional", "--reverse-vpls", "256"],
+    );
+    let r = &rec["reverse_vpls"];
+    let added = r["reverse_vpls"].as_u64().unwrap();
+    assert!(
+        added > 0 && added <= 256 + r["camera_points"].as_u64().unwrap(),
+        "{r}"
+    );
+    assert_eq!(rows.len() as u64, rec["vpl_count"].as_u64().unwrap());
+    // Reverse VPLs are reflections (depth 1), and their power share is a share.
+    let share = r["power_share"].as_f64().unwrap();
+    assert!(share > 0.0 && share < r["reflected_power_share"].as_f64().unwrap() + 1e-12);
+    assert!(rows.iter().filter(|v| v[9] == 1.0).count() as u64 >= added);
+}
+
+#[test]
+fn reverse_vpls_refuse_metropolis_bad_counts_and_a_stray_connection_count() {
+    for extra in [
+        &["--vpl-sampling", "metropolis", "--reverse-vpls", "64"][..],
+        &["--reverse-vpls", "0"],
+        &["--reverse-connections", "8"],
+        &["--reverse-vpls", "64", "--reverse-connections", "0"],
+    ] {
+        assert_refused("reverse-bad", extra, "reverse");
+    }
+}
