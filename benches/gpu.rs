@@ -8,8 +8,8 @@
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use radiosity::gather::LambertianGather;
+use radiosity::gather::gpu::GpuGather;
 use radiosity::gpu::GpuSettings;
-use radiosity::gpu_gather::GpuGather;
 use radiosity::{GatherSettings, RenderConfig, cornell_box, gather};
 
 fn bench(c: &mut Criterion) {
@@ -70,7 +70,8 @@ fn bench(c: &mut Criterion) {
 /// The glossy box at 256² (no interleaving: its filter is for diffuse light), the GPU's
 /// general shading loop against the CPU's general gatherer, the same VPLs.
 fn glossy(c: &mut Criterion, gpu: Option<&mut GpuGather>) {
-    let scene = radiosity::cornell::cornell_variant("cornell-glossy").expect("built-in scene");
+    let scene =
+        radiosity::scene::cornell::cornell_variant("cornell-glossy").expect("built-in scene");
     let mut cfg = RenderConfig::default();
     cfg.walk.paths = 1024;
     let vpls = radiosity::walk(&scene, &cfg).expect("walk");

@@ -5,9 +5,9 @@
 //! Run with `cargo bench --bench lighttree` (set `LIGHTTREE_MAX=1000000` to skip 10⁷).
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
-use radiosity::brdf::Brdf;
 use radiosity::glam::Vec3;
 use radiosity::lighttree::{CutScratch, CutSettings, Light, LightTree, Receiver};
+use radiosity::scene::brdf::Brdf;
 use std::hint::black_box;
 
 /// A splitmix64 stream of uniforms in [0, 1) (the bench needs no statistical quality).

@@ -4,7 +4,7 @@
 //! Run with `cargo bench --bench render`. Throughputs are reported per ray / per VPL·pixel.
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
-use radiosity::geometry::Ray;
+use radiosity::scene::geometry::Ray;
 use radiosity::{RenderConfig, cornell_box, gather};
 use sampling::scramble::splitmix64;
 use std::hint::black_box;

@@ -12,10 +12,10 @@
 //! Run with `cargo bench --bench skips`.
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use radiosity::cull::{CullSettings, cull};
 use radiosity::gather;
 use radiosity::gather::{GeneralGather, ShadeOptions};
 use radiosity::glam::Vec3;
+use radiosity::vpl::cull::{CullSettings, cull};
 use radiosity::{Camera, RenderConfig, cornell_box};
 use radiosity::{GatherSettings, Scene, VplSet};
 use std::hint::black_box;
@@ -62,7 +62,7 @@ fn bench_skips(c: &mut Criterion) {
         b.iter(|| gather_general(&scene, black_box(&vpls), &cfg.gather, &off).expect("gather"))
     });
 
-    let glossy = radiosity::cornell::cornell_variant("cornell-glossy").expect("variant");
+    let glossy = radiosity::scene::cornell::cornell_variant("cornell-glossy").expect("variant");
     let gv = radiosity::walk(&glossy, &cfg).expect("walk");
     g.bench_function("specular_chains_skipped/on", |b| {
         b.iter(|| gather_general(&glossy, black_box(&gv), &cfg.gather, &off).expect("g"))

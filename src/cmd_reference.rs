@@ -5,8 +5,8 @@ use crate::cmd_render::{CommonArgs, load, outputs, pool, progress_bar, write_ima
 use crate::output::{check_writable, write_atomic};
 use anyhow::{Context, Result, bail};
 use radiosity::Accumulation;
-use radiosity::loader::RenderDefaults;
 use radiosity::reference::{ReferenceSettings, path_trace};
+use radiosity::scene::loader::RenderDefaults;
 use serde_json::{Value, json};
 use std::path::PathBuf;
 use std::time::Instant;
@@ -62,9 +62,9 @@ pub fn run_reference(a: ReferenceArgs) -> Result<()> {
         ..given.over(&file).reference()
     };
     let (width, height) = (s.width, s.height);
-    radiosity::camera::check_resolution(width, height)?;
+    radiosity::scene::camera::check_resolution(width, height)?;
     crate::limits::check_memory(
-        radiosity::memory::reference_bytes(width, height),
+        radiosity::pipeline::memory::reference_bytes(width, height),
         &format!("a {width}×{height} reference"),
     )?;
     let pool = pool(a.common.threads)?;
@@ -73,7 +73,7 @@ pub fn run_reference(a: ReferenceArgs) -> Result<()> {
     let r = pool.install(|| path_trace(&scene, &s, &|n| pb.inc(n)))?;
     let t_trace = t1.elapsed().as_secs_f64();
     pb.finish_and_clear();
-    let mask = radiosity::metrics::luminaire_mask(&scene, width, height, 1)?;
+    let mask = radiosity::reference::metrics::luminaire_mask(&scene, width, height, 1)?;
     let noise = {
         let (mut v, mut n) = (0.0f64, 0.0f64);
         for (i, &inside) in mask.iter().enumerate() {
@@ -94,7 +94,9 @@ pub fn run_reference(a: ReferenceArgs) -> Result<()> {
         "time_s": { "trace": t_trace, "total": t0.elapsed().as_secs_f64() },
         "relative_noise_outside_luminaire": noise,
     });
-    write_atomic(&var_path, |w| Ok(radiosity::io::write_exr(&r.variance, w)?))?;
+    write_atomic(&var_path, |w| {
+        Ok(radiosity::output::write_exr(&r.variance, w)?)
+    })?;
     write_images(&out, &r.mean, a.common.exposure, &record)?;
     if !a.common.quiet {
         eprintln!(
@@ -114,7 +116,7 @@ pub fn run_merge(a: MergeArgs) -> Result<()> {
     let mut meta: Option<Value> = None;
     for p in &a.inputs {
         let f = std::fs::File::open(p).with_context(|| format!("cannot open '{}'", p.display()))?;
-        let (acc, m) = radiosity::io::read_partial(&mut std::io::BufReader::new(f))
+        let (acc, m) = radiosity::output::read_partial(&mut std::io::BufReader::new(f))
             .with_context(|| format!("'{}'", p.display()))?;
         match &meta {
             None => meta = Some(m),

@@ -3,16 +3,16 @@
 //! Every image command writes three files with the same stem: a linear OpenEXR (`.exr`), a
 //! tone-mapped sRGB PNG (`.png`) and a JSON record of the run (`.json`). Settings come from the
 //! command line, else from the scene file's `[render]` table, else the built-in defaults
-//! ([`radiosity::config`] stacks the layers). The gather goes through
+//! ([`radiosity::pipeline::config`] stacks the layers). The gather goes through
 //! [`radiosity::gather`]: the backend picks a gatherer, [`radiosity::gather::fit`] fits the
 //! settings to it, and the record states the settings that ran.
 
 use crate::output::{check_writable, write_atomic};
 use anyhow::{Context, Result, bail};
-use radiosity::config::Clamp;
 use radiosity::convergence::shard::Shard;
 use radiosity::gather::{self, Gatherer};
-use radiosity::loader::{RenderDefaults, load_scene_with};
+use radiosity::pipeline::config::Clamp;
+use radiosity::scene::loader::{RenderDefaults, load_scene_with};
 use radiosity::{Accumulation, Image, RenderConfig, Scene, WalkPlan};
 use serde_json::Value;
 use std::ops::Range;
@@ -56,12 +56,14 @@ impl Backend {
     fn gatherer(self, scene: &Scene, shadow_face: Option<u32>) -> Result<Box<dyn Gatherer + Send>> {
         Ok(match self {
             Backend::Cpu => gather::cpu_for(scene),
-            Backend::Gpu => Box::new(radiosity::gpu_compensated::GpuCompensatedGather::new(
-                radiosity::gpu_gather::GpuGather::new(radiosity::gpu::GpuSettings {
-                    shadow_size: shadow_face,
-                    ..Default::default()
-                })?,
-            )),
+            Backend::Gpu => Box::new(
+                radiosity::gather::gpu::compensated::GpuCompensatedGather::new(
+                    radiosity::gather::gpu::GpuGather::new(radiosity::gpu::GpuSettings {
+                        shadow_size: shadow_face,
+                        ..Default::default()
+                    })?,
+                ),
+            ),
         })
     }
 }
@@ -215,13 +217,13 @@ pub(crate) fn outputs(path: &Path) -> Result<Outputs> {
 }
 
 pub(crate) fn load(spec: &str) -> Result<(Scene, RenderDefaults, String)> {
-    if let Some((s, d)) = radiosity::builtin::scene(spec)? {
+    if let Some((s, d)) = radiosity::scene::builtin::scene(spec)? {
         return Ok((s, d, spec.into()));
     }
     // A bare name (no extension, no directory) that is not a file was meant as a built-in.
     let bare = Path::new(spec).extension().is_none() && !spec.contains(std::path::MAIN_SEPARATOR);
     if bare && !Path::new(spec).exists() {
-        let names: Vec<_> = radiosity::builtin::names().collect();
+        let names: Vec<_> = radiosity::scene::builtin::names().collect();
         bail!(
             "unknown scene '{spec}': not a built-in scene ({}) and no such file",
             names.join(", ")
@@ -259,8 +261,10 @@ pub(crate) fn progress_bar(rows: u64, quiet: bool, msg: &'static str) -> indicat
 }
 
 pub(crate) fn write_images(o: &Outputs, im: &Image, exposure: f32, record: &Value) -> Result<()> {
-    write_atomic(&o.exr, |w| Ok(radiosity::io::write_exr(im, w)?))?;
-    write_atomic(&o.png, |w| Ok(radiosity::io::write_png(im, exposure, w)?))?;
+    write_atomic(&o.exr, |w| Ok(radiosity::output::write_exr(im, w)?))?;
+    write_atomic(&o.png, |w| {
+        Ok(radiosity::output::write_png(im, exposure, w)?)
+    })?;
     write_json(&o.json, record)
 }
 
@@ -313,8 +317,8 @@ impl RenderArgs {
         &self,
         config: &RenderConfig,
         scene: &Scene,
-    ) -> Option<radiosity::cull::CullSettings> {
-        (self.cull || self.cull_threshold.is_some()).then(|| radiosity::cull::CullSettings {
+    ) -> Option<radiosity::vpl::cull::CullSettings> {
+        (self.cull || self.cull_threshold.is_some()).then(|| radiosity::vpl::cull::CullSettings {
             facing: self.cull,
             threshold: self.cull_threshold,
             secondary: config.gather.compensate || scene.has_specular(),
@@ -418,7 +422,7 @@ pub fn run_render(a: RenderArgs) -> Result<()> {
     let mut config = layer.config();
     config.gather.vpl_range = range.clone();
     let (width, height) = (config.gather.width, config.gather.height);
-    radiosity::camera::check_resolution(width, height)?;
+    radiosity::scene::camera::check_resolution(width, height)?;
     let sampling = a.sampling.settings(config.walk.paths)?;
     let selection = sampling.selection();
     let plan = WalkPlan::new(&scene, &vpl_sampling::candidate_walk(&config, selection)?)?;
@@ -510,7 +514,7 @@ pub fn run_render(a: RenderArgs) -> Result<()> {
         Destination::Partial { part, json } => {
             let settings = serde_json::to_value(&settings)?;
             write_atomic(&part, |w| {
-                Ok(radiosity::io::write_partial(&acc, &settings, w)?)
+                Ok(radiosity::output::write_partial(&acc, &settings, w)?)
             })?;
             return write_json(&json, &serde_json::to_value(&record)?);
         }
@@ -626,7 +630,7 @@ mod tests {
             ("clamp", "auto".to_string()),
         ];
         // `auto` is the configured bound, raised to keep the pilot's share within the limit.
-        let auto = radiosity::loader::RenderDefaults::default().clamp_setting();
+        let auto = radiosity::scene::loader::RenderDefaults::default().clamp_setting();
         assert_eq!(auto.bound(), d.gather.clamp);
         let clamp = help("clamp");
         let (bound, share) = (

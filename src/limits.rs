@@ -30,9 +30,9 @@ pub fn check_memory(needed: u64, what: &str) -> Result<()> {
             Ok(v) => Some(v.trim().parse::<u64>().map_err(|_| {
                 anyhow::anyhow!("{MEMORY_LIMIT_VAR}='{v}' is not a number of bytes")
             })?),
-            Err(_) => radiosity::memory::available_bytes(),
+            Err(_) => radiosity::pipeline::memory::available_bytes(),
         };
-    radiosity::memory::check(needed, limit, what)?;
+    radiosity::pipeline::memory::check(needed, limit, what)?;
     Ok(())
 }
 
@@ -89,7 +89,7 @@ pub fn read_input(path: Option<&Path>) -> Result<Vec<u8>> {
         anyhow::anyhow!("cannot read {what}: {e} (set {INPUT_LIMIT_VAR} to raise it)")
     };
     let Some(path) = path else {
-        return radiosity::io::read_capped(std::io::stdin().lock(), limit)
+        return radiosity::output::read_capped(std::io::stdin().lock(), limit)
             .map_err(|e| capped(e, "standard input"));
     };
     let what = format!("'{}'", path.display());
@@ -104,7 +104,7 @@ pub fn read_input(path: Option<&Path>) -> Result<Vec<u8>> {
         );
     }
     let file = std::fs::File::open(path).with_context(|| format!("cannot read {what}"))?;
-    radiosity::io::read_capped(file, limit).map_err(|e| capped(e, &what))
+    radiosity::output::read_capped(file, limit).map_err(|e| capped(e, &what))
 }
 
 /// [`read_input`] of a text file (the file's contents as UTF-8).
@@ -116,7 +116,7 @@ pub fn read_text_input(path: &Path) -> Result<String> {
 /// The scene reader of the CLI: regular files only, capped at [`input_limit`].
 pub fn read_scene_text(path: &Path) -> std::io::Result<String> {
     let limit = input_limit().map_err(std::io::Error::other)?;
-    radiosity::io::read_text_file(path, limit)
+    radiosity::output::read_text_file(path, limit)
 }
 
 /// Environment variable that caps the size of one output file (bytes); without it, the free

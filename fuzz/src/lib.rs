@@ -43,7 +43,7 @@ pub fn scene_file(data: &[u8]) {
     } else {
         "fuzz.json"
     };
-    if let Ok(file) = radiosity::loader::parse_scene_file(Path::new(path), text) {
+    if let Ok(file) = radiosity::scene::loader::parse_scene_file(Path::new(path), text) {
         let _ = file.camera.camera();
         for spec in file.materials.values() {
             let mut m = radiosity::Material::emissive(
@@ -81,7 +81,7 @@ pub fn obj_mtl(data: &[u8]) {
     {
         return;
     }
-    let Ok((scene, _)) = radiosity::loader::load_scene(&obj_path) else {
+    let Ok((scene, _)) = radiosity::scene::loader::load_scene(&obj_path) else {
         return;
     };
     let mut cfg = radiosity::RenderConfig::default();
@@ -90,7 +90,7 @@ pub fn obj_mtl(data: &[u8]) {
     cfg.gather.width = 2;
     cfg.gather.height = 2;
     cfg.gather.passes = 1;
-    if let Ok((_, acc)) = radiosity::render::render(&scene, &cfg) {
+    if let Ok((_, acc)) = radiosity::pipeline::render(&scene, &cfg) {
         let image = acc.image();
         assert!(
             image.is_finite(),
@@ -119,7 +119,7 @@ pub fn point_file(data: &[u8]) {
 /// The partial-render files of `ir merge`; one that reads is merged with itself and imaged.
 pub fn partial_file(data: &[u8]) {
     let mut input = data;
-    let Ok((acc, _)) = radiosity::io::read_partial(&mut input) else {
+    let Ok((acc, _)) = radiosity::output::read_partial(&mut input) else {
         return;
     };
     let _ = acc.image();

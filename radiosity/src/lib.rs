@@ -2,20 +2,20 @@
 //!
 //! * [`Scene`]: triangle meshes with Lambertian materials, area lights chosen by power and a
 //!   pinhole [`Camera`], validated into typed errors ([`Error`]) and packed with a binned-SAH
-//!   [`bvh::Bvh`]. The measured Cornell box and a two-room scene lit through a door are built
-//!   in ([`builtin`]); user scenes come from OBJ + MTL files and a small TOML/JSON scene file
-//!   ([`loader`]).
+//!   [`trace::bvh::Bvh`]. The measured Cornell box and a two-room scene lit through a door are built
+//!   in ([`scene::builtin`]); user scenes come from OBJ + MTL files and a small TOML/JSON scene file
+//!   ([`scene::loader`]).
 //! * Phase 1, [`vpl`]: Keller's quasi-random walk with fractional absorption, driven by any
 //!   [`sampling::Sequence`].
 //! * Phase 2, [`gather`]: gathering the virtual point lights behind one interface
 //!   ([`gather::Gatherer`]: Lambertian and general CPU gatherers, a wgpu one), with a clamped
 //!   geometry term, bias compensation, interleaving and jittered-Hammersley anti-aliasing
-//!   passes; partial renders by VPL range merge exactly. [`render::render`] runs both phases.
+//!   passes; partial renders by VPL range merge exactly. [`pipeline::render`] runs both phases.
 //! * [`reference`](mod@reference): an independent path tracer (next-event estimation, cosine sampling,
-//!   Russian roulette) for ground truth, and [`metrics`] to compare images.
+//!   Russian roulette) for ground truth, and [`reference::metrics`] to compare images.
 //!
 //! ```
-//! use radiosity::{cornell_box, RenderConfig, render::render};
+//! use radiosity::{cornell_box, RenderConfig, pipeline::render};
 //! let scene = cornell_box().unwrap();
 //! let mut cfg = RenderConfig::default();
 //! cfg.walk.paths = 16;
@@ -33,50 +33,25 @@
 #![warn(missing_docs)]
 #![cfg_attr(not(test), warn(clippy::unwrap_used, clippy::expect_used))]
 
-pub mod autocamera;
-pub mod autoclamp;
-pub mod brdf;
-pub mod builtin;
-pub mod bvh;
-pub mod camera;
-pub mod config;
 pub mod convergence;
-pub mod cornell;
-pub mod cull;
-pub mod dielectric;
 mod error;
 pub mod gather;
-pub mod geometry;
 pub mod gpu;
-pub mod gpu_compensated;
-pub mod gpu_gather;
 mod hash;
 pub mod image;
-pub mod io;
-pub mod light;
 pub mod lighttree;
-pub mod loader;
-pub mod material;
-pub mod memory;
-pub mod metrics;
-pub mod metropolis;
-pub mod mirror;
-pub mod mirror_nee;
-mod objscan;
-mod occluders;
+pub mod output;
+pub mod pipeline;
 pub mod reference;
-pub mod render;
-pub mod reverse;
 pub mod scene;
-pub mod selection;
-pub mod target;
+pub mod trace;
 pub mod vpl;
 
-pub use camera::Camera;
-pub use cornell::cornell_box;
 pub use error::{Error, Result};
 pub use gather::{Accumulation, AntiAliasing, GatherSettings};
 pub use image::Image;
+pub use scene::camera::Camera;
+pub use scene::cornell::cornell_box;
 pub use scene::{Material, MaterialId, Scene, SceneBuilder};
 pub use vpl::{Vpl, VplSet, WalkPlan, WalkSettings};
 

@@ -12,7 +12,7 @@ pub(super) type RefPair = (Image, Option<Image>);
 /// radiance of the render's size. A tone-mapped PNG is refused: comparing display values
 /// with radiance reports an error of tens of percent for the same image.
 pub(super) fn load_reference(p: &Path, width: usize, height: usize) -> Result<RefPair> {
-    let r = match radiosity::io::read_linear_image(p) {
+    let r = match radiosity::output::read_linear_image(p) {
         Err(radiosity::Error::NotLinear { bits, .. }) => bail!(
             "reference '{}' holds {bits}-bit tone-mapped display values, not linear radiance: \
              pass the .exr that ir render or ir reference wrote beside it",
@@ -30,7 +30,7 @@ pub(super) fn load_reference(p: &Path, width: usize, height: usize) -> Result<Re
     }
     let vp = p.with_extension("var.exr");
     let var = if vp.is_file() {
-        Some(radiosity::io::read_linear_image(&vp)?)
+        Some(radiosity::output::read_linear_image(&vp)?)
     } else {
         None
     };
@@ -47,15 +47,16 @@ pub(super) fn compare(
     var: Option<&Image>,
     threshold: f64,
 ) -> Result<Value> {
-    let mask = radiosity::metrics::luminaire_mask(scene, im.width, im.height, 1)?;
-    let raw = radiosity::metrics::relative_rmse(im, r, Some(&mask))?;
+    let mask = radiosity::reference::metrics::luminaire_mask(scene, im.width, im.height, 1)?;
+    let raw = radiosity::reference::metrics::relative_rmse(im, r, Some(&mask))?;
     let (fraction, counted) = fraction_over(im, r, &mask, threshold)?;
     let mut v = json!({ "relative_rmse_raw": raw, "mask": "outside the luminaire and its one-pixel border",
         "pixels_compared": mask.iter().filter(|&&m| m).count(),
         "pixels_over_threshold": { "threshold": threshold, "fraction": fraction,
             "pixels": counted, "error": "‖x − r‖ / ‖r‖ per pixel (RGB), pixels with r > 0" } });
     if let Some(var) = var {
-        let (corr, _, noise) = radiosity::metrics::relative_rmse_debiased(im, r, var, Some(&mask))?;
+        let (corr, _, noise) =
+            radiosity::reference::metrics::relative_rmse_debiased(im, r, var, Some(&mask))?;
         v["relative_rmse_noise_corrected"] = json!(corr);
         v["reference_noise"] = json!(noise);
     }

@@ -108,7 +108,7 @@ pub(super) fn write(
         .flat_map(|&v| viridis(log_position(v, max)))
         .collect();
     write_atomic(path, |w| {
-        Ok(radiosity::io::write_rgb8_png(width, height, &rgb, w)?)
+        Ok(radiosity::output::write_rgb8_png(width, height, &rgb, w)?)
     })?;
     let exr = path.with_extension("exr");
     let values = Image {
@@ -116,7 +116,7 @@ pub(super) fn write(
         height,
         pixels: sizes.iter().map(|&v| Vec3::splat(v)).collect(),
     };
-    write_atomic(&exr, |w| Ok(radiosity::io::write_exr(&values, w)?))?;
+    write_atomic(&exr, |w| Ok(radiosity::output::write_exr(&values, w)?))?;
     Ok(CutMapRecord {
         file: path.display().to_string(),
         values_exr: exr.display().to_string(),

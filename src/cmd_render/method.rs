@@ -103,7 +103,8 @@ impl MethodArgs {
             _ => radiosity::lighttree::LightTree::planned_bytes(total_vpls as usize),
         };
         crate::limits::check_memory(
-            radiosity::memory::gather_bytes(width, height, total_vpls).saturating_add(trees),
+            radiosity::pipeline::memory::gather_bytes(width, height, total_vpls)
+                .saturating_add(trees),
             &format!(
                 "a {width}×{height} render of {total_vpls} VPLs{}",
                 if trees > 0 {

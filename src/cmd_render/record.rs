@@ -61,8 +61,8 @@ pub(super) struct CullRecord {
     pub(super) threshold_energy_fraction_estimate: f64,
 }
 
-impl From<&radiosity::cull::CullReport> for CullRecord {
-    fn from(r: &radiosity::cull::CullReport) -> Self {
+impl From<&radiosity::vpl::cull::CullReport> for CullRecord {
+    fn from(r: &radiosity::vpl::cull::CullReport) -> Self {
         Self {
             input_vpls: r.input,
             zero_power: r.zero_power,
@@ -129,7 +129,7 @@ pub(super) struct ClampRecord {
 
 impl ClampRecord {
     /// The record of `c`, chosen under `share_limit`.
-    pub(super) fn new(c: &radiosity::autoclamp::ClampChoice, share_limit: f64) -> Self {
+    pub(super) fn new(c: &radiosity::gather::clamp_pilot::ClampChoice, share_limit: f64) -> Self {
         Self {
             requested: c.requested,
             chosen: c.clamp,

@@ -3,12 +3,12 @@
 use super::record::ClampRecord;
 use super::vpl_sampling::SamplingRecord;
 use anyhow::Result;
-use radiosity::autoclamp::{ClampChoice, limit_clamp_share};
 use radiosity::convergence::shard::Shard;
+use radiosity::gather::clamp_pilot::{ClampChoice, limit_clamp_share};
 use radiosity::gather::{self, Gatherer};
-use radiosity::metropolis::{MetropolisReport, MetropolisSettings, metropolis};
-use radiosity::reverse::{ReverseReport, ReverseSettings, reverse};
-use radiosity::selection::{SelectionReport, SelectionSettings, select};
+use radiosity::vpl::bidirectional::{SelectionReport, SelectionSettings, select};
+use radiosity::vpl::metropolis::{MetropolisReport, MetropolisSettings, metropolis};
+use radiosity::vpl::reverse::{ReverseReport, ReverseSettings, reverse};
 use radiosity::{Accumulation, RenderConfig, Scene, VplSet, WalkPlan};
 use std::ops::Range;
 use std::time::Instant;
@@ -24,8 +24,8 @@ pub(super) struct Renderer<'a> {
     pub(super) plan: &'a WalkPlan,
     pub(super) pool: &'a rayon::ThreadPool,
     pub(super) gatherer: Box<dyn Gatherer + Send>,
-    pub(super) cull: Option<radiosity::cull::CullSettings>,
-    pub(super) cull_report: Option<radiosity::cull::CullReport>,
+    pub(super) cull: Option<radiosity::vpl::cull::CullSettings>,
+    pub(super) cull_report: Option<radiosity::vpl::cull::CullReport>,
     /// The largest share of the VPL light the clamp may remove (`None`: the bound as given).
     pub(super) clamp_limit: Option<f64>,
     /// The bound the first batch's pilot chose; later batches keep it, so that every batch
@@ -94,11 +94,11 @@ impl Renderer<'_> {
         // of a split render chooses the same bound.
         config.gather.clamp = self.clamp(&config, &vpls)?;
         if let Some(cs) = &self.cull {
-            let cs = radiosity::cull::CullSettings {
+            let cs = radiosity::vpl::cull::CullSettings {
                 clamp: config.gather.clamp,
                 ..*cs
             };
-            let (v, r) = radiosity::cull::cull(scene, &vpls, &cs)?;
+            let (v, r) = radiosity::vpl::cull::cull(scene, &vpls, &cs)?;
             self.cull_report = Some(r);
             vpls = v;
         }

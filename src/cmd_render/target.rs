@@ -10,7 +10,7 @@ use radiosity::{Accumulation, RenderConfig};
 pub(super) fn target_settings(
     a: &RenderArgs,
     config: &RenderConfig,
-) -> Result<Option<radiosity::target::TargetSettings>> {
+) -> Result<Option<radiosity::pipeline::target::TargetSettings>> {
     let Some(t) = a.target_rmse else {
         return Ok(None);
     };
@@ -23,7 +23,7 @@ pub(super) fn target_settings(
             config.sequence.name()
         );
     }
-    let ts = radiosity::target::TargetSettings {
+    let ts = radiosity::pipeline::target::TargetSettings {
         target: t,
         max_batches: a.max_batches,
         min_batches: 4.min(a.max_batches.max(2)),
@@ -35,15 +35,15 @@ pub(super) fn target_settings(
 /// Renders independent batches until the target is met; the mean and the record's part.
 pub(super) fn render_to_target(
     r: &mut Renderer,
-    ts: &radiosity::target::TargetSettings,
+    ts: &radiosity::pipeline::target::TargetSettings,
     quiet: bool,
 ) -> Result<(Accumulation, TargetRecord)> {
     let (scene, s) = (r.scene, &r.config.gather);
-    let mask = radiosity::metrics::luminaire_mask(scene, s.width, s.height, 1)?;
+    let mask = radiosity::reference::metrics::luminaire_mask(scene, s.width, s.height, 1)?;
     let pb = target_progress(quiet, ts);
     let hidden = indicatif::ProgressBar::hidden();
     let seed = r.config.seed;
-    let out = radiosity::target::render_to_target(
+    let out = radiosity::pipeline::target::render_to_target(
         ts,
         Some(&mask),
         // Batch 0 is the plain render with `seed`; the others are further scramblings.
@@ -83,7 +83,10 @@ pub(super) fn render_to_target(
 }
 
 /// The batches' progress bar (hidden with `quiet`).
-fn target_progress(quiet: bool, ts: &radiosity::target::TargetSettings) -> indicatif::ProgressBar {
+fn target_progress(
+    quiet: bool,
+    ts: &radiosity::pipeline::target::TargetSettings,
+) -> indicatif::ProgressBar {
     if quiet {
         return indicatif::ProgressBar::hidden();
     }

@@ -1,11 +1,11 @@
 //! `--vpl-sampling`: Keller's walk as it is, light-path candidates kept by their estimated
-//! contribution to what the camera sees (`radiosity::selection`), or light paths sampled by a
-//! Metropolis chain in proportion to it (`radiosity::metropolis`), and what the record says.
+//! contribution to what the camera sees (`radiosity::vpl::bidirectional`), or light paths sampled by a
+//! Metropolis chain in proportion to it (`radiosity::vpl::metropolis`), and what the record says.
 
 use anyhow::{Result, bail};
-use radiosity::metropolis::{MetropolisReport, MetropolisSettings};
-use radiosity::reverse::{ReverseReport, ReverseSettings};
-use radiosity::selection::{SelectionReport, SelectionSettings};
+use radiosity::vpl::bidirectional::{SelectionReport, SelectionSettings};
+use radiosity::vpl::metropolis::{MetropolisReport, MetropolisSettings};
+use radiosity::vpl::reverse::{ReverseReport, ReverseSettings};
 use serde::Serialize;
 
 /// How the walk's VPLs are chosen.

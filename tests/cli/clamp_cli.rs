@@ -5,7 +5,7 @@
 //! noise.
 
 use crate::common::{ir, s, scratch};
-use radiosity::io::read_image;
+use radiosity::output::read_image;
 use serde_json::Value;
 use std::path::Path;
 

@@ -142,7 +142,7 @@ fn tree_memory_is_checked_before_the_build() {
         ..radiosity::RenderConfig::default().walk
     };
     let n = radiosity::WalkPlan::new(&scene, &walk).unwrap().max_vpls();
-    let brute = radiosity::memory::gather_bytes(8, 8, n);
+    let brute = radiosity::pipeline::memory::gather_bytes(8, 8, n);
     let trees = radiosity::lighttree::LightTree::planned_bytes(n as usize);
     let limit = (brute + trees / 2).to_string();
     let dir = std::env::temp_dir().join(format!("ir-lightcuts-mem-{}", std::process::id()));

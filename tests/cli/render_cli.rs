@@ -73,10 +73,10 @@ fn partial_renders_merge_into_the_full_render() {
     // The merge of the parts is the full render (sums are exact per VPL range and merged in
     // f64; the EXR stores f32, so compare to f32 precision).
     let (x, y) = (
-        radiosity::io::read_image(&full).unwrap(),
-        radiosity::io::read_image(&m).unwrap(),
+        radiosity::output::read_image(&full).unwrap(),
+        radiosity::output::read_image(&m).unwrap(),
     );
-    let err = radiosity::metrics::relative_rmse(&y, &x, None).unwrap();
+    let err = radiosity::reference::metrics::relative_rmse(&y, &x, None).unwrap();
     assert!(err < 1e-6, "merged differs from full: {err}");
     // Overlapping parts are refused.
     let r = ir(&["merge", s(&a), s(&a), "-o", s(&dir.join("bad.exr"))]);
@@ -162,10 +162,10 @@ fn partial_renders_merge_exactly_for_other_patterns_and_no_interleaving() {
             String::from_utf8_lossy(&r.stderr)
         );
         let (x, y) = (
-            radiosity::io::read_image(&full).unwrap(),
-            radiosity::io::read_image(&m).unwrap(),
+            radiosity::output::read_image(&full).unwrap(),
+            radiosity::output::read_image(&m).unwrap(),
         );
-        let err = radiosity::metrics::relative_rmse(&y, &x, None).unwrap();
+        let err = radiosity::reference::metrics::relative_rmse(&y, &x, None).unwrap();
         assert!(err < 1e-6, "{extra:?}: merged differs from full: {err}");
     }
     std::fs::remove_dir_all(&dir).ok();
@@ -393,10 +393,10 @@ fn an_interrupted_render_leaves_nothing_and_parts_still_merge() {
     let r = ir(&["merge", s(&a), s(&b), "-o", s(&m)]);
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
     let (x, y) = (
-        radiosity::io::read_image(&full).unwrap(),
-        radiosity::io::read_image(&m).unwrap(),
+        radiosity::output::read_image(&full).unwrap(),
+        radiosity::output::read_image(&m).unwrap(),
     );
-    assert!(radiosity::metrics::relative_rmse(&y, &x, None).unwrap() < 1e-6);
+    assert!(radiosity::reference::metrics::relative_rmse(&y, &x, None).unwrap() < 1e-6);
     std::fs::remove_dir_all(&dir).ok();
 }
 

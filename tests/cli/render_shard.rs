@@ -52,10 +52,10 @@ fn four_shards_merged_are_the_whole_render() {
     ]);
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
     let (x, y) = (
-        radiosity::io::read_image(&full).unwrap(),
-        radiosity::io::read_image(&m).unwrap(),
+        radiosity::output::read_image(&full).unwrap(),
+        radiosity::output::read_image(&m).unwrap(),
     );
-    let err = radiosity::metrics::relative_rmse(&y, &x, None).unwrap();
+    let err = radiosity::reference::metrics::relative_rmse(&y, &x, None).unwrap();
     assert!(err < 1e-6, "merged differs from full: {err}");
     std::fs::remove_dir_all(&dir).ok();
 }

@@ -4,7 +4,7 @@
 //!
 //! Both compare against a path-traced reference computed once at a high sample count and cached
 //! ([`reference()`], keyed by the scene). The error is the relative RMSE with the reference's
-//! own noise taken out ([`crate::metrics::relative_rmse_debiased`]), reported twice: over all
+//! own noise taken out ([`crate::reference::metrics::relative_rmse_debiased`]), reported twice: over all
 //! pixels (case `all`) and over the scene's mask ([`StudyScene::mask`]): on the Cornell box
 //! without the luminaire and its one-pixel border (case `masked`), whose anti-aliased edge
 //! otherwise dominates; on the two rooms over the pixels that see room A (case `room-a`).
@@ -13,8 +13,8 @@ use super::shard::{PartRows, Shard, UnitRows};
 use super::{Row, rep_seed};
 use crate::error::{Error, Result};
 use crate::image::Image;
-use crate::metrics::{luminaire_mask, relative_rmse_debiased};
 use crate::reference::ReferenceImage;
+use crate::reference::metrics::{luminaire_mask, relative_rmse_debiased};
 use crate::scene::Scene;
 use crate::{RenderConfig, WalkSettings};
 use glam::DVec3;
@@ -187,7 +187,7 @@ impl CornellStudy {
 
     /// Checks the settings without running anything (what [`CornellStudy::run`] checks first).
     pub fn check(&self) -> Result<()> {
-        crate::camera::check_resolution(self.width, self.height)?;
+        crate::scene::camera::check_resolution(self.width, self.height)?;
         if self.reps < 2 {
             return Err(Error::InvalidSetting {
                 name: "reps",
@@ -240,7 +240,7 @@ impl CornellStudy {
             cfg.gather.seed = seed;
             cfg.gather.compensate = *compensate;
             let t = Instant::now();
-            let (_, acc) = crate::render::render(scene, &cfg)?;
+            let (_, acc) = crate::pipeline::render(scene, &cfg)?;
             let image = acc.image();
             let wall_s = t.elapsed().as_secs_f64();
             walls += wall_s;

@@ -6,10 +6,10 @@
 //! gives the hit point `y`, recursing only where the clamp acts again (near geometry), so the
 //! extra cost is small away from corners.
 
-use super::point::{GatherVpl, ShadeVpl, gather_point, shade_point};
-use crate::brdf::Brdf;
-use crate::geometry::{Frame, Ray, offset_origin};
+use super::vpl_sum::{GatherVpl, ShadeVpl, gather_point, shade_point};
 use crate::hash::keyed_unit2;
+use crate::scene::brdf::Brdf;
+use crate::scene::geometry::{Frame, Ray, offset_origin};
 use crate::scene::{Scene, SurfaceHit};
 use glam::Vec3;
 use std::f32::consts::PI;

@@ -3,7 +3,7 @@
 //! A [`Gatherer`] turns a scene, a [`VplSet`], the [`GatherSettings`], a VPL range and a
 //! progress sink into an [`Accumulation`]. Three implement it: [`LambertianGather`] (the CPU
 //! fast path), [`GeneralGather`] (CPU, glossy, mirror and glass materials) and
-//! [`crate::gpu_gather::GpuGather`] (wgpu).
+//! [`crate::gather::gpu::GpuGather`] (wgpu).
 //! [`TreeGather`] (lightcuts and stochastic lightcuts over a light tree) is the many-light one.
 //! Each states its [`Capabilities`]; [`fit`] is the one place that matches them against a scene
 //! and settings (refusing what a gatherer cannot do, or turning off what it does without), and
@@ -53,30 +53,31 @@
 //! ```
 
 pub mod accumulation;
+pub mod clamp_pilot;
 pub(crate) mod compensation;
-mod general;
+pub mod gpu;
 pub(crate) mod interleave;
 mod lambertian;
-mod lightcuts;
+mod nonlambertian;
 pub(crate) mod offsets;
 pub mod passes;
-pub(crate) mod point;
 pub mod settings;
-mod surfaces;
+mod tree;
+pub(crate) mod vpl_sum;
 
 pub use accumulation::{Accumulation, PartSettings};
-pub use general::{GeneralGather, ShadeOptions};
 pub(crate) use interleave::InterleaveGeometry;
 pub use lambertian::LambertianGather;
-pub use lightcuts::{
-    DEFAULT_STOCHASTIC_SAMPLES, SURFACE_CLAMP_VPLS, TREE_CLAMP_VPLS, TreeGather, TreeMethod,
-    TreeShading, TreeStats, tree_clamp,
-};
+pub use nonlambertian::{GeneralGather, ShadeOptions};
 pub(crate) use offsets::pass_offsets;
 pub use passes::{PassSlicing, pass_of};
 pub(crate) use settings::validate;
 pub use settings::{
     AntiAliasing, DEFAULT_CLAMP, DEFAULT_INTERLEAVE, DEFAULT_PASSES, GatherSettings, MAX_INTERLEAVE,
+};
+pub use tree::{
+    DEFAULT_STOCHASTIC_SAMPLES, SURFACE_CLAMP_VPLS, TREE_CLAMP_VPLS, TreeGather, TreeMethod,
+    TreeShading, TreeStats, tree_clamp,
 };
 
 use crate::error::{Error, Result};
@@ -283,7 +284,7 @@ pub fn run(
 /// uncompensated first-hit gather of the same VPLs and settings to give the CPU's render.
 pub(crate) fn gather_beyond_first_hits(job: &Job, progress: Progress) -> Result<Accumulation> {
     if !job.scene.is_lambertian() {
-        general::gather_beyond_first_hits(job, progress)
+        nonlambertian::gather_beyond_first_hits(job, progress)
     } else {
         lambertian::gather_compensation(job, progress)
     }
@@ -378,7 +379,7 @@ mod tests {
 
     #[test]
     fn fit_refuses_materials_and_stratified_and_turns_off_the_rest() {
-        let glossy = crate::cornell::cornell_variant("cornell-glossy").unwrap();
+        let glossy = crate::scene::cornell::cornell_variant("cornell-glossy").unwrap();
         let e = fit(&probe(NOTHING), &glossy, &small()).unwrap_err();
         assert!(
             matches!(
@@ -417,7 +418,7 @@ mod tests {
             "{:?}",
             f.notes
         );
-        let mirror = crate::cornell::cornell_variant("cornell-mirror").unwrap();
+        let mirror = crate::scene::cornell::cornell_variant("cornell-mirror").unwrap();
         assert_eq!(
             fit(&probe(all), &mirror, &strat)
                 .unwrap()
@@ -471,7 +472,7 @@ mod tests {
 
     #[test]
     fn the_cpu_gatherer_follows_the_materials() {
-        let glossy = crate::cornell::cornell_variant("cornell-glossy").unwrap();
+        let glossy = crate::scene::cornell::cornell_variant("cornell-glossy").unwrap();
         assert_eq!(cpu_for(&glossy).name(), "cpu-general");
         assert_eq!(
             cpu_for(&crate::cornell_box().unwrap()).name(),

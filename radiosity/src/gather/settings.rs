@@ -1,7 +1,7 @@
 //! The settings of the gathering phase, shared by every gatherer, and their validation.
 
-use crate::camera::check_resolution;
 use crate::error::{Error, Result};
+use crate::scene::camera::check_resolution;
 use crate::vpl::VplSet;
 use std::ops::Range;
 use std::str::FromStr;

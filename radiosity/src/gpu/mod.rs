@@ -62,7 +62,7 @@
 //! Kollig–Keller bias compensation (`GatherSettings::compensate`) and per-pixel stratified
 //! anti-aliasing are CPU-only; asking for them is an [`Error::InvalidSetting`]. The rasteriser
 //! sees the camera's first hits only, so the light past mirrors and glass is the CPU's too:
-//! [`crate::gpu_compensated::GpuCompensatedGather`] runs both CPU parts beside the GPU gather.
+//! [`crate::gather::gpu::compensated::GpuCompensatedGather`] runs both CPU parts beside the GPU gather.
 //!
 //! # Layout
 //! The draw plan (which VPLs each pass draws, their grouping into shadow-atlas render passes

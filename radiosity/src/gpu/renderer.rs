@@ -196,7 +196,7 @@ impl GpuRenderer {
 
     /// The VPL sums and emission at the camera's first hits: with mirrors or glass in the
     /// scene, a specular first hit adds nothing and the light past it is left to the CPU
-    /// ([`crate::gpu_compensated::GpuCompensatedGather`] adds it); otherwise the whole gather,
+    /// ([`crate::gather::gpu::compensated::GpuCompensatedGather`] adds it); otherwise the whole gather,
     /// as [`GpuRenderer::gather_sliced`].
     pub fn gather_first_hits(
         &mut self,

@@ -3,9 +3,9 @@
 
 use super::GpuSettings;
 use super::plan::{Atlas, PassVpl};
-use crate::brdf::Specular;
 use crate::gather::GatherSettings;
 use crate::scene::Scene;
+use crate::scene::brdf::Specular;
 use crate::vpl::VplSet;
 use glam::{Mat4, Vec2, Vec3, Vec4};
 
@@ -235,7 +235,7 @@ mod tests {
 
     #[test]
     fn a_glossy_vpl_of_no_diffuse_power_is_kept_with_its_lobe() {
-        let scene = crate::cornell::cornell_variant("cornell-glossy").unwrap();
+        let scene = crate::scene::cornell::cornell_variant("cornell-glossy").unwrap();
         let (glossy, (reflectance, exponent)) = scene
             .materials()
             .iter()

@@ -6,8 +6,8 @@
 //! directions from a point towards a box, rotate the box into a frame whose z axis is `a`
 //! (its rotated bounding box is `|R|·half-extent` around `R·centre`) and bound `z/|v|` over it.
 
-use crate::brdf::{Specular, reflect};
 use crate::lighttree::light::Receiver;
+use crate::scene::brdf::{Specular, reflect};
 use glam::Vec3;
 use std::f32::consts::PI;
 
@@ -252,7 +252,7 @@ impl ReceiverBounds {
     /// The bounds' view of `rx`.
     ///
     /// ```
-    /// use radiosity::brdf::Brdf;
+    /// use radiosity::scene::brdf::Brdf;
     /// use radiosity::lighttree::bounds::{Aabb, Cone, ReceiverBounds, cluster_bound};
     /// use radiosity::lighttree::Receiver;
     /// use glam::Vec3;

@@ -173,7 +173,7 @@ impl LightTree {
     ///
     /// ```
     /// use radiosity::lighttree::{CutScratch, CutSettings, Light, LightTree, Receiver};
-    /// use radiosity::brdf::Brdf;
+    /// use radiosity::scene::brdf::Brdf;
     /// use glam::Vec3;
     /// let lights: Vec<Light> = (0..1000)
     ///     .map(|i| Light { position: Vec3::new((i % 40) as f32 * 0.1, 3.0, (i / 40) as f32 * 0.1),

@@ -13,15 +13,15 @@
 //! the fast path's `ρ/π² · power · min(G, clamp)`. The shadow ray is the caller's: the cut
 //! kernels ask a closure for the visible contribution.
 
-use crate::brdf::{Brdf, phong_lobe};
 use crate::error::{Error, Result};
 use crate::scene::Scene;
+use crate::scene::brdf::{Brdf, phong_lobe};
 use crate::vpl::Vpl;
 use glam::Vec3;
 use std::f32::consts::PI;
 use std::ops::{Add, AddAssign, Mul};
 
-/// A normalised modified-Phong lobe `ρs·(n+2)/(2π)·cosⁿα` (see [`crate::brdf`]).
+/// A normalised modified-Phong lobe `ρs·(n+2)/(2π)·cosⁿα` (see [`crate::scene::brdf`]).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct PhongLobe {
     /// `ρs` per channel.
@@ -134,7 +134,7 @@ impl Light {
     ///
     /// ```
     /// use radiosity::lighttree::{Light, Receiver};
-    /// use radiosity::brdf::Brdf;
+    /// use radiosity::scene::brdf::Brdf;
     /// use glam::Vec3;
     /// let l = Light { position: Vec3::new(0.0, 2.0, 0.0), normal: -Vec3::Y, power: Vec3::ONE,
     ///     incident: Vec3::ZERO, incoming: Vec3::ZERO, lobe: None };

@@ -84,7 +84,7 @@ impl LightTree {
     ///
     /// ```
     /// use radiosity::lighttree::{CutScratch, Light, LightTree, Receiver};
-    /// use radiosity::brdf::Brdf;
+    /// use radiosity::scene::brdf::Brdf;
     /// use glam::Vec3;
     /// use rand::SeedableRng;
     /// let lights: Vec<Light> = (0..500)

@@ -8,7 +8,7 @@
 //! the bound asserted is the measured one with margin.
 
 use radiosity::gather;
-use radiosity::metrics::{luminaire_mask, relative_rmse_debiased};
+use radiosity::reference::metrics::{luminaire_mask, relative_rmse_debiased};
 use radiosity::reference::{ReferenceSettings, path_trace};
 use radiosity::{AntiAliasing, GatherSettings, RenderConfig, WalkSettings, cornell_box};
 use sampling::SequenceKind;

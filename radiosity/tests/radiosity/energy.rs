@@ -1,7 +1,7 @@
 //! Energy bookkeeping of the walk, and the geometry term's symmetry.
 
-use radiosity::geometry::geometry_term;
 use radiosity::glam::Vec3;
+use radiosity::scene::geometry::geometry_term;
 use radiosity::{RenderConfig, WalkSettings, cornell_box};
 use sampling::SequenceKind;
 

@@ -198,9 +198,12 @@ fn per_pixel_standard_error(
         // Per-path contribution at depth j = N_j · (VPL contribution), zero for paths that ended.
         let mut vals = vec![0.0f64; nj as usize];
         for v in vpls.vpls.iter().filter(|v| v.depth as usize == j) {
-            let g =
-                radiosity::geometry::geometry_term(hit.position, hit.normal, v.position, v.normal)
-                    as f64;
+            let g = radiosity::scene::geometry::geometry_term(
+                hit.position,
+                hit.normal,
+                v.position,
+                v.normal,
+            ) as f64;
             let vis = scene.visible(hit.position, hit.normal, v.position, v.normal);
             let c = if vis {
                 rho / std::f64::consts::PI.powi(2) * v.power.x as f64 * g

@@ -3,11 +3,11 @@
 //! tracer, and the loader's MTL and scene-file glass.
 
 use crate::common::{masked_mean, mean_se, reference_mean_se};
-use radiosity::brdf::Specular;
-use radiosity::dielectric::{Transport, fresnel, refract, sample};
 use radiosity::gather::{self, LambertianGather};
 use radiosity::glam::Vec3;
 use radiosity::reference::{ReferenceSettings, path_trace};
+use radiosity::scene::brdf::Specular;
+use radiosity::scene::dielectric::{Transport, fresnel, refract, sample};
 use radiosity::{
     AntiAliasing, Camera, Error, GatherSettings, Material, RenderConfig, Scene, SceneBuilder,
     WalkSettings,
@@ -266,7 +266,7 @@ fn glass_furnace_conserves_energy() {
     let mut vals = [Vec::new(), Vec::new()];
     for seed in 0..8 {
         let cfg = config(1024, size, 4, 40 + seed);
-        let (_, acc) = radiosity::render::render(&scene, &cfg).unwrap();
+        let (_, acc) = radiosity::pipeline::render(&scene, &cfg).unwrap();
         let im = acc.image();
         vals[0].push(masked_mean(&im, &all));
         vals[1].push(masked_mean(&im, &ball));
@@ -299,13 +299,13 @@ const MAX_RELATIVE_SE: [f64; 2] = [0.025, 0.055];
 
 #[test]
 fn glass_box_agrees_with_path_tracer() {
-    let scene = radiosity::cornell::cornell_variant("cornell-glass").unwrap();
+    let scene = radiosity::scene::cornell::cornell_variant("cornell-glass").unwrap();
     let size = 20;
     let k = 16;
     let mut irs = Vec::new();
     for seed in 0..k {
         let cfg = config(PATHS, size, PASSES, 100 + seed);
-        let (_, acc) = radiosity::render::render(&scene, &cfg).unwrap();
+        let (_, acc) = radiosity::pipeline::render(&scene, &cfg).unwrap();
         irs.push(acc.image());
     }
     let r = path_trace(
@@ -321,7 +321,7 @@ fn glass_box_agrees_with_path_tracer() {
         &|_| {},
     )
     .unwrap();
-    let lum = radiosity::metrics::luminaire_mask(&scene, size, size, 1).unwrap();
+    let lum = radiosity::reference::metrics::luminaire_mask(&scene, size, size, 1).unwrap();
     let ball = region(&scene, size, "glass_sphere");
     let ball: Vec<bool> = ball.iter().zip(&lum).map(|(a, b)| *a && *b).collect();
     assert!(ball.iter().filter(|&&b| b).count() >= 8);
@@ -353,12 +353,12 @@ fn glass_box_agrees_with_path_tracer() {
 
 #[test]
 fn glass_scenes_take_the_general_gather_and_the_lambertian_one_refuses_them() {
-    let scene = radiosity::cornell::cornell_variant("cornell-glass").unwrap();
+    let scene = radiosity::scene::cornell::cornell_variant("cornell-glass").unwrap();
     assert_eq!(gather::cpu_for(&scene).name(), "cpu-general");
     let s = config(16, 8, 1, 0).gather;
     let e = gather::fit(&LambertianGather, &scene, &s).unwrap_err();
     assert!(e.to_string().contains("glass"), "{e}");
-    let e = radiosity::render::render(
+    let e = radiosity::pipeline::render(
         &scene,
         &RenderConfig {
             gather: GatherSettings { interleave: 1, ..s },
@@ -413,7 +413,7 @@ fn load(mtl: &str, extra: &str) -> radiosity::Result<Scene> {
             _ => Err(std::io::ErrorKind::NotFound.into()),
         }
     };
-    radiosity::loader::load_scene_with(Path::new("s.toml"), &files).map(|(s, _)| s)
+    radiosity::scene::loader::load_scene_with(Path::new("s.toml"), &files).map(|(s, _)| s)
 }
 
 fn material(s: &Scene, name: &str) -> Material {

@@ -90,7 +90,7 @@ const BASE_EXCESS_MEASURED: f64 = 0.0037;
 /// lavapipe, bounded with a 20 % margin for another rasteriser.
 const EMIT_MEASURED_BOUND: f64 = 0.035;
 
-/// [`radiosity::metrics::relative_rmse`] and its standard error over the pixels: the RMSE is
+/// [`radiosity::reference::metrics::relative_rmse`] and its standard error over the pixels: the RMSE is
 /// `sqrt(Σd²/Σr²)`, so `se ≈ sqrt(n·Var(d²)) / (2·RMSE·Σr²)`.
 fn rmse_with_se(x: &radiosity::Image, r: &radiosity::Image, mask: Option<&[bool]>) -> (f64, f64) {
     let (mut d2, mut r2) = (Vec::new(), 0.0);
@@ -169,10 +169,11 @@ fn agrees_with_cpu(gpu: &mut GpuRenderer, il: u32) {
         height: a.height,
         pixels: a.vpl_sum.iter().map(|v| v.as_vec3()).collect(),
     };
-    let rmse_vpl = radiosity::metrics::relative_rmse(&vpl_image(&g), &vpl_image(&c), None).unwrap();
-    let rmse = radiosity::metrics::relative_rmse(&gi, &ci, None).unwrap();
-    let mask = radiosity::metrics::luminaire_mask(&scene, 64, 64, 1).unwrap();
-    let rmse_masked = radiosity::metrics::relative_rmse(&gi, &ci, Some(&mask)).unwrap();
+    let rmse_vpl =
+        radiosity::reference::metrics::relative_rmse(&vpl_image(&g), &vpl_image(&c), None).unwrap();
+    let rmse = radiosity::reference::metrics::relative_rmse(&gi, &ci, None).unwrap();
+    let mask = radiosity::reference::metrics::luminaire_mask(&scene, 64, 64, 1).unwrap();
+    let rmse_masked = radiosity::reference::metrics::relative_rmse(&gi, &ci, Some(&mask)).unwrap();
     let base = block_base_mask(&scene, 64, 25.0);
     let (mg, mc) = (masked_mean(&g, &base), masked_mean(&c, &base));
     let kept = g.kept_energy / c.kept_energy - 1.0;
@@ -245,7 +246,7 @@ fn agrees_with_cpu(gpu: &mut GpuRenderer, il: u32) {
         ..GpuSettings::default()
     };
     let k = gpu.gather(&scene, &vpls, &s, &forced).unwrap();
-    let compute_err = radiosity::metrics::relative_rmse(&k.image(), &gi, None).unwrap();
+    let compute_err = radiosity::reference::metrics::relative_rmse(&k.image(), &gi, None).unwrap();
     eprintln!("interleave {il}: compute accumulation vs blending {compute_err:.2e}");
     assert!(
         compute_err < 1e-6,
@@ -265,7 +266,8 @@ fn agrees_with_cpu(gpu: &mut GpuRenderer, il: u32) {
         })
         .collect();
     let merged = Accumulation::merge(&parts).unwrap();
-    let merge_err = radiosity::metrics::relative_rmse(&merged.image(), &gi, None).unwrap();
+    let merge_err =
+        radiosity::reference::metrics::relative_rmse(&merged.image(), &gi, None).unwrap();
     assert!(
         merge_err < 1e-5,
         "interleave {il}: merged parts differ by {merge_err}"
@@ -280,7 +282,8 @@ fn agrees_with_cpu(gpu: &mut GpuRenderer, il: u32) {
                     ..GpuSettings::default()
                 };
                 let g = gpu.gather(&scene, &vpls, &s, &gs).unwrap();
-                let r = radiosity::metrics::relative_rmse(&g.image(), &ci, Some(&mask)).unwrap();
+                let r = radiosity::reference::metrics::relative_rmse(&g.image(), &ci, Some(&mask))
+                    .unwrap();
                 eprintln!(
                     "face {fs} normal offset {no}, slope bias {sb}: RMSE {:.3}%, bases {:.4}, kept {:+.3}%",
                     100.0 * r,
@@ -447,7 +450,9 @@ const TWO_ROOMS_WALL_EXCESS_MEASURED: f64 = 0.036;
 #[test]
 fn gpu_two_rooms_agrees_with_cpu() {
     let Some(mut gpu) = renderer() else { return };
-    let (scene, _) = radiosity::builtin::scene("two-rooms").unwrap().unwrap();
+    let (scene, _) = radiosity::scene::builtin::scene("two-rooms")
+        .unwrap()
+        .unwrap();
     let size = 64;
     let vpls = walk(&scene, 1024);
     let s = settings(size, size, 16);

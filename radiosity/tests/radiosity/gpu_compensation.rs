@@ -5,10 +5,11 @@
 //! Like `gpu.rs`, these tests need an adapter: under CI (`CI=true`) a missing one is a
 //! failure, elsewhere they skip, saying so.
 
+use radiosity::gather::gpu::GpuGather;
+use radiosity::gather::gpu::compensated::GpuCompensatedGather;
 use radiosity::gather::{self, Gatherer};
-use radiosity::gpu_compensated::GpuCompensatedGather;
-use radiosity::gpu_gather::GpuGather;
-use radiosity::{GatherSettings, RenderConfig, cornell_box, metrics};
+use radiosity::reference::metrics;
+use radiosity::{GatherSettings, RenderConfig, cornell_box};
 
 fn gatherer() -> Option<GpuCompensatedGather> {
     crate::common::gpu::unless_no_adapter(GpuGather::new(Default::default()))

@@ -28,7 +28,7 @@ fn room_a(scene: &Scene, size: usize) -> Vec<bool> {
 
 /// Relative RMSE of `g` against `c` over `mask`, and the ratio of their means there.
 fn error(g: &Image, c: &Image, mask: &[bool]) -> (f64, f64) {
-    let rmse = radiosity::metrics::relative_rmse(g, c, Some(mask)).unwrap();
+    let rmse = radiosity::reference::metrics::relative_rmse(g, c, Some(mask)).unwrap();
     let sum = |im: &Image| -> f64 {
         im.pixels
             .iter()
@@ -65,7 +65,9 @@ const FIXED_256_MEASURED: f64 = 0.0405;
 #[test]
 fn the_pilots_face_beats_the_fixed_face_on_the_two_rooms() {
     let Some(mut gpu) = renderer() else { return };
-    let (scene, _) = radiosity::builtin::scene("two-rooms").unwrap().unwrap();
+    let (scene, _) = radiosity::scene::builtin::scene("two-rooms")
+        .unwrap()
+        .unwrap();
     let size = 64;
     let vpls = walk(&scene, 1024);
     let s = settings(size, size, 16);
@@ -112,7 +114,7 @@ fn face_sweep() {
     };
     let Some(mut gpu) = renderer() else { return };
     for (name, paths) in [("cornell", 256), ("two-rooms", 1024)] {
-        let (scene, _) = radiosity::builtin::scene(name).unwrap().unwrap();
+        let (scene, _) = radiosity::scene::builtin::scene(name).unwrap().unwrap();
         let vpls = walk(&scene, paths);
         let s = settings(size, size, 16);
         let t = std::time::Instant::now();
@@ -122,7 +124,7 @@ fn face_sweep() {
             vpls.vpls.len(),
             t.elapsed().as_secs_f64()
         );
-        let outside = radiosity::metrics::luminaire_mask(&scene, size, size, 1).unwrap();
+        let outside = radiosity::reference::metrics::luminaire_mask(&scene, size, size, 1).unwrap();
         let a = room_a(&scene, size);
         for face in [Some(128), Some(256), Some(512), None] {
             let (g, f, dt) = gpu_image(&mut gpu, &scene, &vpls, &s, face);

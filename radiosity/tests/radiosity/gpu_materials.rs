@@ -10,11 +10,12 @@
 //! failure, elsewhere they skip, saying so.
 
 use crate::common::gpu::{settings, unless_no_adapter, walk};
-use radiosity::cornell::cornell_variant;
+use radiosity::gather::gpu::GpuGather;
+use radiosity::gather::gpu::compensated::GpuCompensatedGather;
 use radiosity::gather::{self, Gatherer, GeneralGather, ShadeOptions};
-use radiosity::gpu_compensated::GpuCompensatedGather;
-use radiosity::gpu_gather::GpuGather;
-use radiosity::{Error, GatherSettings, Image, Scene, VplSet, metrics};
+use radiosity::reference::metrics;
+use radiosity::scene::cornell::cornell_variant;
+use radiosity::{Error, GatherSettings, Image, Scene, VplSet};
 
 /// The bar for a GPU image against the CPU image of the same VPLs, outside the luminaire.
 const RMSE_BAR: f64 = 0.03;

@@ -8,8 +8,8 @@ use radiosity::lighttree::{Contribution, CutScratch, CutSettings, Light, LightTr
 /// camera-ray hits outside the luminaire whose relative error (channel mean) exceeds the
 /// threshold, the RMS relative error, and the shadow rays per point.
 fn scene_lightcut_errors(name: &str, paths: u32, grid: usize, error: f32) -> SceneErrors {
-    use radiosity::geometry::offset_origin;
-    let scene = radiosity::cornell::cornell_variant(name).unwrap();
+    use radiosity::scene::geometry::offset_origin;
+    let scene = radiosity::scene::cornell::cornell_variant(name).unwrap();
     let mut cfg = radiosity::RenderConfig::default();
     cfg.walk.paths = paths;
     let set = radiosity::walk(&scene, &cfg).unwrap();

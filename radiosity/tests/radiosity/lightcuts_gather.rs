@@ -7,7 +7,7 @@ use crate::common::tree_setup;
 
 use radiosity::gather::{self, GatherSettings, Gatherer, GeneralGather, TreeGather, TreeMethod};
 use radiosity::lighttree::CutSettings;
-use radiosity::metrics::{luminaire_mask, relative_rmse};
+use radiosity::reference::metrics::{luminaire_mask, relative_rmse};
 use radiosity::{AntiAliasing, Image, Scene, VplSet};
 
 fn render(g: &mut dyn Gatherer, scene: &Scene, vpls: &VplSet, s: &GatherSettings) -> (Image, u64) {
@@ -79,7 +79,7 @@ fn tree_gatherers_refuse_interleave_and_mirrors_and_merge_parts() {
     };
     let f = gather::fit(&g, &scene, &il).unwrap();
     assert_eq!((f.settings.interleave, f.notes.len()), (1, 1));
-    let mirror = radiosity::cornell::cornell_variant("cornell-mirror").unwrap();
+    let mirror = radiosity::scene::cornell::cornell_variant("cornell-mirror").unwrap();
     let mut g = TreeGather::new(TreeMethod::Lightcut(CutSettings::default()));
     let e = gather::run(&mut g, &mirror, &vpls, &s, &|_| {}).unwrap_err();
     assert!(e.to_string().contains("mirror"), "{e}");

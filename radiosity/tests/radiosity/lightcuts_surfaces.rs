@@ -13,7 +13,7 @@ use radiosity::gather::{
     self, GatherSettings, Gatherer, GeneralGather, TreeGather, TreeMethod, TreeShading,
 };
 use radiosity::lighttree::CutSettings;
-use radiosity::metrics::{luminaire_mask, relative_rmse};
+use radiosity::reference::metrics::{luminaire_mask, relative_rmse};
 use radiosity::{AntiAliasing, Image, Scene, VplSet};
 
 fn render(g: &mut dyn Gatherer, scene: &Scene, vpls: &VplSet, s: &GatherSettings) -> Image {

@@ -2,12 +2,12 @@
 //! random configurations, tree invariants, lightcut error against the exact sum, and the
 //! unbiasedness of stochastic lightcuts.
 
-use radiosity::brdf::{Brdf, Specular};
 use radiosity::glam::Vec3;
 use radiosity::lighttree::bounds::{Aabb, Cone, cluster_bound};
 use radiosity::lighttree::{
     Contribution, CutScratch, CutSettings, Light, LightTree, NodeRef, PhongLobe, Receiver,
 };
+use radiosity::scene::brdf::{Brdf, Specular};
 use rand::rngs::SmallRng;
 use rand::{Rng, SeedableRng};
 

@@ -2,13 +2,13 @@
 //! loader, and VPL culling.
 
 use crate::common::{masked_mean, mean_se, reference_mean_se};
-use radiosity::brdf::Specular;
-use radiosity::cornell::cornell_variant;
-use radiosity::cull::{CullSettings, cull};
 use radiosity::gather;
 use radiosity::gather::{GeneralGather, ShadeOptions};
 use radiosity::glam::Vec3;
 use radiosity::reference::{ReferenceSettings, path_trace};
+use radiosity::scene::brdf::Specular;
+use radiosity::scene::cornell::cornell_variant;
+use radiosity::vpl::cull::{CullSettings, cull};
 use radiosity::{AntiAliasing, Error, GatherSettings, RenderConfig, Scene, WalkSettings};
 use sampling::SequenceKind;
 
@@ -60,7 +60,7 @@ fn compare_with_reference(name: &str, compensate: bool) -> Vec<(String, f64, f64
     let mut irs = Vec::new();
     for seed in 0..k {
         let cfg = config(1536, size, 8, 100 + seed, compensate);
-        let (_, acc) = radiosity::render::render(&scene, &cfg).unwrap();
+        let (_, acc) = radiosity::pipeline::render(&scene, &cfg).unwrap();
         irs.push(acc.image());
     }
     let r = path_trace(
@@ -76,7 +76,7 @@ fn compare_with_reference(name: &str, compensate: bool) -> Vec<(String, f64, f64
         &|_| {},
     )
     .unwrap();
-    let lum = radiosity::metrics::luminaire_mask(&scene, size, size, 1).unwrap();
+    let lum = radiosity::reference::metrics::luminaire_mask(&scene, size, size, 1).unwrap();
     let tall = region(&scene, size, "tall_block");
     let tall: Vec<bool> = tall.iter().zip(&lum).map(|(a, b)| *a && *b).collect();
     let all: Vec<bool> = lum.clone();
@@ -131,7 +131,7 @@ fn uncompensated_bias_is_the_clamped_energy_the_render_reports() {
     for name in ["cornell", "cornell-glossy"] {
         let scene = cornell_variant(name).unwrap();
         let size = 16;
-        let mask = radiosity::metrics::luminaire_mask(&scene, size, size, 1).unwrap();
+        let mask = radiosity::reference::metrics::luminaire_mask(&scene, size, size, 1).unwrap();
         let k = 8;
         let (mut ir, mut removed) = (Vec::new(), Vec::new());
         let mut fraction = 0.0;
@@ -393,7 +393,7 @@ fn loader_reads_ks_ns_illum_and_scene_file_overrides() {
          o lamp\nv 0.4 1 0.4\nv 0.6 1 0.4\nv 0.6 1 0.6\nv 0.4 1 0.6\nusemtl lamp\nf 13 14 15 16\n",
     )
     .unwrap();
-    let (s, _) = radiosity::loader::load_scene(&dir.join("m.obj")).unwrap();
+    let (s, _) = radiosity::scene::loader::load_scene(&dir.join("m.obj")).unwrap();
     let by = |n: &str| s.materials().iter().find(|m| m.name == n).unwrap().clone();
     assert_eq!(
         by("shiny").specular,
@@ -419,7 +419,7 @@ fn loader_reads_ks_ns_illum_and_scene_file_overrides() {
         format!("mesh = \"m.obj\"\n{cam}[materials.matte]\nspecular = [0.3, 0.3, 0.3]\nroughness = 0.25\n[materials.shiny]\nmirror = [0.7, 0.7, 0.7]\n"),
     )
     .unwrap();
-    let (s, _) = radiosity::loader::load_scene(&scene_file).unwrap();
+    let (s, _) = radiosity::scene::loader::load_scene(&scene_file).unwrap();
     let by = |n: &str| s.materials().iter().find(|m| m.name == n).unwrap().clone();
     assert_eq!(
         by("matte").specular,
@@ -451,7 +451,7 @@ fn loader_reads_ks_ns_illum_and_scene_file_overrides() {
         ),
     ] {
         std::fs::write(&scene_file, format!("mesh = \"m.obj\"\n{cam}{body}")).unwrap();
-        let e = radiosity::loader::load_scene(&scene_file).unwrap_err();
+        let e = radiosity::scene::loader::load_scene(&scene_file).unwrap_err();
         assert!(
             matches!(
                 e,

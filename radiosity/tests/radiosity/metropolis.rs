@@ -1,7 +1,7 @@
 //! Metropolis Instant Radiosity is consistent: renders from the chain's VPLs have the
 //! standard walk's expectation (Segovia et al. 2007 with Veach and Guibas 1997's estimator).
 
-use radiosity::metropolis::{MetropolisSettings, metropolis};
+use radiosity::vpl::metropolis::{MetropolisSettings, metropolis};
 use radiosity::{RenderConfig, Scene, VplSet, WalkPlan, gather, walk};
 
 use crate::common::{builtin_scene, mean_over_seeds, random_config};

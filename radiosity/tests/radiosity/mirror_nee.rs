@@ -1,4 +1,4 @@
-//! Next-event estimation through planar mirrors (`radiosity::mirror_nee`) in the path tracer:
+//! Next-event estimation through planar mirrors (`radiosity::trace::mirror_images`) in the path tracer:
 //! the same expectation as leaving the mirror-reflected luminaire to the continuation rays,
 //! with far less variance where the luminaire's reflection lights the room; and the general
 //! IR gather's virtual images of the luminaire VPLs against the path tracer.
@@ -6,9 +6,9 @@
 use crate::common::{masked_mean, mean_se, reference_mean_se};
 use glam::Vec3;
 use radiosity::image::Image;
-use radiosity::mirror_nee::MirrorImages;
 use radiosity::reference::{ReferenceImage, ReferenceSettings, path_trace};
 use radiosity::scene::Scene;
+use radiosity::trace::mirror_images::MirrorImages;
 use rand::SeedableRng;
 use rand::rngs::SmallRng;
 
@@ -75,7 +75,7 @@ fn masked(r: &ReferenceImage, mask: &[bool]) -> (f64, f64, f64) {
 
 #[test]
 fn mirror_images_agree_with_continuation_rays_and_cut_variance() {
-    let scene = radiosity::cornell::cornell_variant("cornell-mirror").unwrap();
+    let scene = radiosity::scene::cornell::cornell_variant("cornell-mirror").unwrap();
     let size = 32;
     let run = |mirror_nee: bool, spp: u32| {
         path_trace(
@@ -119,7 +119,7 @@ fn mirror_images_agree_with_continuation_rays_and_cut_variance() {
 
 #[test]
 fn scenes_without_mirrors_are_unchanged() {
-    let scene = radiosity::cornell::cornell_variant("cornell-glossy").unwrap();
+    let scene = radiosity::scene::cornell::cornell_variant("cornell-glossy").unwrap();
     assert!(MirrorImages::new(&scene).is_empty());
     let run = |mirror_nee: bool| {
         path_trace(
@@ -141,7 +141,7 @@ fn scenes_without_mirrors_are_unchanged() {
 
 #[test]
 fn the_mirror_box_has_mirror_triangles() {
-    let scene = radiosity::cornell::cornell_variant("cornell-mirror").unwrap();
+    let scene = radiosity::scene::cornell::cornell_variant("cornell-mirror").unwrap();
     let images = MirrorImages::new(&scene);
     assert!(images.len() >= 10, "{} mirror triangles", images.len());
 }
@@ -173,14 +173,14 @@ fn ir_config(seed: u64, size: usize) -> radiosity::RenderConfig {
 
 #[test]
 fn ir_mirror_images_match_the_path_tracer() {
-    let scene = radiosity::cornell::cornell_variant("cornell-mirror").unwrap();
+    let scene = radiosity::scene::cornell::cornell_variant("cornell-mirror").unwrap();
     let size = 24;
     let k = 12;
     let mask = reflection_mask(&scene, size);
     let mut vals = Vec::new();
     let mut irs = Vec::new();
     for seed in 0..k {
-        let (_, acc) = radiosity::render::render(&scene, &ir_config(200 + seed, size)).unwrap();
+        let (_, acc) = radiosity::pipeline::render(&scene, &ir_config(200 + seed, size)).unwrap();
         let im = acc.image();
         vals.push(masked_mean(&im, &mask));
         irs.push(im);

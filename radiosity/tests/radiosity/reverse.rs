@@ -2,7 +2,7 @@
 //! reverse VPLs agrees with the standard walk's over independent seeds, and a 10 % error in
 //! the reverse VPLs' power is detected by the same comparison.
 
-use radiosity::reverse::{ReverseSettings, reverse};
+use radiosity::vpl::reverse::{ReverseSettings, reverse};
 use radiosity::{RenderConfig, Scene, VplSet, gather, walk};
 
 use crate::common::{builtin_scene, mean_over_seeds, random_config};

@@ -77,7 +77,7 @@ fn renders_are_deterministic_and_partial_renders_merge_exactly() {
     // compensation on: its emission term is not a sum over VPLs and must be added by one part
     // only (it was once added by every part).
     for name in ["cornell", "cornell-glossy", "cornell-mirror"] {
-        let scene = radiosity::cornell::cornell_variant(name).unwrap();
+        let scene = radiosity::scene::cornell::cornell_variant(name).unwrap();
         let mut cfg = RenderConfig {
             walk: WalkSettings {
                 paths: 1024,
@@ -213,7 +213,7 @@ fn scene_errors_are_typed_and_name_the_culprit() {
 fn missing_and_malformed_files_are_errors() {
     let dir = std::env::temp_dir().join(format!("radiosity-test-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let e = radiosity::loader::load_scene(&dir.join("nope.toml")).unwrap_err();
+    let e = radiosity::scene::loader::load_scene(&dir.join("nope.toml")).unwrap_err();
     assert!(matches!(e, Error::Io { .. }), "{e}");
     let scene = dir.join("s.toml");
     std::fs::write(
@@ -221,14 +221,14 @@ fn missing_and_malformed_files_are_errors() {
         "mesh = \"missing.obj\"\n[camera]\nposition = [0,0,-1]\nlook_at = [0,0,0]\nfov_deg = 40\n",
     )
     .unwrap();
-    let e = radiosity::loader::load_scene(&scene).unwrap_err();
+    let e = radiosity::scene::loader::load_scene(&scene).unwrap_err();
     assert!(
         matches!(&e, Error::Io { path, .. } if path.ends_with("missing.obj")),
         "{e}"
     );
     std::fs::write(&scene, "mesh = 3\n").unwrap();
     assert!(matches!(
-        radiosity::loader::load_scene(&scene),
+        radiosity::scene::loader::load_scene(&scene),
         Err(Error::SceneFile { .. })
     ));
     // A valid OBJ + MTL scene with Kd and Ke loads and renders.
@@ -244,7 +244,7 @@ fn missing_and_malformed_files_are_errors() {
     )
     .unwrap();
     std::fs::write(&scene, "mesh = \"m.obj\"\n[camera]\nposition = [0.5,0.5,-2]\nlook_at = [0.5,0.3,0.5]\nfov_deg = 40\n[render]\nwidth = 8\n").unwrap();
-    let (s, d) = radiosity::loader::load_scene(&scene).unwrap();
+    let (s, d) = radiosity::scene::loader::load_scene(&scene).unwrap();
     assert_eq!(d.width, Some(8));
     assert_eq!(s.triangle_count(), 4);
     assert!(s.lights().power().x > 0.0);
@@ -262,7 +262,7 @@ fn scene_files_that_are_not_regular_files_are_refused() {
     let dir = std::env::temp_dir().join(format!("radiosity-test-dev-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let not_regular = |e: &Error| e.to_string().contains("not a regular file");
-    let e = radiosity::loader::load_scene(std::path::Path::new("/dev/zero")).unwrap_err();
+    let e = radiosity::scene::loader::load_scene(std::path::Path::new("/dev/zero")).unwrap_err();
     assert!(not_regular(&e), "{e}");
     let obj = dir.join("zero.obj");
     std::fs::write(
@@ -270,7 +270,7 @@ fn scene_files_that_are_not_regular_files_are_refused() {
         "mtllib /dev/zero\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n",
     )
     .unwrap();
-    let e = radiosity::loader::load_scene(&obj).unwrap_err();
+    let e = radiosity::scene::loader::load_scene(&obj).unwrap_err();
     assert!(not_regular(&e), "{e}");
     std::fs::remove_dir_all(&dir).ok();
 }
@@ -360,7 +360,7 @@ fn a_hand_built_vpl_set_with_an_unrecorded_depth_is_a_typed_error_for_every_gath
         ..GatherSettings::default()
     };
     for name in ["cornell", "cornell-glossy", "cornell-mirror"] {
-        let scene = radiosity::cornell::cornell_variant(name).unwrap();
+        let scene = radiosity::scene::cornell::cornell_variant(name).unwrap();
         let e = gather::cpu(&scene, &set, &s, &|_| {}).unwrap_err();
         assert!(
             matches!(e, Error::InvalidSetting { name: "vpls", .. })
@@ -461,14 +461,14 @@ fn parts_with_other_settings_are_refused_naming_the_setting() {
     // The recorded settings survive the partial-render file; a file without them (as written
     // before they were recorded) still reads, and merges only with parts like it.
     let mut buf = Vec::new();
-    radiosity::io::write_partial(&base[2], &serde_json::Value::Null, &mut buf).unwrap();
-    let (back, _) = radiosity::io::read_partial(&mut buf.as_slice()).unwrap();
+    radiosity::output::write_partial(&base[2], &serde_json::Value::Null, &mut buf).unwrap();
+    let (back, _) = radiosity::output::read_partial(&mut buf.as_slice()).unwrap();
     assert_eq!(back, base[2]);
     // A checksum covers header and pixels: one flipped bit of either is refused as corrupt.
     for at in [30, buf.len() / 2, buf.len() - 9] {
         let mut bad = buf.clone();
         bad[at] ^= 0x04;
-        match radiosity::io::read_partial(&mut bad.as_slice()) {
+        match radiosity::output::read_partial(&mut bad.as_slice()) {
             Err(e @ radiosity::Error::Partial(_)) => {
                 assert!(e.to_string().contains("corrupt"), "byte {at}: {e}")
             }
@@ -479,15 +479,17 @@ fn parts_with_other_settings_are_refused_naming_the_setting() {
     let mut v1 = buf[..buf.len() - 8].to_vec();
     v1[..8].copy_from_slice(b"IRPART01");
     assert_eq!(
-        radiosity::io::read_partial(&mut v1.as_slice()).unwrap().0,
+        radiosity::output::read_partial(&mut v1.as_slice())
+            .unwrap()
+            .0,
         base[2]
     );
     let mut old = base[2].clone();
     old.settings = None;
     let mut buf = Vec::new();
-    radiosity::io::write_partial(&old, &serde_json::Value::Null, &mut buf).unwrap();
+    radiosity::output::write_partial(&old, &serde_json::Value::Null, &mut buf).unwrap();
     assert!(!String::from_utf8_lossy(&buf).contains("\"gather\""));
-    let (back, _) = radiosity::io::read_partial(&mut buf.as_slice()).unwrap();
+    let (back, _) = radiosity::output::read_partial(&mut buf.as_slice()).unwrap();
     assert_eq!(back.settings, None);
     let mut old0 = base[0].clone();
     old0.settings = None;
@@ -535,7 +537,7 @@ fn obj_error(obj: &str, mtl: &str) -> String {
             _ => Err(std::io::ErrorKind::NotFound.into()),
         }
     };
-    match radiosity::loader::load_scene_with(std::path::Path::new("box.obj"), &files) {
+    match radiosity::scene::loader::load_scene_with(std::path::Path::new("box.obj"), &files) {
         Ok(_) => panic!("{obj} loaded"),
         Err(e) => e.to_string(),
     }

@@ -1,7 +1,7 @@
 //! Camera-driven VPL selection is unbiased: each candidate's expected kept power is its own,
 //! and renders from selected VPLs have the standard walk's expectation.
 
-use radiosity::selection::{SelectionSettings, select};
+use radiosity::vpl::bidirectional::{SelectionSettings, select};
 use radiosity::{RenderConfig, Scene, gather, walk};
 
 use crate::common::{builtin_scene, mean_over_seeds, random_config};

@@ -52,7 +52,7 @@ fn render(scene: &Scene, paths: u32, size: usize, passes: u32) -> Image {
     cfg.gather.width = size;
     cfg.gather.height = size;
     cfg.gather.passes = passes;
-    radiosity::render::render(scene, &cfg).unwrap().1.image()
+    radiosity::pipeline::render(scene, &cfg).unwrap().1.image()
 }
 
 /// Largest per-pixel difference relative to the image's mean (a scale-free error).
@@ -423,8 +423,8 @@ fn one_pixel_images_render_and_see_the_centre_ray() {
 
 #[test]
 fn an_8192_square_image_is_checked_against_memory() {
-    use radiosity::memory::{check, gather_bytes, reference_bytes};
-    radiosity::camera::check_resolution(8192, 8192).unwrap();
+    use radiosity::pipeline::memory::{check, gather_bytes, reference_bytes};
+    radiosity::scene::camera::check_resolution(8192, 8192).unwrap();
     let need = gather_bytes(8192, 8192, 5000);
     // 2^26 pixels of two f64 RGB sums, the f32 image and its encodings.
     assert!(need >= (1u64 << 26) * 60, "{need}");
@@ -434,10 +434,10 @@ fn an_8192_square_image_is_checked_against_memory() {
     assert!(msg.contains("8192×8192") && msg.contains("GiB"), "{msg}");
     check(need, Some(64 << 30), "an 8192×8192 render").unwrap();
     // Absurd sizes are refused before any estimate; the estimate itself never overflows.
-    assert!(radiosity::camera::check_resolution(100_000, 100_000).is_err());
+    assert!(radiosity::scene::camera::check_resolution(100_000, 100_000).is_err());
     assert_eq!(gather_bytes(usize::MAX, usize::MAX, u64::MAX), u64::MAX);
     if cfg!(target_os = "linux") {
-        assert!(radiosity::memory::available_bytes().is_some_and(|b| b > 0));
+        assert!(radiosity::pipeline::memory::available_bytes().is_some_and(|b| b > 0));
     }
     println!(
         "8192×8192: estimated {:.1} GiB for a render, {:.1} GiB for a reference",

@@ -2,8 +2,8 @@
 //! its batches agrees with the error the batch mean actually has, measured against a mean of
 //! many more independent batches; and it stops once the estimate meets the target.
 
-use radiosity::render::render;
-use radiosity::target::{TargetSettings, render_to_target};
+use radiosity::pipeline::render;
+use radiosity::pipeline::target::{TargetSettings, render_to_target};
 use radiosity::{Accumulation, Error, Image, RenderConfig, Scene, WalkSettings, cornell_box};
 use sampling::SequenceKind;
 
@@ -44,7 +44,7 @@ fn relative_rmse(x: &Image, truth: &[[f64; 3]], mask: &[bool]) -> f64 {
 #[test]
 fn estimated_rmse_matches_the_spread_of_independent_batches() {
     let scene = cornell_box().unwrap();
-    let mask = radiosity::metrics::luminaire_mask(&scene, SIZE, SIZE, 1).unwrap();
+    let mask = radiosity::reference::metrics::luminaire_mask(&scene, SIZE, SIZE, 1).unwrap();
     // The truth: per-pixel mean and variance over 96 independent batches (seeds apart from the
     // ones the target runs use).
     let truth_batches = 96u64;

@@ -9,10 +9,10 @@
 use crate::common::{
     builtin_scene, masked_mean, mean_over_seeds, random_config, reference_mean_se,
 };
-use radiosity::metrics::luminaire_mask;
-use radiosity::metropolis::{MetropolisSettings, metropolis};
+use radiosity::reference::metrics::luminaire_mask;
 use radiosity::reference::{ReferenceSettings, path_trace};
-use radiosity::selection::{SelectionSettings, select};
+use radiosity::vpl::bidirectional::{SelectionSettings, select};
+use radiosity::vpl::metropolis::{MetropolisSettings, metropolis};
 use radiosity::{RenderConfig, Scene, VplSet, WalkPlan, gather, walk};
 
 const SIZE: usize = 12;

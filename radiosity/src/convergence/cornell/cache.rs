@@ -94,7 +94,7 @@ pub fn reference(
     if let Some((m, v)) = cache.map(|d| key.paths(d)) {
         for (path, im) in [(&m, &r.mean), (&v, &r.variance)] {
             let mut bytes = Vec::new();
-            crate::io::write_exr(im, &mut bytes)?;
+            crate::output::write_exr(im, &mut bytes)?;
             // Beside the target, then renamed: an interrupted run never leaves a truncated
             // cache entry that a later run would trust.
             let tmp = path.with_extension(format!("exr.tmp{}", std::process::id()));
@@ -117,8 +117,8 @@ pub fn cached_reference(key: &ReferenceKey, dir: &Path) -> Result<Option<Referen
     if !(m.is_file() && v.is_file()) {
         return Ok(None);
     }
-    let mean = crate::io::read_image(&m)?;
-    let variance = crate::io::read_image(&v)?;
+    let mean = crate::output::read_image(&m)?;
+    let variance = crate::output::read_image(&v)?;
     let size = (key.width, key.height);
     if (mean.width, mean.height) == size && (variance.width, variance.height) == size {
         return Ok(Some(ReferenceImage {

@@ -1,12 +1,12 @@
 //! The VPL samplings study 4 times beside Keller's walk: the bidirectional selection
-//! ([`crate::selection`], series `ir-bidirectional`) and the Metropolis chain
-//! ([`crate::metropolis`], series `ir-metropolis`), each at its default parameters, as
+//! ([`crate::vpl::bidirectional`], series `ir-bidirectional`) and the Metropolis chain
+//! ([`crate::vpl::metropolis`], series `ir-metropolis`), each at its default parameters, as
 //! `ir render --vpl-sampling` runs them.
 
 use crate::error::{Error, Result};
-use crate::metropolis::{MetropolisSettings, metropolis};
 use crate::scene::Scene;
-use crate::selection::{SelectionSettings, select};
+use crate::vpl::bidirectional::{SelectionSettings, select};
+use crate::vpl::metropolis::{MetropolisSettings, metropolis};
 use crate::vpl::{VplSet, WalkPlan};
 use crate::{RenderConfig, WalkSettings};
 

@@ -1,10 +1,10 @@
 //! The scenes study 4 can time on, each with the pixels its second error measure covers.
 
 use crate::error::{Error, Result};
-use crate::metrics::{luminaire_mask, primary_hit_mask};
+use crate::reference::metrics::{luminaire_mask, primary_hit_mask};
 use crate::scene::Scene;
 
-/// The plane between the two rooms of the built-in two-room scene ([`crate::builtin`]): room
+/// The plane between the two rooms of the built-in two-room scene ([`crate::scene::builtin`]): room
 /// A, where the camera is and which is lit only through the door, is `x < ROOM_A_END_X`.
 pub const ROOM_A_END_X: f32 = 4.0;
 
@@ -35,7 +35,7 @@ impl StudyScene {
     pub fn name(self) -> &'static str {
         match self {
             StudyScene::Cornell => "cornell",
-            StudyScene::TwoRooms => crate::builtin::TWO_ROOMS,
+            StudyScene::TwoRooms => crate::scene::builtin::TWO_ROOMS,
         }
     }
 
@@ -48,7 +48,7 @@ impl StudyScene {
     pub fn load(self) -> Result<Scene> {
         match self {
             StudyScene::Cornell => crate::cornell_box(),
-            StudyScene::TwoRooms => crate::builtin::scene(crate::builtin::TWO_ROOMS)?
+            StudyScene::TwoRooms => crate::scene::builtin::scene(crate::scene::builtin::TWO_ROOMS)?
                 .map(|(scene, _)| scene)
                 .ok_or_else(|| Error::InvalidSetting {
                     name: "scene",

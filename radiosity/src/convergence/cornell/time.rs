@@ -8,9 +8,9 @@ use super::{errors, mean_radiance, nominal_vpls};
 use crate::convergence::Row;
 use crate::convergence::shard::{PartRows, Shard, UnitRows};
 use crate::error::{Error, Result};
+use crate::gather::gpu::GpuGather;
+use crate::gather::gpu::compensated::GpuCompensatedGather;
 use crate::gather::{TreeGather, TreeMethod, TreeShading};
-use crate::gpu_compensated::GpuCompensatedGather;
-use crate::gpu_gather::GpuGather;
 use crate::image::Image;
 use crate::lighttree::CutSettings;
 use crate::reference::{ReferenceImage, ReferenceSettings, path_trace};
@@ -114,7 +114,7 @@ impl TimeStudy {
 
     /// Checks the settings without running anything (what [`TimeStudy::run`] checks first).
     pub fn check(&self) -> Result<()> {
-        crate::camera::check_resolution(self.width, self.height)?;
+        crate::scene::camera::check_resolution(self.width, self.height)?;
         if self.paths.contains(&0)
             || self.gpu_paths.contains(&0)
             || self.tree_paths.contains(&0)
@@ -258,7 +258,7 @@ impl TimeStudy {
         let t = Instant::now();
         let (series, n, image) = match job {
             Job::Cpu(paths) => {
-                let (_, acc) = crate::render::render(scene, &self.config(paths))?;
+                let (_, acc) = crate::pipeline::render(scene, &self.config(paths))?;
                 ("ir-cpu", nominal_vpls(scene, paths)?, acc.image())
             }
             Job::Gpu(paths) => {
@@ -296,7 +296,7 @@ impl TimeStudy {
             Job::Sampled(sampling, paths) => {
                 let cfg = self.config(paths);
                 let vpls = sampling.vpls(scene, &cfg)?;
-                let acc = crate::render::gather(scene, &vpls, &cfg.gather, &|_| {})?;
+                let acc = crate::pipeline::gather(scene, &vpls, &cfg.gather, &|_| {})?;
                 (sampling.series(), nominal_vpls(scene, paths)?, acc.image())
             }
             Job::PathTracer(spp) => {

@@ -92,7 +92,7 @@ pub fn reference_mean_se(r: &ReferenceImage, mask: &[bool]) -> (f64, f64) {
 
 /// A built-in scene by name.
 pub fn builtin_scene(name: &str) -> Scene {
-    radiosity::builtin::scene(name)
+    radiosity::scene::builtin::scene(name)
         .unwrap()
         .expect("built in")
         .0
@@ -187,7 +187,7 @@ pub fn tree_setup(
     size: usize,
     passes: u32,
 ) -> (Scene, radiosity::VplSet, radiosity::gather::GatherSettings) {
-    let scene = radiosity::cornell::cornell_variant(name).unwrap();
+    let scene = radiosity::scene::cornell::cornell_variant(name).unwrap();
     let cfg = radiosity::RenderConfig {
         walk: radiosity::WalkSettings {
             paths,

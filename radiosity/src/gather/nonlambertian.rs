@@ -1,0 +1,435 @@
+//! The CPU gatherer for scenes beyond Lambertian: glossy BRDFs at both ends of every VPL
+//! connection and specular chains (ideal mirrors and glass). [`crate::gather::cpu_for`] picks
+//! it only for a scene with a glossy, mirror or glass material; Lambertian scenes keep [`super::LambertianGather`] (which
+//! gives the same image, up to float rounding: `tests/materials.rs` checks it).
+//!
+//! Per camera ray and pass:
+//! * the ray follows mirror reflections (throughput × the mirror's reflectance) and glass
+//!   interfaces (reflected or refracted by the Fresnel probability, throughput × the tint and
+//!   `1/η²` per refraction: camera paths carry radiance, see [`crate::scene::dielectric`]), at most
+//!   [`crate::trace::specular_chain::MAX_MIRROR_CHAIN`] in a row, to the first diffuse or glossy hit `x`;
+//! * every VPL `v` of the pass's slice contributes `f_x(ω_v, ω_o) · I_v · min(G, bound) · V`,
+//!   with `I_v = power/π + incident · f_s,v(ω_in,v, −ω_v)`: the VPL's own glossy lobe evaluated
+//!   towards `x` ("delayed last BRDF evaluation");
+//! * the light the clamp removed is added back by Kollig–Keller compensation, as in the
+//!   Lambertian gatherer but with BRDF-sampled rays and `f·cos/pdf` weights;
+//! * with mirrors or glass in the scene, one BRDF-sampled ray per hit and pass estimates the
+//!   light arriving *via mirrors* or through glass (which no straight shadow ray to a VPL can
+//!   carry: glass occludes shadow rays, as a mirror does): if it hits a mirror or glass, the
+//!   chain is followed to `y` and `f cos/pdf · L_y` is added, `L_y` being the pass's
+//!   VPL radiance at `y` towards the chain plus `Le/M`. This is what shows the luminaire and
+//!   its caustics in and through a mirror, and the luminaire and its caustics through glass.
+//!   Light that needs two such specular detours (x ← mirror ← y ← glass ← z) is not counted.
+//! * the luminaire's direct light via one planar mirror is not left to that ray: every
+//!   depth-0 VPL (on a luminaire) of the pass has a virtual image in each ideal-mirror
+//!   triangle, shaded as a VPL with visibility through the reflection point
+//!   ([`crate::trace::mirror_images`]), and the via-mirror ray drops `Le/M` after exactly one mirror
+//!   bounce. This turns the speckled caustic of the luminaire's reflection into smooth light.
+//!
+//! It does not interleave: its [`Capabilities`] say so, and [`super::fit`] runs it with
+//! `interleave = 1`.
+
+use super::compensation::compensate_brdf;
+use super::offsets::SubPixel;
+use super::vpl_sum::{ShadeVpl, shade_point};
+use super::{Accumulation, Capabilities, GatherSettings, Gatherer, Job, Materials, Progress};
+use crate::error::Result;
+use crate::gather::accumulation::RowStats;
+use crate::hash::hash3;
+use crate::hash::keyed_unit2;
+use crate::scene::brdf::{Brdf, Specular};
+use crate::scene::camera::CameraFrame;
+use crate::scene::dielectric::Transport;
+use crate::scene::geometry::mean3;
+use crate::scene::geometry::{Ray, offset_origin};
+use crate::scene::{Scene, SurfaceHit};
+use crate::trace::mirror_images::MirrorImages;
+use crate::trace::specular_chain::{first_unit, follow_specular_counted, specular_bounce};
+use glam::{DVec3, Vec3};
+use rayon::prelude::*;
+
+/// Salt of the via-mirror rays' hash (ASCII "mirrors!").
+const MIRROR_SALT: u64 = 0x6d69_7272_6f72_7321;
+/// Salt of the camera chains' glass decisions (ASCII "camchain").
+const CAMERA_CHAIN_SALT: u64 = 0x6361_6d63_6861_696e;
+/// Salt of the via-mirror chains' glass decisions (ASCII "viachain").
+const VIA_CHAIN_SALT: u64 = 0x7669_6163_6861_696e;
+
+/// Which parts of the general shading loop run (each is skipped where the scene does not
+/// need it; the bench switches them to measure what a skip saves).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ShadeOptions {
+    /// Follow camera rays through mirrors and glass and trace the via-mirror ray at each hit.
+    pub specular_chains: bool,
+}
+
+impl ShadeOptions {
+    /// What `scene` needs: specular chains only if it has a mirror or glass.
+    pub fn for_scene(scene: &Scene) -> Self {
+        Self {
+            specular_chains: scene.has_specular(),
+        }
+    }
+}
+
+/// The CPU gatherer for any material (glossy lobes, mirror and glass chains; see the module).
+///
+/// ```
+/// use radiosity::gather::{self, GeneralGather};
+/// use radiosity::{RenderConfig, WalkSettings, walk};
+/// let scene = radiosity::scene::cornell::cornell_variant("cornell-mirror")?;
+/// let mut cfg = RenderConfig { walk: WalkSettings { paths: 32, ..Default::default() }, ..Default::default() };
+/// cfg.gather.width = 8;
+/// cfg.gather.height = 8;
+/// cfg.gather.passes = 4;
+/// cfg.gather.interleave = 1; // this gatherer does not interleave
+/// let vpls = walk(&scene, &cfg)?;
+/// let acc = gather::run(&mut GeneralGather::for_scene(&scene), &scene, &vpls, &cfg.gather, &|_| {})?;
+/// assert!(acc.image().is_finite());
+/// # Ok::<(), radiosity::Error>(())
+/// ```
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct GeneralGather {
+    /// Which parts of the shading loop run.
+    pub options: ShadeOptions,
+}
+
+impl GeneralGather {
+    /// The gatherer with the parts `scene` needs.
+    pub fn for_scene(scene: &Scene) -> Self {
+        Self {
+            options: ShadeOptions::for_scene(scene),
+        }
+    }
+}
+
+impl Gatherer for GeneralGather {
+    fn name(&self) -> &'static str {
+        "cpu-general"
+    }
+
+    fn capabilities(&self) -> Capabilities {
+        Capabilities {
+            materials: Materials::All,
+            compensation: true,
+            interleave: false,
+            stratified: true,
+        }
+    }
+
+    fn gather(&mut self, job: &Job, progress: Progress) -> Result<Accumulation> {
+        gather(self.options, job, progress, Terms::All)
+    }
+}
+
+/// What a general gather adds up.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Terms {
+    /// The whole render.
+    All,
+    /// All but what a rasteriser of the camera's first hits gives (the GPU's share): the
+    /// VPL sums and the emission where the camera ray's first hit is not specular are left
+    /// out; the compensation everywhere, and with mirrors or glass the light past a camera
+    /// chain's specular bounces, the luminaires' mirror images and the via-mirror rays, stay.
+    BeyondFirstHits,
+}
+
+/// What [`GeneralGather`] adds beyond the camera's first hits (same camera rays, chains,
+/// BRDF-sampled paths and keys), for a gatherer that sums the VPLs at those hits elsewhere
+/// (the GPU): without mirrors or glass, the compensation alone. Its accumulation adds to the
+/// other gatherer's uncompensated first-hit gather of the same VPLs and settings to give the
+/// whole render.
+pub(crate) fn gather_beyond_first_hits(job: &Job, progress: Progress) -> Result<Accumulation> {
+    gather(
+        ShadeOptions::for_scene(job.scene),
+        job,
+        progress,
+        Terms::BeyondFirstHits,
+    )
+}
+
+/// The general gather of `terms`.
+fn gather(
+    options: ShadeOptions,
+    job: &Job,
+    progress: Progress,
+    terms: Terms,
+) -> Result<Accumulation> {
+    let chains = options.specular_chains;
+    let mirrors = if chains {
+        MirrorImages::new(job.scene)
+    } else {
+        MirrorImages::default()
+    };
+    let slices = Slices::new(job, !mirrors.is_empty());
+    let s = job.settings;
+    let diag = job.scene.bounds().diagonal();
+    let ctx = Shading {
+        scene: job.scene,
+        s,
+        frame: job.scene.camera().frame(s.width, s.height)?,
+        jitter: SubPixel::new(s)?,
+        slices: &slices,
+        bound: s.clamp.map_or(f32::INFINITY, |c| c / (diag * diag)),
+        eps: job.scene.ray_epsilon(),
+        chains,
+        mirrors,
+        passes: s.passes as usize,
+        terms,
+    };
+    let w = s.width;
+    let mut vpl_sum = vec![DVec3::ZERO; w * s.height];
+    let mut emitted_sum = vec![DVec3::ZERO; w * s.height];
+    let stats: Vec<RowStats> = vpl_sum
+        .par_chunks_mut(w)
+        .zip(emitted_sum.par_chunks_mut(w))
+        .enumerate()
+        .map(|(row, (vrow, erow))| {
+            let mut st = (0.0f64, 0.0f64, 0.0f64, 0u64);
+            for col in 0..w {
+                (vrow[col], erow[col]) = ctx.pixel(row, col, &mut st);
+            }
+            progress(1);
+            st
+        })
+        .collect();
+    Ok(Accumulation::from_rows(
+        s,
+        job.range.clone(),
+        job.vpls.vpls.len(),
+        vpl_sum,
+        emitted_sum,
+        &stats,
+    ))
+}
+
+/// The VPLs of the range, per pass, as the loop reads them, and which passes' emission terms
+/// this part of a VPL-range split adds.
+struct Slices {
+    slices: Vec<Vec<ShadeVpl>>,
+    /// The emission terms of compensation and of the via-mirror rays are not sums over VPLs:
+    /// one part of a VPL-range split adds them per pass, the part holding the pass's first
+    /// shaded VPL, or the part at 0 for a pass without any.
+    owns_emission: Vec<bool>,
+    /// Per pass, the depth-0 VPLs (on the luminaires) as `(position, normal, power)`, whose
+    /// virtual images in the planar mirrors are shaded as VPLs too (empty without mirrors).
+    images: Vec<Vec<(Vec3, Vec3, Vec3)>>,
+}
+
+impl Slices {
+    fn new(job: &Job, mirrors: bool) -> Self {
+        let (scene, vpls, range) = (job.scene, job.vpls, &job.range);
+        let shaded = |v: &crate::vpl::Vpl| v.power != Vec3::ZERO || v.incident != Vec3::ZERO;
+        let m = job.slicing.passes();
+        let mut slices: Vec<Vec<ShadeVpl>> = vec![Vec::new(); m];
+        let mut owns_emission = vec![range.start == 0; m];
+        let mut images = vec![Vec::new(); m];
+        for (k, pass) in job.slicing.iter() {
+            if let Some(&first) = pass.iter().find(|&&i| shaded(&vpls.vpls[i as usize])) {
+                owns_emission[k] = range.contains(&(first as usize));
+            }
+            for &i in pass {
+                let v = &vpls.vpls[i as usize];
+                if !range.contains(&(i as usize)) || !shaded(v) {
+                    continue;
+                }
+                if mirrors && v.depth == 0 && v.power != Vec3::ZERO {
+                    images[k].push((v.position, v.normal, v.power));
+                }
+                let (lobe_reflectance, lobe_exponent) =
+                    v.delayed_lobe(scene).unwrap_or((Vec3::ZERO, 0.0));
+                slices[k].push(ShadeVpl {
+                    position: v.position,
+                    normal: v.normal,
+                    power: v.power,
+                    incident: v.incident,
+                    incoming: v.incoming,
+                    lobe_reflectance,
+                    lobe_exponent,
+                });
+            }
+        }
+        Self {
+            slices,
+            owns_emission,
+            images,
+        }
+    }
+}
+
+/// What every pixel of one gather shares.
+struct Shading<'a> {
+    scene: &'a Scene,
+    s: &'a GatherSettings,
+    frame: CameraFrame,
+    jitter: SubPixel,
+    slices: &'a Slices,
+    bound: f32,
+    eps: f32,
+    chains: bool,
+    /// The planar mirrors, for the luminaire VPLs' virtual images (empty: none).
+    mirrors: MirrorImages,
+    passes: usize,
+    /// What the pixels add up.
+    terms: Terms,
+}
+
+impl Shading<'_> {
+    /// One pixel's VPL and emitted radiance sums over the passes; adds its energy statistics
+    /// to `st`.
+    fn pixel(&self, row: usize, col: usize, st: &mut RowStats) -> (DVec3, DVec3) {
+        let (scene, s, bound, eps, m) = (self.scene, self.s, self.bound, self.eps, self.passes);
+        let pixel = (row * s.width + col) as u64;
+        let mut vacc = DVec3::ZERO;
+        let mut eacc = DVec3::ZERO;
+        let shift = self.jitter.shift(pixel);
+        for (k, slice) in self.slices.slices.iter().enumerate() {
+            let off = self.jitter.offset(pixel, shift, k);
+            let ray = self.frame.ray(col as f32 + off.x, row as f32 + off.y);
+            let key = [s.seed, pixel, k as u64];
+            let mut thr = Vec3::ONE;
+            let found = if self.chains {
+                let chain = hash3(key[0] ^ CAMERA_CHAIN_SALT, key[1], key[2]);
+                follow_specular_counted(scene, ray, &mut thr, Transport::Radiance, chain, 0)
+            } else {
+                scene.intersect(&ray, f32::INFINITY).map(|h| (h, ray, 0))
+            };
+            let Some((hit, ray, bounces)) = found else {
+                continue;
+            };
+            // The VPL sum and the emission at a first hit are the other gatherer's share.
+            let first_hit_elsewhere = self.terms == Terms::BeyondFirstHits && bounces == 0;
+            let mat = scene.material(hit.material);
+            if hit.front_face && !first_hit_elsewhere {
+                eacc += (thr * mat.emission).as_dvec3();
+            }
+            let brdf = mat.brdf();
+            if (brdf.diffuse == Vec3::ZERO && !brdf.is_glossy()) || brdf.is_specular() {
+                continue;
+            }
+            let wo = -ray.dir.normalize();
+            let owns = self.slices.owns_emission[k];
+            if !slice.is_empty() {
+                let mut c = DVec3::ZERO;
+                if !first_hit_elsewhere {
+                    let (acc, removed, n) = shade_point(scene, &hit, wo, &brdf, slice, bound, eps);
+                    st.3 += n;
+                    st.0 += f64::from(mean3(thr * acc));
+                    st.1 += f64::from(mean3(thr * removed));
+                    c = (thr * acc).as_dvec3();
+                }
+                if s.compensate && bound.is_finite() {
+                    let (comp, n) =
+                        compensate_brdf(scene, &hit, wo, brdf, slice, bound, eps, m, owns, key);
+                    st.3 += n;
+                    let comp = (thr * comp).as_dvec3();
+                    st.2 += (comp.x + comp.y + comp.z) / 3.0;
+                    c += comp;
+                }
+                let images = &self.slices.images[k];
+                if !images.is_empty() {
+                    // Unclamped, as the via-mirror ray's emission term these images replace:
+                    // the clamp's loss would need its own compensation through the mirror.
+                    let (acc, removed, n) = self.mirrors.point_lights(
+                        scene,
+                        hit.position,
+                        hit.normal,
+                        wo,
+                        &brdf,
+                        images,
+                        f32::INFINITY,
+                    );
+                    st.3 += n;
+                    st.0 += f64::from(mean3(thr * acc));
+                    st.1 += f64::from(mean3(thr * removed));
+                    c += (thr * acc).as_dvec3();
+                }
+                vacc += c;
+            }
+            if self.chains {
+                let owns = Emission {
+                    owns,
+                    one_mirror: self.mirrors.is_empty(),
+                };
+                let (l, n) = via_mirror(scene, &hit, wo, &brdf, slice, bound, eps, m, owns, key);
+                st.3 += n;
+                vacc += (thr * l).as_dvec3();
+            }
+        }
+        (vacc, eacc)
+    }
+}
+
+/// Which emission the via-mirror ray of a pass adds.
+#[derive(Clone, Copy, Debug)]
+struct Emission {
+    /// This part of a VPL-range split adds the pass's emission terms.
+    owns: bool,
+    /// Whether emission reached after exactly one planar-mirror bounce counts (`false` where
+    /// the luminaire VPLs' mirror images already carry that light).
+    one_mirror: bool,
+}
+
+/// Light arriving at the hit via mirrors or through glass: one BRDF-sampled ray; if its first
+/// hit is a mirror or glass, the chain is followed to `y` and `f cos/pdf · w_chain · L(y)`
+/// returned, `w_chain` the chain's radiance throughput and `L(y)` the slice's VPL radiance at
+/// `y` towards the chain plus `Le/M` (left out after a single mirror bounce when the mirror
+/// images of the luminaire VPLs carry it, see [`crate::trace::mirror_images`]).
+#[allow(clippy::too_many_arguments)]
+fn via_mirror(
+    scene: &Scene,
+    hit: &SurfaceHit,
+    wo: Vec3,
+    brdf: &Brdf,
+    slice: &[ShadeVpl],
+    bound: f32,
+    eps: f32,
+    passes: usize,
+    emission: Emission,
+    key: [u64; 3],
+) -> (Vec3, u64) {
+    let Some(smp) = brdf.sample(hit.normal, wo, keyed_unit2(key, 0, MIRROR_SALT)) else {
+        return (Vec3::ZERO, 0);
+    };
+    let ray = Ray::new(
+        offset_origin(hit.position, hit.normal, smp.dir, eps),
+        smp.dir,
+    );
+    let Some(first) = scene.intersect(&ray, f32::INFINITY) else {
+        return (Vec3::ZERO, 0);
+    };
+    let chain = hash3(key[0] ^ VIA_CHAIN_SALT, key[1], key[2]);
+    let specular = &scene.material(first.material).specular;
+    let radiance = Transport::Radiance;
+    let Some((dir, w)) = specular_bounce(specular, &first, smp.dir, first_unit(chain), radiance)
+    else {
+        return (Vec3::ZERO, 1); // straight light: the VPLs carry it
+    };
+    let mut thr = smp.weight * w;
+    let next = Ray::new(offset_origin(first.position, first.normal, dir, eps), dir);
+    let Some((y, last, steps)) = follow_specular_counted(scene, next, &mut thr, radiance, chain, 1)
+    else {
+        return (Vec3::ZERO, 1);
+    };
+    let my = scene.material(y.material);
+    let mut ly = Vec3::ZERO;
+    let single_mirror = steps == 1 && matches!(specular, Specular::Mirror { .. });
+    if emission.owns && y.front_face && (emission.one_mirror || !single_mirror) {
+        ly += my.emission / passes as f32;
+    }
+    let mut rays = 1;
+    if !slice.is_empty() {
+        let (acc, _, n) = shade_point(
+            scene,
+            &y,
+            -last.dir.normalize(),
+            &my.brdf(),
+            slice,
+            bound,
+            eps,
+        );
+        rays += n;
+        ly += acc;
+    }
+    (thr * ly, rays)
+}
