@@ -1,3 +1,4 @@
+#!/usr/bin/env python3
 """Guaranteed cubature, `ir integrate --method net|lattice` against QMCPy 2.4 on the same
 problems: the Keister integrand in d = 3 and 8 and two Genz families (oscillatory,
 product peak, with the parameters `ir` draws, passed to QMCPy), at absolute tolerances
@@ -20,8 +21,11 @@ many runs in one process, every one giving the same result) and QMCPy's `integra
 timed with perf_counter (the integrand and point-set objects are built before the clock
 starts, and one untimed call warms the process first).
 
-Run: /work/venv/bin/python scripts/compare_cubature.py [--method net|lattice]
-         [path/to/ir] [seeds] [integrand,…] [--tols 1e-3,1e-4] [--skip keister:8:1e-5,…]
+Run with a Python that has numpy and QMCPy 2.4 (python3, or a virtual environment's
+path/to/venv/bin/python):
+
+    python3 scripts/compare_cubature.py [--method net|lattice] [path/to/ir] [seeds]
+        [integrand,…] [--tols 1e-3,1e-4] [--skip keister:8:1e-5,…] [--repeat K]
 """
 import argparse
 import json

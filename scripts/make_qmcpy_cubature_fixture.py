@@ -4,7 +4,7 @@ crate embeds, each point XORed with a 63-bit shift, which the fixture records) f
 smooth integrands at several tolerances: the N it stops at, its estimate and its error
 bound, which the crate's Walsh-coefficient rule must reproduce on the same points.
 
-Run: /work/venv/bin/python scripts/make_qmcpy_cubature_fixture.py
+Run: python3 scripts/make_qmcpy_cubature_fixture.py (a Python with QMCPy 2.4 and numpy).
 """
 import warnings
 import numpy as np

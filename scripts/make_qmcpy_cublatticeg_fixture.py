@@ -7,7 +7,7 @@ it stops at, its estimate and its error bound, which the crate's Fourier-coeffic
 rule must reproduce on the same points. Each line also records the first d components
 of the generating vector, so that the test can check they are the crate's.
 
-Run: /work/venv/bin/python scripts/make_qmcpy_cublatticeg_fixture.py
+Run: python3 scripts/make_qmcpy_cublatticeg_fixture.py (a Python with QMCPy 2.4 and numpy).
 """
 import warnings
 import numpy as np

@@ -12,7 +12,7 @@ Interlaced Sobol: `DigitalNetB2(d, randomize=False, alpha=α, order='RADICAL INV
 for α = 2, 3: the exact 63-bit integers (return_binary=True) — checksums over all 2^20
 indices and the integers and the f64 values at the sampled indices.
 
-Run: /work/venv/bin/python scripts/make_qmcpy_lattice_fixture.py (QMCPy 2.4, numpy).
+Run: python3 scripts/make_qmcpy_lattice_fixture.py (a Python with QMCPy 2.4 and numpy).
 """
 import warnings
 import numpy as np

@@ -2,7 +2,7 @@
 randomised, at N = 2^16 and d = 2, 32 (the sizes of `cargo bench --bench lattice`):
 the median of 15 timed calls, as ns per coordinate.
 
-Run: /work/venv/bin/python scripts/qmcpy_points_speed.py
+Run: python3 scripts/qmcpy_points_speed.py (a Python with QMCPy 2.4 and numpy).
 """
 import time
 import warnings

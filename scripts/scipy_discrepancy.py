@@ -12,7 +12,7 @@ The points are the first 10,000 points of the unscrambled 10-D Sobol sequence, w
 by `ir points` (the bench's input) when the binary exists, else scipy's own unscrambled
 Sobol (the same Joe-Kuo points). With the binary it also prints the values of
 `ir discrepancy` next to scipy's for the same file (the precision comparison against
-exact rational arithmetic is in sampling/tests/discrepancy.rs).
+exact rational arithmetic is in sampling/tests/sampling/discrepancy.rs).
 
 Remember which are squared: scipy returns CD, WD and MD squared but L2-star not;
 `ir discrepancy --squared` matches the first three, plain `ir discrepancy` the last.

@@ -161,8 +161,8 @@ pub struct RenderArgs {
     /// sub-pixel offsets) until the relative RMSE estimated from their spread, outside the
     /// luminaire and its 1-px border, is at most this (e.g. 0.02); at least 4 batches. Needs a
     /// randomised sequence. The estimate is of the variance only, not of the bias that the
-    /// clamp, the interleaving filter and too few VPLs per interleaved subset leave (see the
-    /// README); --paths is per batch.
+    /// clamp, the interleaving filter and too few VPLs per interleaved subset leave (see
+    /// docs/renderer.md); --paths is per batch.
     #[arg(long, value_name = "FRACTION", allow_negative_numbers = true)]
     pub target_rmse: Option<f64>,
     /// With --target-rmse: stop after this many batches even if the target is not met.

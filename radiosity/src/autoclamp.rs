@@ -34,9 +34,9 @@ use rayon::prelude::*;
 pub const DEFAULT_CLAMP_SHARE: f64 = 0.10;
 
 /// Where the bound is raised, the share it aims at, as a fraction of the limit: the pilot's
-/// estimate and the gather's share differ by up to a third seed to seed (tunnel of
-/// `tests/clamp_cli.rs`: 8.8–13.6 % removed for an estimate of 10 %), so aiming below the
-/// limit keeps the share that is removed within it.
+/// estimate and the gather's share differ by up to a third seed to seed (the tunnel of the
+/// `ir` package's `tests/cli/clamp_cli.rs`: 8.8–13.6 % removed for an estimate of 10 %), so
+/// aiming below the limit keeps the share that is removed within it.
 pub const RAISE_MARGIN: f64 = 0.7;
 
 /// Side of the pilot's grid of image points (a multiple of 3: see [`GROUPS`]).

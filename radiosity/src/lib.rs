@@ -86,11 +86,11 @@ pub use glam;
 use sampling::{SequenceKind, SequenceOptions, build_sequence};
 
 /// Default number of light paths `N` (with the Cornell box's `ρ̄ ≈ 0.58`, about 7 900 VPLs;
-/// measured in `docs/measurements.md`).
+/// measured in `docs/renderer.md`).
 pub const DEFAULT_PATHS: u32 = 4096;
 /// Default walk sequence: Sobol with random linear scrambling and a digital shift, the most
 /// accurate of the sequences measured against the path-traced reference
-/// (`docs/measurements.md`).
+/// (`docs/renderer.md`).
 pub const DEFAULT_SEQUENCE: SequenceKind = SequenceKind::LmsSobol;
 
 /// Everything an Instant Radiosity render needs besides the scene.

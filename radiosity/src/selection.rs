@@ -48,7 +48,7 @@ impl Default for SelectionSettings {
     /// 16 candidates per kept VPL on an 8 × 8 grid: on the two rooms at 128² this has lower
     /// error than 8 candidates on 16 × 16 at every path count from 512 to 8,192 and takes no
     /// longer, since halving the grid's side quarters the shadow rays per candidate that
-    /// doubling the candidates doubles (README, "Tuning the selection").
+    /// doubling the candidates doubles (`docs/vpl-sampling.md`, "Tuning the selection").
     fn default() -> Self {
         Self {
             candidates: 16,

@@ -14,7 +14,7 @@
 //! in this estimate: the clamp's bias (without compensation) and the blur of the interleaving
 //! filter are the same in every batch and cannot be seen from their spread. With compensation
 //! on (the default) the remaining bias is the filter's, which is small at the default 3×3
-//! (measured in the README). Stopping when the estimate first falls below the target makes
+//! (measured in `docs/renderer.md`). Stopping when the estimate first falls below the target makes
 //! the stopped estimate slightly optimistic; [`TargetSettings::min_batches`] keeps its own
 //! noise down (with `k` batches it has about `√(2/(k−1))` relative spread per pixel, much
 //! less summed over an image).

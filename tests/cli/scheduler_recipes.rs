@@ -1,4 +1,4 @@
-//! The batch-scheduler recipes of the README, run on this machine: the Slurm array script and
+//! The batch-scheduler recipes of docs/sharding.md, run on this machine: the Slurm array script and
 //! the Kubernetes Indexed Job's command, with the index variables each scheduler sets, and the
 //! `xargs -P` line; every set of parts merges into the unsharded run.
 
@@ -116,7 +116,7 @@ fn slurm_kubernetes_and_xargs_recipes_merge_into_the_unsharded_run() {
     }
     merge_and_compare(&k8s, "\"$OUT\"/part-*", &whole);
 
-    // One machine: the README's xargs line (GNU parallel takes the same arguments).
+    // One machine: the xargs line of docs/sharding.md (GNU parallel takes the same arguments).
     let xargs = tmp("xargs");
     ok(sh(
         "seq 1 3 | xargs -P 2 -I{} ir converge $IR_CONVERGE_ARGS --shard {}/3 -o \"$OUT/part-{}\"",

@@ -1,7 +1,7 @@
 //! The CPU gatherer for scenes beyond Lambertian: glossy BRDFs at both ends of every VPL
 //! connection and specular chains (ideal mirrors and glass). [`crate::gather::cpu_for`] picks
 //! it only for a scene with a glossy, mirror or glass material; Lambertian scenes keep [`super::LambertianGather`] (which
-//! gives the same image, up to float rounding: `tests/materials.rs` checks it).
+//! gives the same image, up to float rounding: `tests/radiosity/materials.rs` checks it).
 //!
 //! Per camera ray and pass:
 //! * the ray follows mirror reflections (throughput × the mirror's reflectance) and glass

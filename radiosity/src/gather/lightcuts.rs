@@ -72,7 +72,7 @@ pub const SURFACE_CLAMP_VPLS: f64 = 96.0;
 /// removes, shrink as the VPLs grow. That matters for a tree gather, which is for 10⁵–10⁶ VPLs
 /// and few passes: the brute-force default, chosen for about 10⁴ VPLs and 64 passes, removes
 /// about 9 % of the light, and 4 compensation rays per pixel carry it back with more noise
-/// than the cut has error. The constant is measured (the README's lightcuts section): at
+/// than the cut has error. The constant is measured (`docs/lightcuts.md`, the tree clamp): at
 /// 2,400, 24,000 and 240,000 VPLs per pass it is within the best of the bounds tried.
 ///
 /// ```
@@ -129,7 +129,7 @@ impl TreeShading {
     /// A surface's cut sums every VPL at one point, so its splotches do not average over
     /// slices as a pass's do, and the bound follows all the VPLs; the compensation still
     /// starts from every camera ray, and a clamp `M` times tighter would make it cut `M` times
-    /// as often. The constant is measured (the README's lightcuts section): at 10⁵ and 10⁶
+    /// as often. The constant is measured (`docs/lightcuts.md`, shading surfaces): at 10⁵ and 10⁶
     /// VPLs it is within the best of the bounds tried and far cheaper than the tightest.
     ///
     /// ```

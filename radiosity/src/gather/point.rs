@@ -45,7 +45,7 @@ pub(crate) fn gather_point(
 ) -> (Vec3, Vec3, u64) {
     let origin = offset_origin(x, n, n, eps);
     // f64 sums: a pass may hold 10^6 VPLs, and an f32 running sum of that many same-sign
-    // terms drifts by ~1e-3 (tests/stress.rs).
+    // terms drifts by ~1e-3 (tests/radiosity/stress.rs).
     let mut acc = DVec3::ZERO;
     let mut removed = DVec3::ZERO;
     let mut rays = 0u64;

@@ -10,12 +10,12 @@ use std::str::FromStr;
 /// the clamp acts only where two facing points are closer than `D/√10 ≈ 0.32·D` (300 mm in the
 /// Cornell box). With the bias compensation on (the default) the light it removes is added back
 /// by short cosine-sampled paths, so a strong clamp removes the VPL splotches without darkening
-/// corners. Chosen by measurement against the path-traced reference (`docs/measurements.md`).
+/// corners. Chosen by measurement against the path-traced reference (`docs/renderer.md`).
 pub const DEFAULT_CLAMP: f32 = 10.0;
 /// Default number of passes `M` (sub-pixel samples, and compensation rays per pixel). More
 /// passes cost little — one camera ray and one compensation ray per pixel and pass, while the
 /// VPLs are split between the passes — and reduce the compensation's grain (measured in
-/// `docs/measurements.md`).
+/// `docs/renderer.md`).
 pub const DEFAULT_PASSES: u32 = 64;
 
 /// Default interleaving tile side (see [`GatherSettings::interleave`]).

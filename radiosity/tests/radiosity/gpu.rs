@@ -81,9 +81,9 @@ fn masked_mean(acc: &Accumulation, mask: &[bool]) -> f64 {
 }
 
 /// Relative RMSE of the GPU against the CPU image outside the luminaire, as measured on
-/// lavapipe with the pilot's face (320²; README).
+/// lavapipe with the pilot's face (320²; docs/gpu.md).
 const RMSE_MEASURED: f64 = 0.0067;
-/// `|GPU/CPU − 1|` of the floor at the block bases, as measured on lavapipe (README).
+/// `|GPU/CPU − 1|` of the floor at the block bases, as measured on lavapipe (docs/gpu.md).
 const BASE_EXCESS_MEASURED: f64 = 0.0037;
 /// Relative L1 difference of the directly seen emission: only the luminaire's edge pixels
 /// can differ (rasterised vs ray-cast coverage), deterministically; measured 2.93 % on
@@ -432,7 +432,7 @@ fn cpu_only_settings_are_errors() {
 
 /// Relative RMSE of the GPU against the CPU image over the pixels whose camera hit is in room A
 /// of the two-room scene, as measured on lavapipe with the pilot's face (512², the bound on a
-/// software rasteriser; README).
+/// software rasteriser; docs/gpu.md).
 const TWO_ROOMS_RMSE_MEASURED: f64 = 0.0208;
 /// `|GPU/CPU − 1|` of the mean over room A's pixels within 0.25 m of the door's wall, as
 /// measured on lavapipe: the shadow maps still let 3.6 % more light through the sheet than the

@@ -3,8 +3,8 @@
 //! against ray-traced visibility below a bound that the fixed 256² face of earlier versions
 //! exceeds.
 //!
-//! `IR_GPU_FACE_SWEEP=SIZE cargo test --workspace --test gpu_face -- --ignored --nocapture`
-//! prints the sweep of the README (fixed faces and the pilot's, both scenes, SIZE² images).
+//! `IR_GPU_FACE_SWEEP=SIZE cargo test -p radiosity --test radiosity gpu_face:: -- --ignored --nocapture`
+//! prints the sweep of docs/gpu.md (fixed faces and the pilot's, both scenes, SIZE² images).
 
 use crate::common::gpu::{renderer, settings, walk};
 use radiosity::gather;
@@ -59,7 +59,7 @@ fn gpu_image(
 }
 
 /// Room A's relative RMSE at 64² with the fixed 256² face of earlier versions, measured on
-/// lavapipe (the pilot's face: see the README).
+/// lavapipe (the pilot's face: see docs/gpu.md).
 const FIXED_256_MEASURED: f64 = 0.0405;
 
 #[test]
@@ -99,7 +99,7 @@ fn the_pilots_face_beats_the_fixed_face_on_the_two_rooms() {
     assert!(m_auto - 1.0 < m_fixed - 1.0, "less light through the wall");
 }
 
-/// The README's sweep: `IR_GPU_FACE_SWEEP=SIZE`.
+/// The sweep of docs/gpu.md: `IR_GPU_FACE_SWEEP=SIZE`.
 #[test]
 #[ignore = "a measurement: minutes on lavapipe"]
 fn face_sweep() {
