@@ -1,11 +1,16 @@
-//! The fitted convergence rates of the `ir converge --quick` studies 1 and 2 are the ones the
-//! README quotes, and lie where theory puts them: random points at N^{-1/2}, (rotated) Sobol on
+//! The fitted convergence rates of the `ir converge --quick` studies 1 and 2 are the ones
+//! `docs/convergence.md` states (its tables and text are read and must hold the figures below),
+//! and lie where theory puts them: random points at N^{-1/2}, (rotated) Sobol on
 //! smooth 2-D integrands near N^{-1}, Owen-scrambled Sobol near N^{-3/2}, indicators and
 //! pixels crossed by an edge near N^{-3/4}; interlaced Sobol nets of order α = 2 and 3 on smooth,
 //! non-periodic integrands far beyond N^{-3/2}, order 3 beyond order 2.
 
 use radiosity::convergence::integrals::{IntegralStudy, PixelStudy, expected_slope};
 use radiosity::convergence::{Series, summarise};
+use std::path::Path;
+
+/// The file that states the figures below.
+const DOC: &str = "docs/convergence.md";
 
 /// The quick preset of study 1 (same N range, repetitions, seed and sequence list, hence the
 /// same randomisations as `ir converge --quick`), restricted to the 2-D cases.
@@ -15,7 +20,8 @@ fn quick_2d() -> Vec<Series> {
     summarise(&study.run().expect("the quick study runs"), expected_slope)
 }
 
-/// The README's table of study 1 (2-D integrands): case, sequence, slope as quoted.
+/// The table of study 1 in `docs/convergence.md` (2-D integrands): case, sequence, slope as
+/// stated.
 const README_STUDY_1: [(&str, &str, f64); 15] = [
     ("gaussian-d2", "random", -0.507),
     ("gaussian-d2", "sobol", -1.044),
@@ -34,7 +40,7 @@ const README_STUDY_1: [(&str, &str, f64); 15] = [
     ("triangle", "owen-sobol", -0.738),
 ];
 
-/// The README's slopes of study 2 (pixels crossed by an edge).
+/// The slopes of study 2 (pixels crossed by an edge) in `docs/convergence.md`.
 const README_STUDY_2: [(&str, f64); 4] = [
     ("random", -0.498),
     ("stratified", -0.757),
@@ -52,17 +58,17 @@ fn fitted(series: &[Series], case: &str, sequence: &str) -> (f64, f64) {
     (f.slope, f.slope_se)
 }
 
-/// The README's figure lies within 3 standard errors of the measured slope, and the standard
+/// The stated figure lies within 3 standard errors of the measured slope, and the standard
 /// error is small enough for that to mean something.
 fn check_stated(what: &str, (slope, se): (f64, f64), stated: f64, max_se: f64) {
-    eprintln!("{what}: measured {slope:.3} ± {se:.3}, README {stated}");
+    eprintln!("{what}: measured {slope:.3} ± {se:.3}, {DOC} {stated}");
     assert!(
         se < max_se,
         "{what}: slope {slope:.3} ± {se:.3} is not resolved"
     );
     assert!(
         (slope - stated).abs() <= 3.0 * se,
-        "{what}: measured {slope:.3} ± {se:.3}, the README says {stated}"
+        "{what}: measured {slope:.3} ± {se:.3}, {DOC} says {stated}"
     );
 }
 
@@ -83,7 +89,7 @@ const SMOOTH: (f64, f64) = (-1.2, -0.89);
 const OWEN_SMOOTH: (f64, f64) = (-1.55, -1.25);
 
 #[test]
-fn quick_study_slopes_are_the_readme_figures_and_in_disjoint_bands() {
+fn quick_study_slopes_are_the_stated_figures_and_in_disjoint_bands() {
     const _: () = assert!(RANDOM.0 > EDGES.1 && EDGES.0 > SMOOTH.1 && SMOOTH.0 > OWEN_SMOOTH.1);
     let series = quick_2d();
     // 6 Genz families + disc + triangle, seven sequences each; 2 higher-order cases, five
@@ -96,9 +102,9 @@ fn quick_study_slopes_are_the_readme_figures_and_in_disjoint_bands() {
         let indicator = case == "disc" || case == "triangle";
         match (sequence, indicator) {
             ("random", _) => check_band(&what, f, RANDOM),
-            // Shifted Sobol on the triangle is the README's exception: the triangle's edges
+            // Shifted Sobol on the triangle is the stated exception: the triangle's edges
             // align with the net's structure, which a shift does not break, and its rate is
-            // close to random's: only the README's figure is checked.
+            // close to random's: only the stated figure is checked.
             ("sobol", true) if case == "triangle" => {}
             (_, true) => check_band(&what, f, EDGES),
             ("sobol", false) => check_band(&what, f, SMOOTH),
@@ -118,7 +124,8 @@ fn quick_higher_order() -> Vec<Series> {
     summarise(&study.run().expect("the quick study runs"), expected_slope)
 }
 
-/// The README's slopes of the interlaced Sobol nets (study 1, higher-order cases).
+/// The slopes of the interlaced Sobol nets (study 1, higher-order cases) in
+/// `docs/convergence.md`.
 const README_HIGHER_ORDER: [(&str, &str, f64); 10] = [
     ("exp-d2", "shift-interlaced-sobol-a1", -1.012),
     ("exp-d2", "shift-interlaced-sobol-a2", -2.16),
@@ -142,7 +149,7 @@ fn steeper(what: &str, (a, se_a): (f64, f64), (b, se_b): (f64, f64)) {
 }
 
 #[test]
-fn interlaced_nets_converge_at_higher_order_and_the_readme_says_how_fast() {
+fn interlaced_nets_converge_at_higher_order_and_the_docs_say_how_fast() {
     let series = quick_higher_order();
     assert_eq!(series.len(), 10);
     // The RMSE over digital shifts is the net's own sum over its dual net, and it falls in
@@ -172,7 +179,7 @@ fn interlaced_nets_converge_at_higher_order_and_the_readme_says_how_fast() {
     }
     // Order 3 beats order 2 on the product of exponentials (on the cosine, whose mixed
     // derivatives of order 3 are about 50 times larger, the two are not resolved by N = 2^13,
-    // where order 3 stops: see the README).
+    // where order 3 stops: see docs/convergence.md).
     steeper(
         "shifted order 3 against order 2 on exp-d2",
         fitted(&series, "exp-d2", "shift-interlaced-sobol-a3"),
@@ -181,7 +188,7 @@ fn interlaced_nets_converge_at_higher_order_and_the_readme_says_how_fast() {
 }
 
 #[test]
-fn quick_pixel_study_slopes_are_the_readme_figures() {
+fn quick_pixel_study_slopes_are_the_stated_figures() {
     let series = summarise(
         &PixelStudy::quick()
             .run()
@@ -194,5 +201,109 @@ fn quick_pixel_study_slopes_are_the_readme_figures() {
         let what = format!("{sampler} on pixels crossed by an edge");
         check_stated(&what, f, stated, 0.05);
         check_band(&what, f, if sampler == "random" { RANDOM } else { EDGES });
+    }
+}
+
+/// The text of `docs/convergence.md`.
+fn doc() -> String {
+    std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join(DOC))
+        .unwrap_or_else(|e| panic!("read {DOC}: {e}"))
+}
+
+/// The cells of the one Markdown table row of `doc` whose first cell is `label`.
+fn row<'a>(doc: &'a str, label: &str) -> Vec<&'a str> {
+    let rows: Vec<Vec<&str>> = doc
+        .lines()
+        .filter(|l| l.starts_with('|'))
+        .map(|l| {
+            l.trim()
+                .trim_matches('|')
+                .split('|')
+                .map(str::trim)
+                .collect()
+        })
+        .filter(|cells: &Vec<&str>| cells[0] == label)
+        .collect();
+    assert_eq!(rows.len(), 1, "{DOC} has one table row {label:?}");
+    rows.into_iter().next().unwrap()
+}
+
+/// The leading number of a cell or phrase such as "−1.405 ± 0.018" (with a Unicode minus).
+fn number(text: &str) -> f64 {
+    let first = text.split_whitespace().next().unwrap_or("");
+    first
+        .replace('\u{2212}', "-")
+        .parse()
+        .unwrap_or_else(|_| panic!("{DOC}: not a number: {text:?}"))
+}
+
+#[test]
+fn the_docs_state_the_figures_these_tests_check() {
+    let doc = doc();
+    // Study 1: the table's columns are random, shifted Sobol, Owen-Sobol.
+    assert!(
+        doc.contains("| 2-D integrand | random | Sobol (shifted) | Owen-Sobol |"),
+        "{DOC}: study 1's table header"
+    );
+    for (case, sequence, stated) in README_STUDY_1 {
+        let label = match case {
+            "gaussian-d2" => "Gaussian",
+            "product-peak-d2" => "product peak",
+            "oscillatory-d2" => "oscillatory",
+            "disc" => "disc (indicator)",
+            "triangle" => "triangle (indicator)",
+            other => panic!("no row for {other}"),
+        };
+        let column = match sequence {
+            "random" => 1,
+            "sobol" => 2,
+            "owen-sobol" => 3,
+            other => panic!("no column for {other}"),
+        };
+        let cell = row(&doc, label)[column];
+        assert_eq!(number(cell), stated, "{DOC}: {sequence} on {case}: {cell}");
+    }
+    // The higher-order table: shift α = 1, 2, 3, then LMS α = 2, 3.
+    assert!(
+        doc.contains(
+            "| 2-D integrand | shift α = 1 | shift α = 2 | shift α = 3 | LMS α = 2 | LMS α = 3 |"
+        ),
+        "{DOC}: the higher-order table's header"
+    );
+    for (case, sequence, stated) in README_HIGHER_ORDER {
+        let column = match sequence {
+            "shift-interlaced-sobol-a1" => 1,
+            "shift-interlaced-sobol-a2" => 2,
+            "shift-interlaced-sobol-a3" => 3,
+            "lms-interlaced-sobol-a2" => 4,
+            "lms-interlaced-sobol-a3" => 5,
+            other => panic!("no column for {other}"),
+        };
+        let cell = row(&doc, case)[column];
+        assert_eq!(number(cell), stated, "{DOC}: {sequence} on {case}: {cell}");
+    }
+    // Study 2, in the text: "Pixels crossed by an edge (study 2): random −0.498, …".
+    const LEAD: &str = "Pixels crossed by an edge (study 2):";
+    let start = doc.find(LEAD).unwrap_or_else(|| panic!("{DOC}: {LEAD:?}")) + LEAD.len();
+    let rest = &doc[start..];
+    // The sentence ends at a full stop followed by white space (not at a decimal point).
+    let end = rest
+        .char_indices()
+        .find(|&(i, c)| c == '.' && rest[i + 1..].chars().next().is_none_or(char::is_whitespace))
+        .map_or(rest.len(), |(i, _)| i);
+    let stated: Vec<(String, f64)> = rest[..end]
+        .split(',')
+        .map(|part| {
+            let part = part.split_whitespace().collect::<Vec<_>>().join(" ");
+            let (label, value) = part.rsplit_once(' ').expect("label and slope");
+            (label.to_lowercase().replace(' ', "-"), number(value))
+        })
+        .collect();
+    assert_eq!(stated.len(), README_STUDY_2.len(), "{DOC}: {stated:?}");
+    for (sampler, slope) in README_STUDY_2 {
+        assert!(
+            stated.iter().any(|(s, v)| s == sampler && *v == slope),
+            "{DOC}: {sampler} {slope} not stated in {stated:?}"
+        );
     }
 }

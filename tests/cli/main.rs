@@ -12,6 +12,7 @@ mod common;
 mod converge_cli;
 mod converge_shard;
 mod converge_slopes;
+mod docs_links;
 mod fuzz_corpus;
 mod lightcuts_cli;
 mod readme_glance;
