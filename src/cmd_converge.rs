@@ -17,8 +17,9 @@ use radiosity::convergence::cornell::{
     CornellStudy, StudyScene, TimeStudy, equal_error_speedup, error_at_time,
 };
 use radiosity::convergence::integrals::{IntegralStudy, PixelStudy, expected_slope};
-use radiosity::convergence::shard::{PartRows, Shard};
+use radiosity::convergence::parts::PartRows;
 use radiosity::convergence::{Row, Series, summarise, to_csv};
+use radiosity::shard::Shard;
 use serde_json::json;
 use std::path::{Path, PathBuf};
 use std::time::Instant;

@@ -3,17 +3,19 @@
 //! Every image command writes three files with the same stem: a linear OpenEXR (`.exr`), a
 //! tone-mapped sRGB PNG (`.png`) and a JSON record of the run (`.json`). Settings come from the
 //! command line, else from the scene file's `[render]` table, else the built-in defaults
-//! ([`radiosity::pipeline::config`] stacks the layers). The gather goes through
-//! [`radiosity::gather`]: the backend picks a gatherer, [`radiosity::gather::fit`] fits the
-//! settings to it, and the record states the settings that ran.
+//! ([`radiosity::pipeline::config`] stacks the layers). The flags become one
+//! [`RenderSettings`]; [`radiosity::pipeline`] renders them, and this module writes the files.
 
 use crate::output::{check_writable, write_atomic};
 use anyhow::{Context, Result, bail};
-use radiosity::convergence::shard::Shard;
-use radiosity::gather::{self, Gatherer};
-use radiosity::pipeline::config::Clamp;
-use radiosity::scene::loader::{RenderDefaults, load_scene_with};
-use radiosity::{Accumulation, Image, RenderConfig, Scene, WalkPlan};
+use radiosity::pipeline::config::{Clamp, RenderDefaults};
+use radiosity::pipeline::target::TargetSettings;
+use radiosity::pipeline::{
+    self, Cull, OPEN_END, Render, RenderJob, RenderProgress, RenderSettings,
+};
+use radiosity::scene::loader::load_scene_with;
+use radiosity::shard::Shard;
+use radiosity::{Image, Scene};
 use serde_json::Value;
 use std::ops::Range;
 use std::path::{Path, PathBuf};
@@ -24,14 +26,11 @@ mod compare;
 mod cutmap;
 mod method;
 mod record;
-mod renderer;
-mod target;
 mod vpl_export;
 mod vpl_sampling;
 use compare::{compare, load_reference};
 pub use method::{GatherMethod, MethodArgs};
-use record::{CullRecord, RenderRecord, SettingsRecord, Times};
-use renderer::{OPEN_END, Renderer};
+use record::CommandRecord;
 
 /// Compute backend of the gathering phase.
 #[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
@@ -44,27 +43,15 @@ pub enum Backend {
 }
 
 impl Backend {
-    fn name(self) -> &'static str {
+    /// The pipeline's backend, with the GPU's hemicube face if given.
+    fn pipeline(self, shadow_face: Option<u32>) -> Result<pipeline::Backend> {
         match self {
-            Backend::Cpu => "cpu",
-            Backend::Gpu => "gpu",
+            Backend::Cpu if shadow_face.is_some() => {
+                bail!("--shadow-face sets the GPU's shadow maps; it needs --backend gpu")
+            }
+            Backend::Cpu => Ok(pipeline::Backend::Cpu),
+            Backend::Gpu => Ok(pipeline::Backend::Gpu { shadow_face }),
         }
-    }
-
-    /// The gatherer of this backend for `scene`; `shadow_face` fixes the GPU's hemicube face
-    /// (else a pilot chooses it per gather).
-    fn gatherer(self, scene: &Scene, shadow_face: Option<u32>) -> Result<Box<dyn Gatherer + Send>> {
-        Ok(match self {
-            Backend::Cpu => gather::cpu_for(scene),
-            Backend::Gpu => Box::new(
-                radiosity::gather::gpu::compensated::GpuCompensatedGather::new(
-                    radiosity::gather::gpu::GpuGather::new(radiosity::gpu::GpuSettings {
-                        shadow_size: shadow_face,
-                        ..Default::default()
-                    })?,
-                ),
-            ),
-        })
     }
 }
 
@@ -310,23 +297,6 @@ impl CommonArgs {
 }
 
 impl RenderArgs {
-    /// VPL culling as `--cull` and `--cull-threshold` ask for it (`None`: off): secondary
-    /// probes when the gather also evaluates VPLs at points the camera does not see
-    /// (compensation, mirrors), and the gather's clamp for the contribution estimate.
-    fn cull_settings(
-        &self,
-        config: &RenderConfig,
-        scene: &Scene,
-    ) -> Option<radiosity::vpl::cull::CullSettings> {
-        (self.cull || self.cull_threshold.is_some()).then(|| radiosity::vpl::cull::CullSettings {
-            facing: self.cull,
-            threshold: self.cull_threshold,
-            secondary: config.gather.compensate || scene.has_specular(),
-            clamp: config.gather.clamp,
-            ..Default::default()
-        })
-    }
-
     /// The command line's layer of render settings (names parsed here, so a bad one is
     /// reported before the scene is rendered).
     fn layer(&self) -> Result<RenderDefaults> {
@@ -348,6 +318,54 @@ impl RenderArgs {
             ..self.common.layer()
         })
     }
+
+    /// The render settings of these flags over the scene file's layer `file`, the VPL range
+    /// `range` given.
+    fn settings(
+        &self,
+        file: &RenderDefaults,
+        range: Option<Range<usize>>,
+    ) -> Result<RenderSettings> {
+        let layer = self.layer()?.over(file);
+        let mut config = layer.config();
+        config.gather.vpl_range = range;
+        let target = self.target_rmse.map(|t| TargetSettings {
+            target: t,
+            max_batches: self.max_batches,
+            min_batches: 4.min(self.max_batches.max(2)),
+        });
+        Ok(RenderSettings {
+            sampling: self.sampling.settings(config.walk.paths)?,
+            config,
+            auto_clamp: layer.clamp_setting() == Clamp::Auto,
+            reverse: self.sampling.reverse()?,
+            gather: self.method.method()?,
+            backend: self.backend.pipeline(self.shadow_face)?,
+            cull: (self.cull || self.cull_threshold.is_some()).then_some(Cull {
+                facing: self.cull,
+                threshold: self.cull_threshold,
+            }),
+            shard: self.shard,
+            target,
+            keep_vpls: self.sampling.vpls_out.is_some(),
+        })
+    }
+}
+
+/// A pipeline error in the words of the command line: a setting the pipeline refused is
+/// named by its flag where `ir render` has one.
+fn in_flags(e: radiosity::Error) -> anyhow::Error {
+    use clap::CommandFactory;
+    if let radiosity::Error::InvalidSetting { name, reason } = &e {
+        let cli = crate::Cli::command();
+        let flag = cli
+            .find_subcommand("render")
+            .is_some_and(|r| r.get_arguments().any(|a| a.get_long() == Some(*name)));
+        if flag {
+            return anyhow::anyhow!("--{name}: {reason}");
+        }
+    }
+    e.into()
 }
 
 /// Where a render goes: whole images, or a partial file (with its JSON record).
@@ -374,36 +392,70 @@ impl Destination {
     }
 }
 
-/// The settings part of the record, as the render runs them (`config` already fit to the
-/// gatherer; the clamp is the requested one until the pilot has chosen).
-fn settings_record(
-    a: &RenderArgs,
-    scene: &Scene,
-    scene_name: String,
-    gatherer: &dyn Gatherer,
-    adapter: Option<String>,
-    config: &RenderConfig,
-    plan: &WalkPlan,
-) -> SettingsRecord {
-    SettingsRecord {
-        scene: scene_name,
-        camera: scene.camera().into(),
-        backend: a.backend.name(),
-        gatherer: gatherer.name(),
-        gather_method: a.method.gather.name(),
-        adapter,
-        width: config.gather.width,
-        height: config.gather.height,
-        paths: config.walk.paths,
-        bounces: config.walk.max_bounces,
-        absorption: plan.absorption,
-        sequence: config.sequence.name(),
-        clamp: config.gather.clamp,
-        aa: config.gather.aa.name(),
-        passes: config.gather.passes,
-        interleave: config.gather.interleave,
-        compensation: config.gather.compensate,
-        seed: config.seed,
+/// The progress of `ir render` on stderr: a bar of image rows, or with an error target one
+/// of batches (the rows of each batch's gather are not shown), and the notes.
+struct Progress {
+    rows: indicatif::ProgressBar,
+    batches: Option<indicatif::ProgressBar>,
+    quiet: bool,
+}
+
+impl Progress {
+    fn new(height: usize, target: Option<&TargetSettings>, quiet: bool) -> Self {
+        let batches = target.map(|ts| {
+            if quiet {
+                return indicatif::ProgressBar::hidden();
+            }
+            let pb = indicatif::ProgressBar::new(u64::from(ts.max_batches));
+            if let Ok(style) = indicatif::ProgressStyle::with_template(
+                "batches {pos} (at most {len}), {elapsed}: {msg}",
+            ) {
+                pb.set_style(style);
+            }
+            pb.set_message(format!("target {:.3}%", 100.0 * ts.target));
+            pb
+        });
+        let rows = match batches {
+            Some(_) => indicatif::ProgressBar::hidden(),
+            None => progress_bar(height as u64, quiet, "gathering"),
+        };
+        Self {
+            rows,
+            batches,
+            quiet,
+        }
+    }
+
+    fn finish(&self) {
+        self.rows.finish_and_clear();
+        if let Some(b) = &self.batches {
+            b.finish_and_clear();
+        }
+    }
+}
+
+impl RenderProgress for Progress {
+    fn rows(&self, n: u64) {
+        self.rows.inc(n);
+    }
+
+    fn device(&self, name: &str) {
+        eprintln!("ir: GPU adapter: {name}");
+    }
+
+    fn note(&self, note: &str) {
+        if !self.quiet {
+            eprintln!("ir: {note}");
+        }
+    }
+
+    fn batch(&self, batch: u32, estimate: f64) {
+        if let Some(pb) = &self.batches {
+            pb.set_position(u64::from(batch) + 1);
+            if estimate.is_finite() {
+                pb.set_message(format!("estimated relative RMSE {:.3}%", 100.0 * estimate));
+            }
+        }
     }
 }
 
@@ -415,182 +467,110 @@ pub fn run_render(a: RenderArgs) -> Result<()> {
     let dest = Destination::new(&a.output, partial)?;
     a.method
         .check_outputs(&a.output, partial, a.compare.is_some())?;
+    let vpls_out = vpl_export::target(a.sampling.vpls_out.as_deref())?;
     let (mut scene, file, scene_name) = load(&a.common.scene)?;
     a.common.camera.apply(&mut scene)?;
     let t_scene = t0.elapsed().as_secs_f64();
-    let layer = a.layer()?.over(&file);
-    let mut config = layer.config();
-    config.gather.vpl_range = range.clone();
-    let (width, height) = (config.gather.width, config.gather.height);
-    radiosity::scene::camera::check_resolution(width, height)?;
-    let sampling = a.sampling.settings(config.walk.paths)?;
-    let selection = sampling.selection();
-    let plan = WalkPlan::new(&scene, &vpl_sampling::candidate_walk(&config, selection)?)?;
-    let reverse = a.sampling.reverse()?;
-    let total_vpls = sampling.planned_vpls(&scene, &config.walk, &plan)?
-        + reverse.map_or(0, |r| u64::from(r.count));
-    a.method.check_memory(width, height, total_vpls)?;
-    if layer.clamp_setting() == Clamp::Auto {
-        config.gather.clamp = Some(a.method.auto_clamp(total_vpls, config.gather.passes));
-    }
+    let settings = a.settings(&file, range)?;
+    let job = RenderJob::new(&scene, &settings).map_err(in_flags)?;
+    crate::limits::check_memory(job.memory_bytes(), &job.memory_description())?;
+    let (width, height) = (settings.config.gather.width, settings.config.gather.height);
     let reference = match &a.compare {
         Some(p) => Some(load_reference(p, width, height)?),
         None => None,
     };
-    let target = target::target_settings(&a, &config)?;
     let pool = pool(a.common.threads)?;
-    let gatherer = a.method.gatherer(a.backend, &scene, a.shadow_face)?;
-    let adapter = gatherer.device();
-    if let Some(d) = &adapter {
-        eprintln!("ir: GPU adapter: {d}");
+    let progress = Progress::new(height, settings.target.as_ref(), a.common.quiet);
+    let render = pool.install(|| job.run(&progress)).map_err(in_flags);
+    progress.finish();
+    let mut render = render?;
+    for w in &render.warnings {
+        eprintln!("ir: warning: {w}");
     }
-    let fitted = gather::fit(gatherer.as_ref(), &scene, &config.gather)?;
-    if !a.common.quiet {
-        for note in &fitted.notes {
-            eprintln!("ir: {note}");
-        }
+    render.record.settings.scene = scene_name;
+    render.record.time_s.scene = t_scene;
+    render.record.time_s.total = t0.elapsed().as_secs_f64();
+    if let (Some(path), Some(vpls)) = (&vpls_out, &render.vpls) {
+        vpl_export::write(path, vpls)?;
     }
-    config.gather = fitted.settings;
-    let mut settings = settings_record(
-        &a,
-        &scene,
-        scene_name,
-        gatherer.as_ref(),
-        adapter,
-        &config,
-        &plan,
-    );
-    let cull = a.cull_settings(&config, &scene);
-    let mut r = Renderer {
-        scene: &scene,
-        config: &config,
-        plan: &plan,
-        pool: &pool,
-        gatherer,
-        cull,
-        cull_report: None,
-        clamp_limit: layer.clamp_setting().share_limit(),
-        clamp_choice: None,
-        selection,
-        selection_report: None,
-        metropolis: sampling.metropolis(),
-        metropolis_report: None,
-        reverse,
-        reverse_report: None,
-        t_walk: 0.0,
-        t_gather: 0.0,
-        vpl_count: 0,
-        depth_counts: Vec::new(),
-        range: None,
-        shard: a.shard,
-        vpls_out: vpl_export::target(a.sampling.vpls_out.as_deref())?,
-        vpl_power: [0.0; 3],
-    };
-    let (acc, target_record) = match &target {
-        None => {
-            let pb = progress_bar(height as u64, a.common.quiet, "gathering");
-            let acc = r.render(config.seed, &pb)?;
-            pb.finish_and_clear();
-            (acc, None)
-        }
-        Some(ts) => {
-            let (acc, t) = target::render_to_target(&mut r, ts, a.common.quiet)?;
-            (acc, Some(t))
-        }
-    };
-    settings.clamp = r.clamp_used();
-    renderer::clamp_warning(&r, &acc);
-    let threads = pool.current_num_threads();
-    let times = Times {
-        scene: t_scene,
-        walk: r.t_walk,
-        gather: r.t_gather,
-        total: t0.elapsed().as_secs_f64(),
-    };
-    let mut record = render_record(&a, &scene, &settings, &r, &acc, threads, times);
-    record.target = target_record;
-    let out = match dest {
-        Destination::Images(out) => out,
+    match dest {
+        Destination::Images(out) => write_render(&a, &scene, &render, reference, &out),
         Destination::Partial { part, json } => {
-            let settings = serde_json::to_value(&settings)?;
+            let settings = serde_json::to_value(&render.record.settings)?;
             write_atomic(&part, |w| {
-                Ok(radiosity::output::write_partial(&acc, &settings, w)?)
+                Ok(radiosity::output::write_partial(
+                    &render.accumulation,
+                    &settings,
+                    w,
+                )?)
             })?;
-            return write_json(&json, &serde_json::to_value(&record)?);
+            let record = CommandRecord {
+                command: "render",
+                render: &render.record,
+                compare: None,
+            };
+            write_json(&json, &serde_json::to_value(&record)?)
         }
-    };
-    let image = acc.image();
+    }
+}
+
+/// Writes a whole render's images, its comparison with the reference and its cut map.
+fn write_render(
+    a: &RenderArgs,
+    scene: &Scene,
+    render: &Render,
+    reference: Option<compare::RefPair>,
+    out: &Outputs,
+) -> Result<()> {
+    let image = render.accumulation.image();
     camera::warn_if_black(&image);
-    if let Some((r, var)) = &reference {
-        let threshold = a.method.compare_threshold();
-        record.compare = Some(compare(&scene, &image, r, var.as_ref(), threshold)?);
-    }
+    let compare = match &reference {
+        Some((r, var)) => Some(compare(
+            scene,
+            &image,
+            r,
+            var.as_ref(),
+            a.method.compare_threshold(),
+        )?),
+        None => None,
+    };
+    let mut record = render.record.clone();
     if let (Some(p), Some(t)) = (&a.method.cut_map, &mut record.lightcuts) {
-        t.cut_map = Some(cutmap::write(p, r.gatherer.as_ref(), width, height)?);
+        let (w, h) = (record.settings.width, record.settings.height);
+        let sizes = render.cut_sizes.as_deref();
+        let map = cutmap::write(p, sizes, record.settings.gatherer, w, h)?;
+        t.cut_map = Some(serde_json::to_value(map)?);
     }
+    let full = CommandRecord {
+        command: "render",
+        render: &record,
+        compare,
+    };
     write_images(
-        &out,
+        out,
         &image,
         a.common.exposure,
-        &serde_json::to_value(&record)?,
+        &serde_json::to_value(&full)?,
     )?;
     if !a.common.quiet {
-        print_summary(&record, config.walk.paths, &acc, &out.exr);
+        print_summary(&full, &out.exr);
     }
     Ok(())
 }
 
-/// The record of a finished render `acc` by `r` with `settings`, before its error target,
-/// comparison and cut map.
-fn render_record<'a>(
-    a: &RenderArgs,
-    scene: &Scene,
-    settings: &'a SettingsRecord,
-    r: &'a Renderer,
-    acc: &Accumulation,
-    threads: usize,
-    times: Times,
-) -> RenderRecord<'a> {
-    RenderRecord {
-        command: "render",
-        settings,
-        triangles: scene.triangle_count(),
-        vpl_count: r.vpl_count,
-        vpl_power: r.vpl_power,
-        depth_counts: &r.depth_counts,
-        vpl_range: r.range.as_ref().map(|r| [r.start, r.end]),
-        threads,
-        time_s: times,
-        clamped_energy_fraction: acc.clamped_fraction(),
-        compensated_energy_fraction: acc.compensated_fraction(),
-        vpl_sampling: r.sampling_record(),
-        reverse_vpls: r.reverse_record(),
-        clamp_pilot: r.clamp_record(),
-        shadow_rays: acc.shadow_rays,
-        ns_per_vpl_pixel: r.t_gather * 1e9 * threads as f64
-            / (r.vpl_count.max(1) as f64 * (acc.width * acc.height) as f64),
-        target: None,
-        cull: r.cull_report.as_ref().map(CullRecord::from),
-        lightcuts: method::TreeRecord::of(&a.method, r.gatherer.as_ref(), acc),
-        gather_parts_s: r.gatherer.part_times().into_iter().collect(),
-        gatherer_choices: r.gatherer.choices().into_iter().collect(),
-        compare: None,
-    }
-}
-
 /// The one-line summary of a finished render on stderr (and the comparison, if any).
-fn print_summary(record: &RenderRecord, paths: u32, acc: &Accumulation, exr: &Path) {
+fn print_summary(record: &CommandRecord, exr: &Path) {
+    let r = record.render;
     eprintln!(
         "ir: {} VPLs from {} paths{}, walk {:.3} s, gather {:.2} s, clamp removed {:.2}% of the VPL light; wrote {}",
-        record.vpl_count,
-        paths,
-        record
-            .target
+        r.vpl_count,
+        r.settings.paths,
+        r.target
             .as_ref()
             .map_or(String::new(), |t| format!(" × {} batches", t.batches)),
-        record.time_s.walk,
-        record.time_s.gather,
-        100.0 * acc.clamped_fraction(),
+        r.time_s.walk,
+        r.time_s.gather,
+        100.0 * r.clamped_energy_fraction,
         exr.display()
     );
     if let Some(c) = &record.compare {

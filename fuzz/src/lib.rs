@@ -90,7 +90,7 @@ pub fn obj_mtl(data: &[u8]) {
     cfg.gather.width = 2;
     cfg.gather.height = 2;
     cfg.gather.passes = 1;
-    if let Ok((_, acc)) = radiosity::pipeline::render(&scene, &cfg) {
+    if let Ok((_, acc)) = radiosity::pipeline::walk_and_gather(&scene, &cfg) {
         let image = acc.image();
         assert!(
             image.is_finite(),

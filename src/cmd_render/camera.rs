@@ -4,7 +4,6 @@
 
 use anyhow::{Context, Result, bail};
 use radiosity::{Camera, Image, Scene};
-use serde::Serialize;
 
 /// `--camera-position`, `--look-at`, `--up`, `--fov`: each replaces that part of the scene's
 /// camera; the others keep the scene's values.
@@ -73,26 +72,6 @@ impl CameraArgs {
             .context("the camera flags do not give a camera")?;
         scene.set_camera(camera);
         Ok(())
-    }
-}
-
-/// The camera a render used, as its record states it.
-#[derive(Serialize, Debug, Clone)]
-pub struct CameraRecord {
-    position: [f32; 3],
-    direction: [f32; 3],
-    up: [f32; 3],
-    fov_y_deg: f32,
-}
-
-impl From<&Camera> for CameraRecord {
-    fn from(c: &Camera) -> Self {
-        Self {
-            position: c.position.to_array(),
-            direction: c.direction.to_array(),
-            up: c.up.to_array(),
-            fov_y_deg: c.fov_y_deg,
-        }
     }
 }
 

@@ -5,7 +5,6 @@
 use crate::output::write_atomic;
 use anyhow::{Result, bail};
 use radiosity::Image;
-use radiosity::gather::Gatherer;
 use radiosity::glam::Vec3;
 use serde::Serialize;
 use std::path::Path;
@@ -84,17 +83,19 @@ pub(super) fn check(path: Option<&Path>, output: &Path, tree: bool, partial: boo
     Ok(())
 }
 
-/// Writes the cut map of `g`'s last gather to `path` (PNG, viridis on a log scale from 1 to
-/// the largest per-pixel mean) and the per-pixel means to `path` with extension `exr` (the
-/// value in all three channels: the `image` crate's EXR encoder writes RGB or RGBA only).
+/// Writes the cut map of a tree gather's per-pixel mean cut sizes `sizes` (`None`: the
+/// gatherer `gatherer` recorded none) to `path` (PNG, viridis on a log scale from 1 to the
+/// largest per-pixel mean) and the means to `path` with extension `exr` (the value in all
+/// three channels: the `image` crate's EXR encoder writes RGB or RGBA only).
 pub(super) fn write(
     path: &Path,
-    g: &dyn Gatherer,
+    sizes: Option<&[f32]>,
+    gatherer: &str,
     width: usize,
     height: usize,
 ) -> Result<CutMapRecord> {
-    let Some(sizes) = g.pixel_cut_sizes() else {
-        bail!("--cut-map: the {} gatherer records no cut sizes", g.name());
+    let Some(sizes) = sizes else {
+        bail!("--cut-map: the {gatherer} gatherer records no cut sizes");
     };
     if sizes.len() != width * height {
         bail!(

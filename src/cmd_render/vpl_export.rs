@@ -23,17 +23,6 @@ pub(super) fn target(path: Option<&Path>) -> Result<Option<PathBuf>> {
     Ok(Some(p.to_path_buf()))
 }
 
-/// Total power of `set` per channel, summed in `f64` in the order the file lists the VPLs.
-pub(super) fn power(set: &VplSet) -> [f64; 3] {
-    set.vpls.iter().fold([0.0; 3], |s, v| {
-        [
-            s[0] + f64::from(v.power.x),
-            s[1] + f64::from(v.power.y),
-            s[2] + f64::from(v.power.z),
-        ]
-    })
-}
-
 /// Writes `set` to `path` as CSV ([`HEADER`]).
 pub(super) fn write(path: &Path, set: &VplSet) -> Result<()> {
     write_atomic(path, |w| {

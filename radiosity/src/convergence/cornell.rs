@@ -9,13 +9,14 @@
 //! without the luminaire and its one-pixel border (case `masked`), whose anti-aliased edge
 //! otherwise dominates; on the two rooms over the pixels that see room A (case `room-a`).
 
-use super::shard::{PartRows, Shard, UnitRows};
+use super::parts::{PartRows, UnitRows};
 use super::{Row, rep_seed};
 use crate::error::{Error, Result};
 use crate::image::Image;
 use crate::reference::ReferenceImage;
 use crate::reference::metrics::{luminaire_mask, relative_rmse_debiased};
 use crate::scene::Scene;
+use crate::shard::Shard;
 use crate::{RenderConfig, WalkSettings};
 use glam::DVec3;
 use sampling::SequenceKind;
@@ -240,7 +241,7 @@ impl CornellStudy {
             cfg.gather.seed = seed;
             cfg.gather.compensate = *compensate;
             let t = Instant::now();
-            let (_, acc) = crate::pipeline::render(scene, &cfg)?;
+            let (_, acc) = crate::pipeline::walk_and_gather(scene, &cfg)?;
             let image = acc.image();
             let wall_s = t.elapsed().as_secs_f64();
             walls += wall_s;

@@ -1,9 +1,10 @@
 //! Study 1 (integrals with known values) and study 2 (pixels crossed by an edge).
 
 use super::higher_order::{self, HigherOrderNet, Source};
-use super::shard::{PartRows, Shard, UnitRows};
+use super::parts::{PartRows, UnitRows};
 use super::{Row, check_range, rep_seed};
 use crate::error::{Error, Result};
+use crate::shard::Shard;
 use rand::rngs::SmallRng;
 use rand::{Rng, SeedableRng};
 use rayon::prelude::*;

@@ -30,7 +30,7 @@ pub mod cornell;
 pub mod fit;
 pub mod higher_order;
 pub mod integrals;
-pub mod shard;
+pub mod parts;
 
 use crate::error::{Error, Result};
 use fit::{LogLogFit, fit_loglog};

@@ -7,10 +7,46 @@
 
 use crate::error::{Error, Result};
 use crate::gather::AntiAliasing;
-use crate::{RenderConfig, WalkSettings};
+use crate::gather::GatherSettings;
+use crate::vpl::WalkSettings;
 use sampling::SequenceKind;
 use serde::{Deserialize, Deserializer};
 use std::str::FromStr;
+
+/// Default number of light paths `N` (with the Cornell box's `ρ̄ ≈ 0.58`, about 7 900 VPLs;
+/// measured in `docs/renderer.md`).
+pub const DEFAULT_PATHS: u32 = 4096;
+/// Default walk sequence: Sobol with random linear scrambling and a digital shift, the most
+/// accurate of the sequences measured against the path-traced reference
+/// (`docs/renderer.md`).
+pub const DEFAULT_SEQUENCE: SequenceKind = SequenceKind::LmsSobol;
+
+/// Everything an Instant Radiosity render needs besides the scene.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RenderConfig {
+    /// Phase 1 settings.
+    pub walk: WalkSettings,
+    /// The sequence driving the walk.
+    pub sequence: SequenceKind,
+    /// Seed of randomised sequences (the gather's jitter has its own, in `gather.seed`).
+    pub seed: u64,
+    /// Phase 2 settings.
+    pub gather: GatherSettings,
+}
+
+impl Default for RenderConfig {
+    fn default() -> Self {
+        Self {
+            walk: WalkSettings {
+                paths: DEFAULT_PATHS,
+                ..WalkSettings::default()
+            },
+            sequence: DEFAULT_SEQUENCE,
+            seed: 0,
+            gather: GatherSettings::default(),
+        }
+    }
+}
 
 /// The geometry-term clamp as a setting: a bound in units of `1/D²`, the scale-following
 /// default, or off.
@@ -187,7 +223,7 @@ impl RenderDefaults {
             },
             sequence: self.sequence.unwrap_or(d.sequence),
             seed,
-            gather: crate::GatherSettings {
+            gather: GatherSettings {
                 width,
                 height,
                 passes: self.passes.unwrap_or(d.gather.passes),

@@ -151,7 +151,7 @@ impl PixelMoments {
 /// target, or `max_batches` are done. `progress(batches, estimate)` is called after each batch.
 ///
 /// ```
-/// use radiosity::pipeline::render;
+/// use radiosity::pipeline::walk_and_gather as render;
 /// use radiosity::pipeline::target::{TargetSettings, render_to_target};
 /// use radiosity::{RenderConfig, WalkSettings, cornell_box};
 /// let scene = cornell_box()?;

@@ -100,20 +100,34 @@ struct Probe {
     brdf: crate::scene::brdf::Brdf,
 }
 
+impl CullSettings {
+    /// Checks the probe grid (`1..=4096` per side) and the threshold (finite, `≥ 0`).
+    ///
+    /// ```
+    /// use radiosity::vpl::cull::CullSettings;
+    /// assert!(CullSettings::default().check().is_ok());
+    /// assert!(CullSettings { threshold: Some(-1.0), ..Default::default() }.check().is_err());
+    /// ```
+    pub fn check(&self) -> Result<()> {
+        if self.probes == 0 || self.probes > 4096 {
+            return Err(Error::InvalidSetting {
+                name: "cull-probes",
+                reason: format!("{} is outside 1..=4096", self.probes),
+            });
+        }
+        if let Some(t) = self.threshold.filter(|t| !(t.is_finite() && *t >= 0.0)) {
+            return Err(Error::InvalidSetting {
+                name: "cull-threshold",
+                reason: format!("{t} must be a finite non-negative fraction"),
+            });
+        }
+        Ok(())
+    }
+}
+
 /// Culls `vpls` for the scene's camera (see the module documentation).
 pub fn cull(scene: &Scene, vpls: &VplSet, s: &CullSettings) -> Result<(VplSet, CullReport)> {
-    if s.probes == 0 || s.probes > 4096 {
-        return Err(Error::InvalidSetting {
-            name: "cull-probes",
-            reason: format!("{} is outside 1..=4096", s.probes),
-        });
-    }
-    if let Some(t) = s.threshold.filter(|t| !(t.is_finite() && *t >= 0.0)) {
-        return Err(Error::InvalidSetting {
-            name: "cull-threshold",
-            reason: format!("{t} must be a finite non-negative fraction"),
-        });
-    }
+    s.check()?;
     let probes = probe(scene, s)?;
     let mut report = CullReport {
         input: vpls.vpls.len(),

@@ -34,7 +34,8 @@ use crate::error::{Error, Result};
 use crate::scene::Scene;
 use crate::scene::geometry::mean3;
 use crate::vpl::bidirectional::CameraPoints;
-use crate::vpl::{PathSpec, Vpl, VplSet, WalkPlan, trace_path};
+use crate::vpl::walk::{PathSpec, trace_path};
+use crate::vpl::{Vpl, VplSet, WalkPlan};
 use rand::{Rng, SeedableRng, rngs::SmallRng};
 use rayon::prelude::*;
 

@@ -266,7 +266,7 @@ fn glass_furnace_conserves_energy() {
     let mut vals = [Vec::new(), Vec::new()];
     for seed in 0..8 {
         let cfg = config(1024, size, 4, 40 + seed);
-        let (_, acc) = radiosity::pipeline::render(&scene, &cfg).unwrap();
+        let (_, acc) = radiosity::pipeline::walk_and_gather(&scene, &cfg).unwrap();
         let im = acc.image();
         vals[0].push(masked_mean(&im, &all));
         vals[1].push(masked_mean(&im, &ball));
@@ -305,7 +305,7 @@ fn glass_box_agrees_with_path_tracer() {
     let mut irs = Vec::new();
     for seed in 0..k {
         let cfg = config(PATHS, size, PASSES, 100 + seed);
-        let (_, acc) = radiosity::pipeline::render(&scene, &cfg).unwrap();
+        let (_, acc) = radiosity::pipeline::walk_and_gather(&scene, &cfg).unwrap();
         irs.push(acc.image());
     }
     let r = path_trace(
@@ -358,7 +358,7 @@ fn glass_scenes_take_the_general_gather_and_the_lambertian_one_refuses_them() {
     let s = config(16, 8, 1, 0).gather;
     let e = gather::fit(&LambertianGather, &scene, &s).unwrap_err();
     assert!(e.to_string().contains("glass"), "{e}");
-    let e = radiosity::pipeline::render(
+    let e = radiosity::pipeline::walk_and_gather(
         &scene,
         &RenderConfig {
             gather: GatherSettings { interleave: 1, ..s },

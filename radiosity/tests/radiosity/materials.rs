@@ -60,7 +60,7 @@ fn compare_with_reference(name: &str, compensate: bool) -> Vec<(String, f64, f64
     let mut irs = Vec::new();
     for seed in 0..k {
         let cfg = config(1536, size, 8, 100 + seed, compensate);
-        let (_, acc) = radiosity::pipeline::render(&scene, &cfg).unwrap();
+        let (_, acc) = radiosity::pipeline::walk_and_gather(&scene, &cfg).unwrap();
         irs.push(acc.image());
     }
     let r = path_trace(

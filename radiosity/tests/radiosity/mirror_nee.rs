@@ -180,7 +180,8 @@ fn ir_mirror_images_match_the_path_tracer() {
     let mut vals = Vec::new();
     let mut irs = Vec::new();
     for seed in 0..k {
-        let (_, acc) = radiosity::pipeline::render(&scene, &ir_config(200 + seed, size)).unwrap();
+        let (_, acc) =
+            radiosity::pipeline::walk_and_gather(&scene, &ir_config(200 + seed, size)).unwrap();
         let im = acc.image();
         vals.push(masked_mean(&im, &mask));
         irs.push(im);

@@ -48,7 +48,7 @@ fn default_pipeline_agrees_with_the_path_tracer_on_every_surface() {
         cfg.gather.seed = 1000 + seed;
         cfg.gather.width = SIZE;
         cfg.gather.height = SIZE;
-        let (_, acc) = radiosity::pipeline::render(&scene, &cfg).unwrap();
+        let (_, acc) = radiosity::pipeline::walk_and_gather(&scene, &cfg).unwrap();
         assert!(acc.clamped_energy > 0.0 && acc.compensated_energy > 0.0);
         compensated.push(acc.compensated_fraction());
         irs.push(acc.image());

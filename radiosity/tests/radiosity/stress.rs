@@ -52,7 +52,10 @@ fn render(scene: &Scene, paths: u32, size: usize, passes: u32) -> Image {
     cfg.gather.width = size;
     cfg.gather.height = size;
     cfg.gather.passes = passes;
-    radiosity::pipeline::render(scene, &cfg).unwrap().1.image()
+    radiosity::pipeline::walk_and_gather(scene, &cfg)
+        .unwrap()
+        .1
+        .image()
 }
 
 /// Largest per-pixel difference relative to the image's mean (a scale-free error).

@@ -2,8 +2,8 @@
 //! its batches agrees with the error the batch mean actually has, measured against a mean of
 //! many more independent batches; and it stops once the estimate meets the target.
 
-use radiosity::pipeline::render;
 use radiosity::pipeline::target::{TargetSettings, render_to_target};
+use radiosity::pipeline::walk_and_gather as render;
 use radiosity::{Accumulation, Error, Image, RenderConfig, Scene, WalkSettings, cornell_box};
 use sampling::SequenceKind;
 

@@ -6,7 +6,7 @@ use super::sampled::Sampling;
 use super::scene::StudyScene;
 use super::{errors, mean_radiance, nominal_vpls};
 use crate::convergence::Row;
-use crate::convergence::shard::{PartRows, Shard, UnitRows};
+use crate::convergence::parts::{PartRows, UnitRows};
 use crate::error::{Error, Result};
 use crate::gather::gpu::GpuGather;
 use crate::gather::gpu::compensated::GpuCompensatedGather;
@@ -15,6 +15,7 @@ use crate::image::Image;
 use crate::lighttree::CutSettings;
 use crate::reference::{ReferenceImage, ReferenceSettings, path_trace};
 use crate::scene::Scene;
+use crate::shard::Shard;
 use crate::{RenderConfig, WalkSettings};
 use sampling::SequenceKind;
 use std::path::Path;
@@ -258,7 +259,7 @@ impl TimeStudy {
         let t = Instant::now();
         let (series, n, image) = match job {
             Job::Cpu(paths) => {
-                let (_, acc) = crate::pipeline::render(scene, &self.config(paths))?;
+                let (_, acc) = crate::pipeline::walk_and_gather(scene, &self.config(paths))?;
                 ("ir-cpu", nominal_vpls(scene, paths)?, acc.image())
             }
             Job::Gpu(paths) => {
@@ -296,7 +297,7 @@ impl TimeStudy {
             Job::Sampled(sampling, paths) => {
                 let cfg = self.config(paths);
                 let vpls = sampling.vpls(scene, &cfg)?;
-                let acc = crate::pipeline::gather(scene, &vpls, &cfg.gather, &|_| {})?;
+                let acc = crate::gather::cpu(scene, &vpls, &cfg.gather, &|_| {})?;
                 (sampling.series(), nominal_vpls(scene, paths)?, acc.image())
             }
             Job::PathTracer(spp) => {

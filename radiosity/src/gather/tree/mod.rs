@@ -100,6 +100,27 @@ pub enum TreeMethod {
     },
 }
 
+impl TreeMethod {
+    /// Checks the cut: a lightcut's error strictly inside (0, 1) and size ≥ 1
+    /// ([`CutSettings::new`]), a stochastic cut of at least one sample.
+    ///
+    /// ```
+    /// use radiosity::gather::TreeMethod;
+    /// assert!(TreeMethod::Stochastic { samples: 0 }.check().is_err());
+    /// assert!(TreeMethod::Stochastic { samples: 8 }.check().is_ok());
+    /// ```
+    pub fn check(&self) -> Result<()> {
+        match self {
+            TreeMethod::Lightcut(c) => CutSettings::new(c.error, c.max_cut).map(|_| ()),
+            TreeMethod::Stochastic { samples: 0 } => Err(Error::InvalidSetting {
+                name: "max-cut",
+                reason: "a stochastic cut needs at least one sample".into(),
+            }),
+            TreeMethod::Stochastic { .. } => Ok(()),
+        }
+    }
+}
+
 /// How a [`TreeGather`] spends a pixel's camera rays (one per pass).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum TreeShading {
@@ -289,12 +310,7 @@ impl Gatherer for TreeGather {
                     .into(),
             });
         }
-        if let TreeMethod::Stochastic { samples: 0 } = self.method {
-            return Err(Error::InvalidSetting {
-                name: "max-cut",
-                reason: "a stochastic cut needs at least one sample".into(),
-            });
-        }
+        self.method.check()?;
         let t0 = Instant::now();
         let trees = match self.shading {
             TreeShading::Passes => pass_trees(job)?,
