@@ -14,6 +14,7 @@ mod converge_shard;
 mod converge_slopes;
 mod docs_links;
 mod fuzz_corpus;
+mod library_render;
 mod lightcuts_cli;
 mod readme_glance;
 mod render_cli;

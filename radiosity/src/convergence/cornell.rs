@@ -24,7 +24,6 @@ use std::path::Path;
 use std::time::Instant;
 
 mod cache;
-mod sampled;
 mod scene;
 mod time;
 use cache::study_reference;

@@ -20,13 +20,13 @@ use std::time::Instant;
 pub const OPEN_END: usize = usize::MAX;
 
 /// What every batch shares, and the totals and last reports of the batches so far.
-pub(super) struct Batches<'a> {
+pub(super) struct Batches<'a, 'g> {
     pub(super) scene: &'a Scene,
     pub(super) settings: &'a RenderSettings,
     /// The walk and gather settings, fitted to the gatherer, with the clamp to start from.
     pub(super) config: RenderConfig,
     pub(super) plan: &'a WalkPlan,
-    pub(super) gatherer: Box<dyn Gatherer + Send>,
+    pub(super) gatherer: &'g mut dyn Gatherer,
     /// The largest share of the VPL light the clamp may remove (`None`: the bound as given).
     pub(super) clamp_limit: Option<f64>,
     /// The bound the first batch's pilot chose; later batches keep it, so that every batch
@@ -48,7 +48,7 @@ pub(super) struct Batches<'a> {
     pub(super) kept: Option<VplSet>,
 }
 
-impl Batches<'_> {
+impl Batches<'_, '_> {
     /// One whole batch (VPLs, clamp choice, culling, gather) with the VPLs seeded by `seed`
     /// and the gather's jitter by `gather_seed`.
     pub(super) fn render(
@@ -113,7 +113,7 @@ impl Batches<'_> {
         (0..3).for_each(|c| self.vpl_power[c] += p[c]);
         self.depth_counts.clone_from(&vpls.depth_counts);
         let t2 = Instant::now();
-        let acc = gather::run(self.gatherer.as_mut(), scene, &vpls, &config.gather, rows)?;
+        let acc = gather::run(self.gatherer, scene, &vpls, &config.gather, rows)?;
         self.t_gather += t2.elapsed().as_secs_f64();
         if s.keep_vpls {
             self.kept = Some(vpls);

@@ -139,6 +139,17 @@ impl<'a> RenderJob<'a> {
 
     /// Runs the render in the current rayon thread pool.
     pub fn run(self, progress: &dyn RenderProgress) -> Result<Render> {
+        let mut gatherer = gatherer(&self.settings, self.scene)?;
+        self.run_with(gatherer.as_mut(), progress)
+    }
+
+    /// [`Self::run`] with `gatherer`, which must be the one of the settings' method and
+    /// backend: a caller that renders many times on one GPU keeps its device this way.
+    pub fn run_with(
+        self,
+        gatherer: &mut dyn Gatherer,
+        progress: &dyn RenderProgress,
+    ) -> Result<Render> {
         let Self {
             scene,
             settings: s,
@@ -146,18 +157,16 @@ impl<'a> RenderJob<'a> {
             plan,
             ..
         } = self;
-        let gatherer = gatherer(&s, scene)?;
         let adapter = gatherer.device();
         if let Some(d) = &adapter {
             progress.device(d);
         }
-        let fitted = gather::fit(gatherer.as_ref(), scene, &config.gather)?;
+        let fitted = gather::fit(gatherer, scene, &config.gather)?;
         for note in &fitted.notes {
             progress.note(note);
         }
         config.gather = fitted.settings;
-        let mut settings_record =
-            settings_record(&s, scene, gatherer.as_ref(), adapter, &config, &plan);
+        let mut settings_record = settings_record(&s, scene, gatherer, adapter, &config, &plan);
         let mut b = Batches {
             scene,
             settings: &s,

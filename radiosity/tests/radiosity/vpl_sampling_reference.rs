@@ -9,47 +9,30 @@
 use crate::common::{
     builtin_scene, masked_mean, mean_over_seeds, random_config, reference_mean_se,
 };
+use radiosity::RenderConfig;
+use radiosity::pipeline::{RenderSettings, VplSampling, render};
 use radiosity::reference::metrics::luminaire_mask;
 use radiosity::reference::{ReferenceSettings, path_trace};
-use radiosity::vpl::bidirectional::{SelectionSettings, select};
-use radiosity::vpl::metropolis::{MetropolisSettings, metropolis};
-use radiosity::{RenderConfig, Scene, VplSet, WalkPlan, gather, walk};
+use radiosity::vpl::metropolis::MetropolisSettings;
 
 const SIZE: usize = 12;
 const SEEDS: u64 = 32;
 const PATHS: u32 = 512;
 
-#[derive(Clone, Copy, Debug)]
-enum Method {
-    Standard,
-    Bidirectional,
-    Metropolis,
-}
-
-/// The method's VPLs for `cfg`, each at its default parameters (the camera grid as given).
-fn vpls(scene: &Scene, cfg: &RenderConfig, method: Method) -> VplSet {
-    match method {
-        Method::Standard => walk(scene, cfg).unwrap(),
-        Method::Bidirectional => {
-            let s = SelectionSettings {
-                seed: cfg.seed,
-                ..Default::default()
-            };
-            let mut c = cfg.clone();
-            c.walk.paths *= s.candidates;
-            let candidates = walk(scene, &c).unwrap();
-            let draws = candidates.vpls.len() / s.candidates as usize;
-            select(scene, &candidates, draws, 1.0, &s).unwrap().0
-        }
-        Method::Metropolis => {
-            let plan = WalkPlan::new(scene, &cfg.walk).unwrap();
-            let s = MetropolisSettings {
-                chain_length: cfg.walk.paths,
-                seed: cfg.seed,
-                ..Default::default()
-            };
-            metropolis(scene, &plan, 1.0, &s).unwrap().0
-        }
+/// The three samplings at their default parameters (the chain as long as the walk has paths,
+/// as `ir render` runs it), by the pipeline with `cfg` as given.
+fn settings(cfg: RenderConfig, k: usize) -> RenderSettings {
+    let sampling = match k {
+        0 => VplSampling::Standard,
+        1 => VplSampling::Bidirectional(Default::default()),
+        _ => VplSampling::Metropolis(MetropolisSettings {
+            chain_length: cfg.walk.paths,
+            ..Default::default()
+        }),
+    };
+    RenderSettings {
+        sampling,
+        ..RenderSettings::plain(cfg)
     }
 }
 
@@ -71,29 +54,26 @@ fn every_vpl_sampling_agrees_with_the_path_tracer() {
         )
         .unwrap();
         let (pt, se_pt) = reference_mean_se(&r, &keep);
-        for (k, method) in [Method::Standard, Method::Bidirectional, Method::Metropolis]
+        for (k, method) in ["standard", "bidirectional", "metropolis"]
             .into_iter()
             .enumerate()
         {
             let (ir, se_ir) = mean_over_seeds(SEEDS, |s| {
                 let mut cfg = random_config(PATHS, 100 * k as u64 + s, SIZE);
                 cfg.gather.interleave = 1;
-                let set = vpls(&scene, &cfg, method);
-                let im = gather::cpu(&scene, &set, &cfg.gather, &|_| {})
-                    .unwrap()
-                    .image();
-                masked_mean(&im, &keep)
+                let out = render(&scene, &settings(cfg, k), &()).unwrap();
+                masked_mean(&out.accumulation.image(), &keep)
             });
             let se = (se_ir * se_ir + se_pt * se_pt).sqrt();
             let z = (ir - pt) / se;
             eprintln!(
-                "{name} {method:?}: IR {ir:.5} ± {se_ir:.5}, PT {pt:.5} ± {se_pt:.5}: {:+.2} % \
+                "{name} {method}: IR {ir:.5} ± {se_ir:.5}, PT {pt:.5} ± {se_pt:.5}: {:+.2} % \
                  ({z:+.2}σ)",
                 100.0 * (ir - pt) / pt
             );
-            assert!(z.abs() < 3.5, "{name} {method:?}: {ir} vs {pt}, {z:+.2}σ");
+            assert!(z.abs() < 3.5, "{name} {method}: {ir} vs {pt}, {z:+.2}σ");
             // The comparison has power: a few per cent of the mean.
-            assert!(se < 0.05 * pt, "{name} {method:?}: σ {se} vs {pt}");
+            assert!(se < 0.05 * pt, "{name} {method}: σ {se} vs {pt}");
         }
     }
 }

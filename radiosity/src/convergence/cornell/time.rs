@@ -2,7 +2,6 @@
 //! Cornell box or the two rooms ([`StudyScene`]).
 
 use super::cache::{ReferenceKey, study_reference};
-use super::sampled::Sampling;
 use super::scene::StudyScene;
 use super::{errors, mean_radiance, nominal_vpls};
 use crate::convergence::Row;
@@ -10,12 +9,15 @@ use crate::convergence::parts::{PartRows, UnitRows};
 use crate::error::{Error, Result};
 use crate::gather::gpu::GpuGather;
 use crate::gather::gpu::compensated::GpuCompensatedGather;
-use crate::gather::{TreeGather, TreeMethod, TreeShading};
+use crate::gather::{Gatherer, TreeMethod, TreeShading};
 use crate::image::Image;
 use crate::lighttree::CutSettings;
+use crate::pipeline::{Backend, GatherMethod, RenderJob, RenderSettings, VplSampling};
 use crate::reference::{ReferenceImage, ReferenceSettings, path_trace};
 use crate::scene::Scene;
 use crate::shard::Shard;
+use crate::vpl::bidirectional::SelectionSettings;
+use crate::vpl::metropolis::MetropolisSettings;
 use crate::{RenderConfig, WalkSettings};
 use sampling::SequenceKind;
 use std::path::Path;
@@ -64,6 +66,39 @@ pub struct TimeStudy {
 /// edges nearly as well as 64 at half the time (their compensation rays cost cuts).
 const TREE_PASSES: u32 = 16;
 
+/// The sampled series: the bidirectional selection and the Metropolis chain, each at its
+/// defaults as `ir render --vpl-sampling` runs them.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum SampledSeries {
+    Bidirectional,
+    Metropolis,
+}
+
+impl SampledSeries {
+    const ALL: [SampledSeries; 2] = [SampledSeries::Bidirectional, SampledSeries::Metropolis];
+
+    fn name(self) -> &'static str {
+        match self {
+            SampledSeries::Bidirectional => "ir-bidirectional",
+            SampledSeries::Metropolis => "ir-metropolis",
+        }
+    }
+
+    /// The sampling at `paths` light paths: the chain takes as many steps as the walk has
+    /// paths (the default of `ir render --chain-length`).
+    fn sampling(self, paths: u32) -> VplSampling {
+        match self {
+            SampledSeries::Bidirectional => {
+                VplSampling::Bidirectional(SelectionSettings::default())
+            }
+            SampledSeries::Metropolis => VplSampling::Metropolis(MetropolisSettings {
+                chain_length: paths,
+                ..MetropolisSettings::default()
+            }),
+        }
+    }
+}
+
 /// One timed render of the study: a work unit.
 #[derive(Clone, Copy, Debug)]
 enum Job {
@@ -73,8 +108,8 @@ enum Job {
     Gpu(u32),
     /// Keller's walk and a light-tree gather.
     Tree(&'static str, TreeMethod, u32),
-    /// Sampled VPLs and the brute-force CPU gather.
-    Sampled(Sampling, u32),
+    /// Sampled VPLs (bidirectional or Metropolis) and the brute-force CPU gather.
+    Sampled(SampledSeries, u32),
     /// The path tracer at these samples per pixel.
     PathTracer(u32),
 }
@@ -136,8 +171,8 @@ impl TimeStudy {
         if !self.sampling_paths.is_empty() {
             let scene = self.scene.load()?;
             for &p in &self.sampling_paths {
-                for s in Sampling::ALL {
-                    s.check(&scene, &self.config(p))?;
+                for s in SampledSeries::ALL {
+                    RenderJob::new(&scene, &self.settings(&scene, Job::Sampled(s, p))?)?;
                 }
             }
         }
@@ -193,7 +228,7 @@ impl TimeStudy {
                     .map(|&p| Job::Tree(series, method, p)),
             );
         }
-        for s in Sampling::ALL {
+        for s in SampledSeries::ALL {
             jobs.extend(self.sampling_paths.iter().map(|&p| Job::Sampled(s, p)));
         }
         jobs.extend(self.spp.iter().map(|&n| Job::PathTracer(n)));
@@ -248,6 +283,34 @@ impl TimeStudy {
         cfg
     }
 
+    /// The render settings of an Instant Radiosity work unit: `ir render`'s defaults at this
+    /// size, sequence and seed, with the unit's backend, gather or VPL sampling — and the
+    /// clamp at the bound its method starts from ([`GatherMethod::auto_clamp`]) without the
+    /// pilot that may raise it, so that every series estimates an image of the same clamp
+    /// rule at every path count. The tree series shade surfaces over [`TREE_PASSES`].
+    fn settings(&self, scene: &Scene, job: Job) -> Result<RenderSettings> {
+        let paths = match job {
+            Job::Cpu(p) | Job::Gpu(p) | Job::Tree(_, _, p) | Job::Sampled(_, p) => p,
+            Job::PathTracer(_) => 0,
+        };
+        let mut s = RenderSettings::plain(self.config(paths));
+        match job {
+            Job::Gpu(_) => s.backend = Backend::Gpu { shadow_face: None },
+            Job::Tree(_, method, _) => {
+                s.config.gather.passes = TREE_PASSES;
+                s.gather = GatherMethod::Tree {
+                    method,
+                    shading: TreeShading::Surfaces,
+                };
+            }
+            Job::Sampled(series, p) => s.sampling = series.sampling(p),
+            Job::Cpu(_) | Job::PathTracer(_) => {}
+        }
+        let nominal = nominal_vpls(scene, paths)?;
+        s.config.gather.clamp = Some(s.gather.auto_clamp(nominal, s.config.gather.passes));
+        Ok(s)
+    }
+
     /// One work unit: its series, `n`, image and wall time. The GPU device is created on the
     /// first GPU unit, before its timer starts.
     fn render(
@@ -256,51 +319,13 @@ impl TimeStudy {
         job: Job,
         device: &mut Option<GpuCompensatedGather>,
     ) -> Result<(&'static str, u64, Image, f64)> {
-        let t = Instant::now();
-        let (series, n, image) = match job {
-            Job::Cpu(paths) => {
-                let (_, acc) = crate::pipeline::walk_and_gather(scene, &self.config(paths))?;
-                ("ir-cpu", nominal_vpls(scene, paths)?, acc.image())
-            }
-            Job::Gpu(paths) => {
-                let d = match device {
-                    Some(d) => d,
-                    None => device.insert(GpuCompensatedGather::new(GpuGather::new(
-                        Default::default(),
-                    )?)),
-                };
-                let cfg = self.config(paths);
-                // The defaults, as `ir render --backend gpu` runs them (the CPU's
-                // compensation concurrent with the GPU's gather).
-                let fitted = crate::gather::fit(d, scene, &cfg.gather)?;
-                let t = Instant::now();
-                let vpls = crate::walk(scene, &cfg)?;
-                let acc = crate::gather::run(d, scene, &vpls, &fitted.settings, &|_| {})?;
-                let n = nominal_vpls(scene, paths)?;
-                return Ok(("ir-gpu", n, acc.image(), t.elapsed().as_secs_f64()));
-            }
-            Job::Tree(series, method, paths) => {
-                let mut cfg = self.config(paths);
-                let n = nominal_vpls(scene, paths)?;
-                cfg.gather.passes = TREE_PASSES;
-                let shading = TreeShading::Surfaces;
-                cfg.gather.clamp = Some(shading.clamp(n, cfg.gather.passes));
-                let mut gatherer = TreeGather::with_shading(method, shading);
-                // The tree gatherers' defaults (surfaces, their clamp, no interleaving).
-                let fitted = crate::gather::fit(&gatherer, scene, &cfg.gather)?;
-                let t = Instant::now();
-                let vpls = crate::walk(scene, &cfg)?;
-                let acc =
-                    crate::gather::run(&mut gatherer, scene, &vpls, &fitted.settings, &|_| {})?;
-                return Ok((series, n, acc.image(), t.elapsed().as_secs_f64()));
-            }
-            Job::Sampled(sampling, paths) => {
-                let cfg = self.config(paths);
-                let vpls = sampling.vpls(scene, &cfg)?;
-                let acc = crate::gather::cpu(scene, &vpls, &cfg.gather, &|_| {})?;
-                (sampling.series(), nominal_vpls(scene, paths)?, acc.image())
-            }
+        let (series, paths) = match job {
+            Job::Cpu(p) => ("ir-cpu", p),
+            Job::Gpu(p) => ("ir-gpu", p),
+            Job::Tree(series, _, p) => (series, p),
+            Job::Sampled(s, p) => (s.name(), p),
             Job::PathTracer(spp) => {
+                let t = Instant::now();
                 let settings = ReferenceSettings {
                     width: self.width,
                     height: self.height,
@@ -309,10 +334,37 @@ impl TimeStudy {
                     ..ReferenceSettings::default()
                 };
                 let pt = path_trace(scene, &settings, &|_| {})?;
-                ("path-tracer", u64::from(spp), pt.mean)
+                return Ok((
+                    "path-tracer",
+                    u64::from(spp),
+                    pt.mean,
+                    t.elapsed().as_secs_f64(),
+                ));
             }
         };
-        Ok((series, n, image, t.elapsed().as_secs_f64()))
+        let gpu: Option<&mut dyn Gatherer> = match job {
+            Job::Gpu(_) => Some(match device {
+                Some(d) => d,
+                None => device.insert(GpuCompensatedGather::new(GpuGather::new(
+                    Default::default(),
+                )?)),
+            }),
+            _ => None,
+        };
+        let settings = self.settings(scene, job)?;
+        let t = Instant::now();
+        let run = RenderJob::new(scene, &settings)?;
+        let out = match gpu {
+            Some(g) => run.run_with(g, &())?,
+            None => run.run(&())?,
+        };
+        let wall_s = t.elapsed().as_secs_f64();
+        Ok((
+            series,
+            nominal_vpls(scene, paths)?,
+            out.accumulation.image(),
+            wall_s,
+        ))
     }
 
     /// The rows of one render: its error over all pixels and over the scene's mask.
