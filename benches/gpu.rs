@@ -20,7 +20,7 @@ fn bench(c: &mut Criterion) {
     let n = vpls.vpls.len() as u64;
     let mut gpu = match GpuGather::new(GpuSettings::default()) {
         Ok(g) => {
-            eprintln!("gpu bench adapter: {}", g.renderer().adapter());
+            eprintln!("gpu bench adapter: {}", g.gpu().adapter());
             Some(g)
         }
         Err(e) => {

@@ -13,7 +13,7 @@ mod plot;
 
 use crate::output::write_atomic;
 use anyhow::{Context, Result};
-use radiosity::convergence::cornell::{
+use radiosity::convergence::images::{
     CornellStudy, StudyScene, TimeStudy, equal_error_speedup, error_at_time,
 };
 use radiosity::convergence::integrals::{IntegralStudy, PixelStudy, expected_slope};

@@ -89,7 +89,7 @@ pub fn read_input(path: Option<&Path>) -> Result<Vec<u8>> {
         anyhow::anyhow!("cannot read {what}: {e} (set {INPUT_LIMIT_VAR} to raise it)")
     };
     let Some(path) = path else {
-        return radiosity::output::read_capped(std::io::stdin().lock(), limit)
+        return radiosity::bounded_read::read_capped(std::io::stdin().lock(), limit)
             .map_err(|e| capped(e, "standard input"));
     };
     let what = format!("'{}'", path.display());
@@ -104,7 +104,7 @@ pub fn read_input(path: Option<&Path>) -> Result<Vec<u8>> {
         );
     }
     let file = std::fs::File::open(path).with_context(|| format!("cannot read {what}"))?;
-    radiosity::output::read_capped(file, limit).map_err(|e| capped(e, &what))
+    radiosity::bounded_read::read_capped(file, limit).map_err(|e| capped(e, &what))
 }
 
 /// [`read_input`] of a text file (the file's contents as UTF-8).
@@ -116,7 +116,7 @@ pub fn read_text_input(path: &Path) -> Result<String> {
 /// The scene reader of the CLI: regular files only, capped at [`input_limit`].
 pub fn read_scene_text(path: &Path) -> std::io::Result<String> {
     let limit = input_limit().map_err(std::io::Error::other)?;
-    radiosity::output::read_text_file(path, limit)
+    radiosity::bounded_read::read_text_file(path, limit)
 }
 
 /// Environment variable that caps the size of one output file (bytes); without it, the free

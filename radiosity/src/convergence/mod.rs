@@ -6,7 +6,7 @@
 //!   pixels crossed by an edge.
 //! * [`higher_order`]: study 1's series of Dick's interlaced Sobol nets of order 1…4 on smooth,
 //!   non-periodic integrands.
-//! * [`cornell`]: study 3, the Cornell box image against the number of VPLs, and study 4,
+//! * [`images`]: study 3, the Cornell box image against the number of VPLs, and study 4,
 //!   error against wall time for Instant Radiosity (Keller's walk, and the VPLs sampled where
 //!   the camera looks) and the path tracer, on the Cornell box or the two rooms.
 //!
@@ -26,9 +26,9 @@
 //! Study 2 does not rotate: there the random edge is the randomisation, as in a rendered image
 //! where every pixel uses the same pattern and edges fall where they fall.
 
-pub mod cornell;
 pub mod fit;
 pub mod higher_order;
+pub mod images;
 pub mod integrals;
 pub mod parts;
 

@@ -221,8 +221,18 @@ fn check_same(first: &Accumulation, p: &Accumulation) -> Result<()> {
     }
 }
 
-/// Per-row energy statistics of a gather: kept, clamped and compensated light, shadow rays.
-pub(crate) type RowStats = (f64, f64, f64, u64);
+/// Per-row energy statistics of a gather (light as the channel mean of pixel sums).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub(crate) struct RowStats {
+    /// Light the clamped VPL sums kept.
+    pub(crate) kept: f64,
+    /// Light the clamp removed.
+    pub(crate) clamped: f64,
+    /// Light the compensation added back.
+    pub(crate) compensated: f64,
+    /// Shadow rays traced.
+    pub(crate) shadow_rays: u64,
+}
 
 impl Accumulation {
     /// The accumulation of a gather over `range` from its pixel sums and per-row statistics
@@ -235,10 +245,12 @@ impl Accumulation {
         emitted_sum: Vec<DVec3>,
         stats: &[RowStats],
     ) -> Self {
-        let (kept_energy, clamped_energy, compensated_energy, shadow_rays) =
-            stats.iter().fold((0.0, 0.0, 0.0, 0), |a, b| {
-                (a.0 + b.0, a.1 + b.1, a.2 + b.2, a.3 + b.3)
-            });
+        let total = stats.iter().fold(RowStats::default(), |a, b| RowStats {
+            kept: a.kept + b.kept,
+            clamped: a.clamped + b.clamped,
+            compensated: a.compensated + b.compensated,
+            shadow_rays: a.shadow_rays + b.shadow_rays,
+        });
         Self {
             width: s.width,
             height: s.height,
@@ -247,10 +259,10 @@ impl Accumulation {
             total_vpls,
             vpl_sum,
             emitted_sum,
-            kept_energy,
-            clamped_energy,
-            compensated_energy,
-            shadow_rays,
+            kept_energy: total.kept,
+            clamped_energy: total.clamped,
+            compensated_energy: total.compensated,
+            shadow_rays: total.shadow_rays,
             settings: Some(PartSettings::of(s)),
         }
     }

@@ -165,7 +165,7 @@ fn gather(job: &Job, progress: Progress, terms: Terms) -> Result<Accumulation> {
         .map(|(row, (vrow, erow))| {
             let mut geometry = Vec::with_capacity(if il > 1 { w } else { 0 });
             let mut hits = Vec::with_capacity(ctx.passes);
-            let mut st = (0.0f64, 0.0f64, 0.0f64, 0u64);
+            let mut st = RowStats::default();
             for col in 0..w {
                 let (v, e, g) = ctx.pixel(row, col, &mut hits, &mut st);
                 (vrow[col], erow[col]) = (v, e);
@@ -251,11 +251,11 @@ impl Shading<'_> {
                     }
                     Terms::Compensation => (Vec3::ZERO, Vec3::ZERO, 0),
                 };
-                st.3 += nrays;
+                st.shadow_rays += nrays;
                 // Lambertian BRDF ρ/π at x, VPL radiant intensity power·cos/π.
                 let mut c = (acc * f).as_dvec3() * scale;
-                st.0 += (c.x + c.y + c.z) / 3.0;
-                st.1 += f64::from(mean3(removed * f)) * scale;
+                st.kept += (c.x + c.y + c.z) / 3.0;
+                st.clamped += f64::from(mean3(removed * f)) * scale;
                 if compensating {
                     let (comp, nrays) = compensate_diffuse(
                         scene,
@@ -267,9 +267,9 @@ impl Shading<'_> {
                         owns,
                         [s.seed, pixel, k as u64],
                     );
-                    st.3 += nrays;
+                    st.shadow_rays += nrays;
                     let comp = comp.as_dvec3() * scale;
-                    st.2 += (comp.x + comp.y + comp.z) / 3.0;
+                    st.compensated += (comp.x + comp.y + comp.z) / 3.0;
                     c += comp;
                 }
                 vacc += c;

@@ -185,7 +185,7 @@ fn gather(
         .zip(emitted_sum.par_chunks_mut(w))
         .enumerate()
         .map(|(row, (vrow, erow))| {
-            let mut st = (0.0f64, 0.0f64, 0.0f64, 0u64);
+            let mut st = RowStats::default();
             for col in 0..w {
                 (vrow[col], erow[col]) = ctx.pixel(row, col, &mut st);
             }
@@ -313,17 +313,17 @@ impl Shading<'_> {
                 let mut c = DVec3::ZERO;
                 if !first_hit_elsewhere {
                     let (acc, removed, n) = shade_point(scene, &hit, wo, &brdf, slice, bound, eps);
-                    st.3 += n;
-                    st.0 += f64::from(mean3(thr * acc));
-                    st.1 += f64::from(mean3(thr * removed));
+                    st.shadow_rays += n;
+                    st.kept += f64::from(mean3(thr * acc));
+                    st.clamped += f64::from(mean3(thr * removed));
                     c = (thr * acc).as_dvec3();
                 }
                 if s.compensate && bound.is_finite() {
                     let (comp, n) =
                         compensate_brdf(scene, &hit, wo, brdf, slice, bound, eps, m, owns, key);
-                    st.3 += n;
+                    st.shadow_rays += n;
                     let comp = (thr * comp).as_dvec3();
-                    st.2 += (comp.x + comp.y + comp.z) / 3.0;
+                    st.compensated += (comp.x + comp.y + comp.z) / 3.0;
                     c += comp;
                 }
                 let images = &self.slices.images[k];
@@ -339,9 +339,9 @@ impl Shading<'_> {
                         images,
                         f32::INFINITY,
                     );
-                    st.3 += n;
-                    st.0 += f64::from(mean3(thr * acc));
-                    st.1 += f64::from(mean3(thr * removed));
+                    st.shadow_rays += n;
+                    st.kept += f64::from(mean3(thr * acc));
+                    st.clamped += f64::from(mean3(thr * removed));
                     c += (thr * acc).as_dvec3();
                 }
                 vacc += c;
@@ -352,7 +352,7 @@ impl Shading<'_> {
                     one_mirror: self.mirrors.is_empty(),
                 };
                 let (l, n) = via_mirror(scene, &hit, wo, &brdf, slice, bound, eps, m, owns, key);
-                st.3 += n;
+                st.shadow_rays += n;
                 vacc += (thr * l).as_dvec3();
             }
         }

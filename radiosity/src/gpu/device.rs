@@ -6,7 +6,7 @@ use crate::error::{Error, Result};
 use std::fmt;
 use std::sync::{Arc, Mutex};
 
-/// The adapter a [`GpuRenderer`](super::GpuRenderer) runs on.
+/// The adapter a [`GpuDevice`](super::GpuDevice) runs on.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct AdapterSummary {
     /// Adapter name (e.g. `llvmpipe (LLVM 15.0.6, 256 bits)` for lavapipe).

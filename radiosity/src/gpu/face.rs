@@ -22,7 +22,7 @@
 //! assert!(face::MIN_FACE <= face::MAX_FACE_SOFTWARE && face::MAX_FACE_SOFTWARE <= face::MAX_FACE);
 //! ```
 
-use super::{GpuRenderer, GpuSettings};
+use super::{GpuDevice, GpuSettings};
 use crate::error::Result;
 use crate::gather::{self, AntiAliasing, GatherSettings, GeneralGather, PassSlicing, ShadeOptions};
 use crate::scene::Scene;
@@ -53,13 +53,13 @@ const FACE_STEP: u32 = 32;
 /// The hemicube face a gather ran with, and how it was chosen.
 ///
 /// ```no_run
-/// use radiosity::gpu::{GpuRenderer, GpuSettings};
+/// use radiosity::gpu::{GpuDevice, GpuSettings};
 /// use radiosity::{RenderConfig, cornell_box};
 /// let scene = cornell_box()?;
 /// let mut cfg = RenderConfig::default();
 /// cfg.gather.compensate = false;
 /// let vpls = radiosity::walk(&scene, &cfg)?;
-/// let mut gpu = GpuRenderer::new()?;
+/// let mut gpu = GpuDevice::new()?;
 /// gpu.gather(&scene, &vpls, &cfg.gather, &GpuSettings::default())?;
 /// let choice = gpu.last_face().expect("a gather ran");
 /// assert!(choice.pilot_rmse.is_some()); // no face given: the pilot chose it
@@ -130,7 +130,7 @@ fn pilot_size(width: usize, height: usize) -> (usize, usize) {
 /// pilot's (see the module's documentation), which depends on the VPL set and not on the
 /// range gathered.
 pub(super) fn choose(
-    gpu: &mut GpuRenderer,
+    gpu: &mut GpuDevice,
     scene: &Scene,
     vpls: &VplSet,
     s: &GatherSettings,

@@ -1,7 +1,7 @@
 //! Phase 2 on the GPU (wgpu): Keller's "hardware renders an image with shadows for each
 //! particle used as point light source, composited in the accumulation buffer".
 //!
-//! [`GpuRenderer::gather`] produces the same [`Accumulation`](crate::Accumulation) as [`crate::gather::cpu`] for
+//! [`GpuDevice::gather`] produces the same [`Accumulation`](crate::Accumulation) as [`crate::gather::cpu`] for
 //! the same VPL set and settings: the same VPL slices per pass ([`crate::gather::PassSlicing`]),
 //! the same jittered-Hammersley sub-pixel offset per pass (applied as a translation of the
 //! projection), the same clamped geometry term `min((cx/r²)(cy/r²), clamp/D²)` and the same BRDFs (Lambertian,
@@ -72,10 +72,10 @@
 //! `limits`; the data the shaders read in `upload`; the device in `device`; shader modules,
 //! layouts and pipelines in `pipelines`; one gather's buffers, targets, bind groups and render passes in `resources`; the read-back
 //! ring and the folding of the f32 targets into f64 sums in `readback`; and the gather, which
-//! ties them together, in `renderer`.
+//! ties them together, in `passes`.
 //!
 //! ```no_run
-//! use radiosity::gpu::{GpuRenderer, GpuSettings};
+//! use radiosity::gpu::{GpuDevice, GpuSettings};
 //! use radiosity::{cornell_box, RenderConfig};
 //! let scene = cornell_box()?;
 //! let mut cfg = RenderConfig::default();
@@ -83,7 +83,7 @@
 //! cfg.gather.height = 128;
 //! cfg.gather.compensate = false; // CPU-only
 //! let vpls = radiosity::walk(&scene, &cfg)?;
-//! let mut gpu = GpuRenderer::new()?;
+//! let mut gpu = GpuDevice::new()?;
 //! println!("adapter: {}", gpu.adapter());
 //! let acc = gpu.gather(&scene, &vpls, &cfg.gather, &GpuSettings::default())?;
 //! assert!(acc.image().is_finite());
@@ -93,17 +93,17 @@
 mod device;
 pub mod face;
 mod limits;
+mod passes;
 mod pipelines;
 mod plan;
 mod readback;
-mod renderer;
 mod resources;
 mod upload;
 
 use crate::error::{Error, Result};
 
 pub use device::AdapterSummary;
-pub use renderer::GpuRenderer;
+pub use passes::GpuDevice;
 /// The wgpu version this module is built against (so that dependants name the same types).
 pub use wgpu;
 

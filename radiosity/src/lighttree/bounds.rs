@@ -8,6 +8,7 @@
 
 use crate::lighttree::light::Receiver;
 use crate::scene::brdf::{Specular, reflect};
+use crate::scene::geometry::Aabb;
 use glam::Vec3;
 use std::f32::consts::PI;
 
@@ -17,52 +18,6 @@ use std::f32::consts::PI;
 const COS_SLACK: f32 = 4e-6;
 /// Relative slack of the final bound, for the roundings of the products.
 const BOUND_SLACK: f32 = 1.0 + 1e-4;
-
-/// An axis-aligned bounding box.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Aabb {
-    /// Smallest corner.
-    pub min: Vec3,
-    /// Largest corner.
-    pub max: Vec3,
-}
-
-impl Aabb {
-    /// The box of one point.
-    pub fn point(p: Vec3) -> Self {
-        Self { min: p, max: p }
-    }
-
-    /// The smallest box holding both.
-    pub fn union(&self, o: &Self) -> Self {
-        Self {
-            min: self.min.min(o.min),
-            max: self.max.max(o.max),
-        }
-    }
-
-    /// Whether `p` lies inside (boundary included).
-    pub fn contains(&self, p: Vec3) -> bool {
-        p.cmpge(self.min).all() && p.cmple(self.max).all()
-    }
-
-    /// Squared distance from `p` to the box (zero inside).
-    #[inline]
-    pub fn distance_squared(&self, p: Vec3) -> f32 {
-        let d = (self.min - p).max(p - self.max).max(Vec3::ZERO);
-        d.length_squared()
-    }
-
-    /// The centre.
-    pub fn centre(&self) -> Vec3 {
-        (self.min + self.max) * 0.5
-    }
-
-    /// Squared half diagonal.
-    pub fn half_diagonal_squared(&self) -> f32 {
-        ((self.max - self.min) * 0.5).length_squared()
-    }
-}
 
 /// The angle between two unit vectors, accurate near 0 and π (unlike `acos` of the dot).
 #[inline]
@@ -253,7 +208,8 @@ impl ReceiverBounds {
     ///
     /// ```
     /// use radiosity::scene::brdf::Brdf;
-    /// use radiosity::lighttree::bounds::{Aabb, Cone, ReceiverBounds, cluster_bound};
+    /// use radiosity::lighttree::bounds::{Cone, ReceiverBounds, cluster_bound};
+    /// use radiosity::scene::geometry::Aabb;
     /// use radiosity::lighttree::Receiver;
     /// use glam::Vec3;
     /// let rx = Receiver { position: Vec3::ZERO, normal: Vec3::Y, wo: Vec3::Y,

@@ -24,8 +24,9 @@
 //! probability proportional to its intensity among all the cluster's lights (Walter et al.).
 
 use crate::error::{Error, Result};
-use crate::lighttree::bounds::{Aabb, Cone, angle_between};
+use crate::lighttree::bounds::{Cone, angle_between};
 use crate::lighttree::light::Light;
+use crate::scene::geometry::Aabb;
 use glam::{Vec2, Vec3};
 use rayon::prelude::*;
 use std::f32::consts::PI;

@@ -23,7 +23,7 @@ pub mod cut;
 pub mod light;
 pub mod stochastic;
 
-pub use bounds::{Aabb, Cone};
+pub use bounds::Cone;
 pub use build::{Cluster, LightTree, NodeRef};
 pub use cut::{CutResult, CutScratch, CutSettings, CutStats, DEFAULT_ERROR, DEFAULT_MAX_CUT};
 pub use light::{Contribution, Light, PhongLobe, Receiver};

@@ -170,3 +170,147 @@ pub fn primary_hit_mask(
     }
     Ok(mask)
 }
+
+/// The fraction of the pixels in `mask` with a nonzero reference whose relative error
+/// `‖x − r‖ / ‖r‖` (RGB norm, the per-pixel term of the relative RMSE) exceeds `threshold`,
+/// and how many pixels were counted. Lightcuts bound each cluster's error by ε of the pixel
+/// estimate (Walter et al. 2005), so with `threshold` = ε this says how often the cut's
+/// summed errors leave a whole pixel off by more than its clusters were allowed.
+///
+/// ```
+/// use radiosity::{Image, glam::Vec3, reference::metrics::fraction_over};
+/// let r = Image { width: 2, height: 1, pixels: vec![Vec3::ONE; 2] };
+/// let x = Image { width: 2, height: 1, pixels: vec![Vec3::ONE, Vec3::splat(1.1)] };
+/// assert_eq!(fraction_over(&x, &r, &[true, true], 0.05)?, (0.5, 2));
+/// # Ok::<(), radiosity::Error>(())
+/// ```
+pub fn fraction_over(x: &Image, r: &Image, mask: &[bool], threshold: f64) -> Result<(f64, usize)> {
+    if (x.width, x.height) != (r.width, r.height) || mask.len() != r.pixels.len() {
+        return Err(Error::SizeMismatch {
+            a: (x.width, x.height),
+            b: (r.width, r.height),
+        });
+    }
+    let (mut over, mut counted) = (0usize, 0usize);
+    for ((a, b), _) in x
+        .pixels
+        .iter()
+        .zip(&r.pixels)
+        .zip(mask)
+        .filter(|(_, m)| **m)
+    {
+        let norm = f64::from(b.length());
+        if norm > 0.0 {
+            counted += 1;
+            over += usize::from(f64::from((*a - *b).length()) > threshold * norm);
+        }
+    }
+    Ok((over as f64 / counted.max(1) as f64, counted))
+}
+
+/// An image against a reference (and its variance image, if known) outside the luminaire
+/// and its one-pixel border: what `ir render --compare` records. Fields serialise in
+/// alphabetical order.
+#[derive(serde::Serialize, Clone, Debug, PartialEq)]
+pub struct Comparison {
+    /// Which pixels were compared.
+    pub mask: &'static str,
+    /// How many.
+    pub pixels_compared: usize,
+    /// The pixels whose relative error exceeds a threshold ([`fraction_over`]).
+    pub pixels_over_threshold: OverThreshold,
+    /// The reference's own relative noise, with a variance image.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub reference_noise: Option<f64>,
+    /// The relative RMSE with the reference's noise subtracted, with a variance image.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub relative_rmse_noise_corrected: Option<f64>,
+    /// The relative RMSE as measured.
+    pub relative_rmse_raw: f64,
+}
+
+/// The `pixels_over_threshold` part of a [`Comparison`].
+#[derive(serde::Serialize, Clone, Debug, PartialEq)]
+pub struct OverThreshold {
+    /// What the error of a pixel is.
+    pub error: &'static str,
+    /// The share of the counted pixels over the threshold.
+    pub fraction: f64,
+    /// Pixels counted (those with a nonzero reference).
+    pub pixels: usize,
+    /// The relative error threshold.
+    pub threshold: f64,
+}
+
+/// Compares `im` with the reference `r` (and its variance image `var`) outside the
+/// luminaire and its one-pixel border, counting the pixels off by more than `threshold`.
+///
+/// ```
+/// use radiosity::{Image, cornell_box, glam::Vec3, reference::metrics::compare};
+/// let scene = cornell_box()?;
+/// let r = Image { width: 4, height: 4, pixels: vec![Vec3::ONE; 16] };
+/// let c = compare(&scene, &r, &r, None, 0.02)?;
+/// assert_eq!((c.relative_rmse_raw, c.pixels_over_threshold.fraction), (0.0, 0.0));
+/// # Ok::<(), radiosity::Error>(())
+/// ```
+pub fn compare(
+    scene: &Scene,
+    im: &Image,
+    r: &Image,
+    var: Option<&Image>,
+    threshold: f64,
+) -> Result<Comparison> {
+    let mask = luminaire_mask(scene, im.width, im.height, 1)?;
+    let raw = relative_rmse(im, r, Some(&mask))?;
+    let (fraction, counted) = fraction_over(im, r, &mask, threshold)?;
+    let (corrected, noise) = match var {
+        Some(var) => {
+            let (c, _, n) = relative_rmse_debiased(im, r, var, Some(&mask))?;
+            (Some(c), Some(n))
+        }
+        None => (None, None),
+    };
+    Ok(Comparison {
+        mask: "outside the luminaire and its one-pixel border",
+        pixels_compared: mask.iter().filter(|&&m| m).count(),
+        pixels_over_threshold: OverThreshold {
+            error: "‖x − r‖ / ‖r‖ per pixel (RGB), pixels with r > 0",
+            fraction,
+            pixels: counted,
+            threshold,
+        },
+        reference_noise: noise,
+        relative_rmse_noise_corrected: corrected,
+        relative_rmse_raw: raw,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::Vec3;
+
+    #[test]
+    fn fraction_over_counts_the_pixels_past_the_threshold() {
+        // Ten pixels: reference 1 (one of them 0, not counted; one masked out); errors of
+        // 0 %, 1 %, …, 7 % on the eight counted ones: with a 2.5 % threshold, 5 of 8 are over.
+        let r = Image {
+            width: 5,
+            height: 2,
+            pixels: (0..10)
+                .map(|i| if i == 9 { Vec3::ZERO } else { Vec3::ONE })
+                .collect(),
+        };
+        let mut x = r.clone();
+        for (i, p) in x.pixels.iter_mut().enumerate().take(8) {
+            *p *= 1.0 + 0.01 * i as f32;
+        }
+        x.pixels[8] *= 3.0; // masked out
+        let mask: Vec<bool> = (0..10).map(|i| i != 8).collect();
+        let (f, n) = fraction_over(&x, &r, &mask, 0.025).unwrap();
+        assert_eq!(n, 8);
+        assert!((f - 5.0 / 8.0).abs() < 1e-12, "{f}");
+        assert_eq!(fraction_over(&r, &r, &mask, 0.0).unwrap(), (0.0, 8));
+        assert!(fraction_over(&x, &r, &mask[..3], 0.02).is_err());
+    }
+}

@@ -84,6 +84,33 @@ impl Aabb {
     pub fn max_abs(&self) -> f32 {
         self.min.abs().max(self.max.abs()).max_element()
     }
+
+    /// The box of one point.
+    pub fn point(p: Vec3) -> Self {
+        Self { min: p, max: p }
+    }
+
+    /// Whether `p` lies inside (boundary included).
+    pub fn contains(&self, p: Vec3) -> bool {
+        p.cmpge(self.min).all() && p.cmple(self.max).all()
+    }
+
+    /// Squared distance from `p` to the box (zero inside).
+    #[inline]
+    pub fn distance_squared(&self, p: Vec3) -> f32 {
+        let d = (self.min - p).max(p - self.max).max(Vec3::ZERO);
+        d.length_squared()
+    }
+
+    /// The centre.
+    pub fn centre(&self) -> Vec3 {
+        (self.min + self.max) * 0.5
+    }
+
+    /// Squared half diagonal.
+    pub fn half_diagonal_squared(&self) -> f32 {
+        ((self.max - self.min) * 0.5).length_squared()
+    }
 }
 
 /// An orthonormal frame around a unit normal, used to map local (z-up) directions

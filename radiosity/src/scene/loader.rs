@@ -337,10 +337,10 @@ pub fn parse_scene_file(path: &Path, text: &str) -> Result<SceneFile> {
 pub type ReadText<'a> = &'a dyn Fn(&Path) -> std::io::Result<String>;
 
 /// The file system's [`ReadText`]: regular files of at most
-/// [`crate::output::MAX_SCENE_FILE_BYTES`] only, so a directory, a device (`/dev/zero`) or a FIFO
+/// [`crate::bounded_read::MAX_SCENE_FILE_BYTES`] only, so a directory, a device (`/dev/zero`) or a FIFO
 /// named as a scene, mesh or MTL file is refused before anything is read.
 fn read_file(path: &Path) -> std::io::Result<String> {
-    crate::output::read_text_file(path, crate::output::MAX_SCENE_FILE_BYTES)
+    crate::bounded_read::read_text_file(path, crate::bounded_read::MAX_SCENE_FILE_BYTES)
 }
 
 /// Loads a scene: a scene file (`.toml`/`.json`), or an `.obj` directly (then the camera is

@@ -8,7 +8,7 @@
 
 use crate::common::gpu::{renderer, settings, walk};
 use radiosity::gather;
-use radiosity::gpu::{ACCUMULATE_SHADER, GpuRenderer, GpuSettings, SHADE_SHADER, SHADOW_SHADER};
+use radiosity::gpu::{ACCUMULATE_SHADER, GpuDevice, GpuSettings, SHADE_SHADER, SHADOW_SHADER};
 use radiosity::{Accumulation, Error, GatherSettings, Scene, VplSet, cornell_box};
 
 #[test]
@@ -133,7 +133,7 @@ fn gpu_cornell_box_agrees_with_cpu() {
     }
 }
 
-fn agrees_with_cpu(gpu: &mut GpuRenderer, il: u32) {
+fn agrees_with_cpu(gpu: &mut GpuDevice, il: u32) {
     let scene = cornell_box().unwrap();
     let vpls = walk(&scene, 256);
     let mut s = settings(64, 64, 16);

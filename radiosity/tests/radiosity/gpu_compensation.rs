@@ -99,7 +99,7 @@ fn the_time_studys_gpu_series_is_the_compensated_cpu_series() {
     if crate::common::gpu::unless_no_adapter(GpuGather::new(Default::default())).is_none() {
         return;
     }
-    use radiosity::convergence::cornell::TimeStudy;
+    use radiosity::convergence::images::TimeStudy;
     let study = TimeStudy {
         width: 24,
         height: 24,

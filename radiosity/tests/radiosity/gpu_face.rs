@@ -8,7 +8,7 @@
 
 use crate::common::gpu::{renderer, settings, walk};
 use radiosity::gather;
-use radiosity::gpu::{GpuRenderer, GpuSettings};
+use radiosity::gpu::{GpuDevice, GpuSettings};
 use radiosity::{Accumulation, GatherSettings, Image, Scene, VplSet};
 
 /// Pixels whose camera hit lies in room A (x < 4) of the two-room scene.
@@ -42,7 +42,7 @@ fn error(g: &Image, c: &Image, mask: &[bool]) -> (f64, f64) {
 
 /// The GPU image with `face` (`None`: the pilot's), its face and its GPU time.
 fn gpu_image(
-    gpu: &mut GpuRenderer,
+    gpu: &mut GpuDevice,
     scene: &Scene,
     vpls: &VplSet,
     s: &GatherSettings,

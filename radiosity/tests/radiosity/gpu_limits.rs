@@ -8,13 +8,13 @@
 //! skip, saying so on stderr.
 
 use crate::common::gpu::in_ci;
-use radiosity::gpu::{GpuRenderer, GpuSettings, wgpu};
+use radiosity::gpu::{GpuDevice, GpuSettings, wgpu};
 use radiosity::{Error, GatherSettings, RenderConfig, VplSet, cornell_box};
 
 /// A renderer with the adapter's limits changed by `adjust`, or `None` where there is no
 /// adapter at all (outside CI).
-fn renderer_with(adjust: impl Fn(&mut wgpu::Limits)) -> Option<Result<GpuRenderer, Error>> {
-    match GpuRenderer::with_limits(wgpu::Backends::VULKAN | wgpu::Backends::GL, adjust) {
+fn renderer_with(adjust: impl Fn(&mut wgpu::Limits)) -> Option<Result<GpuDevice, Error>> {
+    match GpuDevice::with_limits(wgpu::Backends::VULKAN | wgpu::Backends::GL, adjust) {
         Err(Error::GpuUnavailable(m)) => {
             assert!(!in_ci(), "CI=true but no GPU adapter exists ({m})");
             eprintln!("SKIPPED: no GPU adapter at all ({m})");

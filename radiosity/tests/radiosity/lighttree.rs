@@ -3,11 +3,12 @@
 //! unbiasedness of stochastic lightcuts.
 
 use radiosity::glam::Vec3;
-use radiosity::lighttree::bounds::{Aabb, Cone, cluster_bound};
+use radiosity::lighttree::bounds::{Cone, cluster_bound};
 use radiosity::lighttree::{
     Contribution, CutScratch, CutSettings, Light, LightTree, NodeRef, PhongLobe, Receiver,
 };
 use radiosity::scene::brdf::{Brdf, Specular};
+use radiosity::scene::geometry::Aabb;
 use rand::rngs::SmallRng;
 use rand::{Rng, SeedableRng};
 

@@ -1,24 +1,23 @@
-//! The GPU gatherer: [`crate::gpu::GpuRenderer`] (shadow-mapped hemicubes, additive passes)
+//! The GPU gatherer: [`crate::gpu::GpuDevice`] (shadow-mapped hemicubes, additive passes)
 //! behind the [`Gatherer`] interface. Lambertian and glossy scenes (the glossy lobes of the
 //! receiver and of each VPL evaluated in the shading pass), whole-image sub-pixel offsets,
 //! interleaving (of diffuse scenes); no bias compensation (see [`crate::gather::gpu::compensated`] for it).
 //!
-//! It lives beside the `gpu` module rather than in `gather`, because the GPU code itself
-//! builds on `gather` (its settings, accumulation and pass slicing): `gather` knows no
-//! gatherer that depends on it.
+//! The device code itself ([`crate::gpu`]) builds on `gather`'s settings, accumulation and
+//! pass slicing; this module is the one place where `gather` meets it.
 
 pub mod compensated;
 
 use crate::error::Result;
 use crate::gather::{Accumulation, Capabilities, Gatherer, Job, Materials, Progress};
 use crate::gather::{GatherSettings, PassSlicing};
-use crate::gpu::{GpuRenderer, GpuSettings};
+use crate::gpu::{GpuDevice, GpuSettings};
 use crate::scene::Scene;
 use crate::vpl::VplSet;
 
-/// One of [`GpuRenderer`]'s sliced gathers.
-type RendererGather = fn(
-    &mut GpuRenderer,
+/// One of [`GpuDevice`]'s sliced gathers.
+type DeviceGather = fn(
+    &mut GpuDevice,
     &Scene,
     &VplSet,
     &GatherSettings,
@@ -42,7 +41,7 @@ type RendererGather = fn(
 /// # Ok::<(), radiosity::Error>(())
 /// ```
 pub struct GpuGather {
-    renderer: GpuRenderer,
+    device: GpuDevice,
     /// The settings only the GPU gather has (shadow maps, draw sizes, folding).
     pub settings: GpuSettings,
 }
@@ -51,35 +50,35 @@ impl GpuGather {
     /// Opens the GPU (a real one, else lavapipe, else GL).
     pub fn new(settings: GpuSettings) -> Result<Self> {
         Ok(Self {
-            renderer: GpuRenderer::new()?,
+            device: GpuDevice::new()?,
             settings,
         })
     }
 
-    /// The renderer (for its adapter and its own checks).
-    pub fn renderer(&self) -> &GpuRenderer {
-        &self.renderer
+    /// The device (for its adapter and its own checks).
+    pub fn gpu(&self) -> &GpuDevice {
+        &self.device
     }
 
-    /// The gather of the camera's first hits alone ([`GpuRenderer::gather_first_hits`]): the
+    /// The gather of the camera's first hits alone ([`GpuDevice::gather_first_hits`]): the
     /// whole gather of a scene without mirrors or glass, the GPU's share of one with them.
     pub(crate) fn gather_first_hits(
         &mut self,
         job: &Job,
         progress: Progress,
     ) -> Result<Accumulation> {
-        self.gather_with(GpuRenderer::gather_first_hits, job, progress)
+        self.gather_with(GpuDevice::gather_first_hits, job, progress)
     }
 
-    /// Runs one of the renderer's gathers on `job`.
+    /// Runs one of the device's gathers on `job`.
     fn gather_with(
         &mut self,
-        gather: RendererGather,
+        gather: DeviceGather,
         job: &Job,
         progress: Progress,
     ) -> Result<Accumulation> {
         let acc = gather(
-            &mut self.renderer,
+            &mut self.device,
             job.scene,
             job.vpls,
             job.settings,
@@ -106,11 +105,11 @@ impl Gatherer for GpuGather {
     }
 
     fn device(&self) -> Option<String> {
-        Some(self.renderer.adapter().to_string())
+        Some(self.device.adapter().to_string())
     }
 
     fn choices(&self) -> Vec<(&'static str, serde_json::Value)> {
-        let Some(c) = self.renderer.last_face() else {
+        let Some(c) = self.device.last_face() else {
             return Vec::new();
         };
         vec![
@@ -130,6 +129,6 @@ impl Gatherer for GpuGather {
     }
 
     fn gather(&mut self, job: &Job, progress: Progress) -> Result<Accumulation> {
-        self.gather_with(GpuRenderer::gather_sliced, job, progress)
+        self.gather_with(GpuDevice::gather_sliced, job, progress)
     }
 }

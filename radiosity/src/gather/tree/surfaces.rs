@@ -29,7 +29,7 @@
 //! own hit, weighted `1/M`, with the radiance at its hits cut from the same tree: it costs a
 //! cut only where the clamp acts, which, with the tree gatherers' weak clamp, is rare.
 
-use super::{CutTally, Shading, TreeMethod, receiver};
+use super::shading::{CutTally, Shading, TreeMethod, receiver};
 use crate::gather::accumulation::RowStats;
 use crate::hash::hash3;
 use crate::lighttree::CutScratch;

@@ -1,7 +1,7 @@
 //! What the GPU tests share: the CI rule for a missing adapter, the renderer, and the
 //! settings and walks both sides of a GPU–CPU comparison use.
 
-use radiosity::gpu::{GpuRenderer, wgpu};
+use radiosity::gpu::{GpuDevice, wgpu};
 use radiosity::{Error, GatherSettings, RenderConfig, Scene, VplSet};
 
 /// Whether the suite runs under CI, where skipping the GPU tests is not allowed.
@@ -27,8 +27,8 @@ pub fn unless_no_adapter<T>(made: Result<T, Error>) -> Option<T> {
 }
 
 /// The renderer (a Vulkan adapter: lavapipe in CI), or `None` as [`unless_no_adapter`].
-pub fn renderer() -> Option<GpuRenderer> {
-    let r = unless_no_adapter(GpuRenderer::new())?;
+pub fn renderer() -> Option<GpuDevice> {
+    let r = unless_no_adapter(GpuDevice::new())?;
     eprintln!("gpu tests on: {}", r.adapter());
     assert_eq!(
         r.adapter().backend,

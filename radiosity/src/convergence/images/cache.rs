@@ -62,7 +62,7 @@ impl ReferenceKey<'_> {
 /// name and the settings only: delete it after changing the scene or the path tracer.
 ///
 /// ```
-/// use radiosity::convergence::cornell::{ReferenceKey, reference};
+/// use radiosity::convergence::images::{ReferenceKey, reference};
 /// let scene = radiosity::cornell_box()?;
 /// let key = ReferenceKey { scene: "cornell", width: 4, height: 4, spp: 8, seed: 1 };
 /// let r = reference(&scene, &key, None)?;

@@ -27,7 +27,7 @@ impl StudyScene {
     /// The built-in name (`cornell`, `two-rooms`), also the reference cache's key.
     ///
     /// ```
-    /// use radiosity::convergence::cornell::StudyScene;
+    /// use radiosity::convergence::images::StudyScene;
     /// assert_eq!(StudyScene::from_name("two-rooms"), Some(StudyScene::TwoRooms));
     /// assert_eq!(StudyScene::TwoRooms.name(), "two-rooms");
     /// assert_eq!(StudyScene::from_name("three-rooms"), None);
@@ -78,7 +78,7 @@ impl StudyScene {
     /// The pixels of the second measure at `width` × `height`, row by row from the top.
     ///
     /// ```
-    /// use radiosity::convergence::cornell::StudyScene;
+    /// use radiosity::convergence::images::StudyScene;
     /// let s = StudyScene::TwoRooms;
     /// let mask = s.mask(&s.load()?, 16, 16)?;
     /// // The camera stands in room A and sees room B only through the door.

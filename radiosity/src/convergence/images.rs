@@ -294,7 +294,7 @@ impl CornellStudy {
 /// extrapolation) or the data are not positive.
 ///
 /// ```
-/// use radiosity::convergence::cornell::equal_error_speedup;
+/// use radiosity::convergence::images::equal_error_speedup;
 /// // slow: error 0.1 at 1 s, 0.01 at 100 s; fast: 0.1 at 0.01 s, 0.01 at 1 s.
 /// let s = equal_error_speedup(&[(1.0, 0.1), (100.0, 0.01)], &[(0.01, 0.1), (1.0, 0.01)], 0.03).unwrap();
 /// assert!((s - 100.0).abs() < 1e-9);
@@ -307,7 +307,7 @@ pub fn equal_error_speedup(slow: &[(f64, f64)], fast: &[(f64, f64)], target: f64
 /// two measurements around it; `None` outside the measured times.
 ///
 /// ```
-/// use radiosity::convergence::cornell::error_at_time;
+/// use radiosity::convergence::images::error_at_time;
 /// assert!((error_at_time(&[(1.0, 0.1), (100.0, 0.01)], 10.0).unwrap() - 0.1f64.powf(1.5)).abs() < 1e-12);
 /// assert!(error_at_time(&[(1.0, 0.1), (100.0, 0.01)], 1000.0).is_none());
 /// ```

@@ -1,4 +1,4 @@
-//! [`GpuRenderer`]: the GPU gather, from the VPL set to the [`Accumulation`].
+//! [`GpuDevice`]: the GPU gather, from the VPL set to the [`Accumulation`].
 
 use super::GpuSettings;
 use super::device::{AdapterSummary, Context};
@@ -22,18 +22,18 @@ use std::fmt;
 const SUBMIT_DRAWS: u32 = 2048;
 
 /// A headless wgpu device with the pipelines of the GPU gather. Create it once and call
-/// [`GpuRenderer::gather`] for every image: the pipelines are compiled once; each gather
+/// [`GpuDevice::gather`] for every image: the pipelines are compiled once; each gather
 /// allocates its buffers and targets once and nothing per pass.
-pub struct GpuRenderer {
+pub struct GpuDevice {
     ctx: Context,
     pipes: Pipelines,
     /// The face of the last gather and how it was chosen.
     last_face: Option<FaceChoice>,
 }
 
-impl fmt::Debug for GpuRenderer {
+impl fmt::Debug for GpuDevice {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.debug_struct("GpuRenderer")
+        f.debug_struct("GpuDevice")
             .field("adapter", &self.ctx.info)
             .finish_non_exhaustive()
     }
@@ -66,7 +66,7 @@ fn check_supported(scene: &Scene, s: &GatherSettings) -> Result<()> {
     Ok(())
 }
 
-impl GpuRenderer {
+impl GpuDevice {
     /// Opens the best headless adapter: a real GPU when present, else a software Vulkan
     /// driver (lavapipe), else wgpu's GL backend. `WGPU_BACKEND=vulkan|gl` restricts the
     /// choice (an adapter that can blend `Rgba32Float` targets first; one that cannot uses
@@ -77,26 +77,26 @@ impl GpuRenderer {
         Self::with_backends(backends)
     }
 
-    /// Like [`GpuRenderer::new`], restricted to `backends`.
+    /// Like [`GpuDevice::new`], restricted to `backends`.
     pub fn with_backends(backends: wgpu::Backends) -> Result<Self> {
         Self::with_limits(backends, |_| {})
     }
 
-    /// Like [`GpuRenderer::with_backends`], with the device opened with the adapter's limits
+    /// Like [`GpuDevice::with_backends`], with the device opened with the adapter's limits
     /// as changed by `adjust`: lower limits make the device enforce less than the adapter
     /// has (to keep a render within what a smaller device allows, or to check how a render
     /// that does not fit fails). [`Error::GpuLimit`] when `adjust` raises a limit above the
     /// adapter's, or lowers one below what the gather needs whatever the render.
     ///
     /// ```no_run
-    /// use radiosity::gpu::{GpuRenderer, wgpu};
+    /// use radiosity::gpu::{GpuDevice, wgpu};
     /// use radiosity::Error;
-    /// let small = GpuRenderer::with_limits(wgpu::Backends::all(), |l| {
+    /// let small = GpuDevice::with_limits(wgpu::Backends::all(), |l| {
     ///     l.max_storage_buffer_binding_size = 1 << 20;
     /// })?;
     /// assert_eq!(small.limits().max_storage_buffer_binding_size, 1 << 20);
     /// // Two storage buffers per stage are too few for the gather's bind groups.
-    /// let e = GpuRenderer::with_limits(wgpu::Backends::all(), |l| {
+    /// let e = GpuDevice::with_limits(wgpu::Backends::all(), |l| {
     ///     l.max_storage_buffers_per_shader_stage = 2;
     /// });
     /// assert!(matches!(e, Err(Error::GpuLimit { .. })));
@@ -126,7 +126,7 @@ impl GpuRenderer {
     /// The limits of the device in use.
     ///
     /// ```no_run
-    /// let gpu = radiosity::gpu::GpuRenderer::new()?;
+    /// let gpu = radiosity::gpu::GpuDevice::new()?;
     /// println!("2D textures up to {}", gpu.limits().max_texture_dimension_2d);
     /// # Ok::<(), radiosity::Error>(())
     /// ```
@@ -170,10 +170,10 @@ impl GpuRenderer {
         self.gather_sliced(scene, vpls, s, g, &slicing)
     }
 
-    /// [`GpuRenderer::gather`] with the VPLs already sliced into passes (`slicing` must be
+    /// [`GpuDevice::gather`] with the VPLs already sliced into passes (`slicing` must be
     /// `PassSlicing::new(vpls, s.passes)`, as [`crate::gather::run`] makes it). A scene with
     /// mirrors or glass is refused: the rasteriser sees only the camera's first hits
-    /// ([`GpuRenderer::gather_first_hits`]).
+    /// ([`GpuDevice::gather_first_hits`]).
     pub fn gather_sliced(
         &mut self,
         scene: &Scene,
@@ -197,7 +197,7 @@ impl GpuRenderer {
     /// The VPL sums and emission at the camera's first hits: with mirrors or glass in the
     /// scene, a specular first hit adds nothing and the light past it is left to the CPU
     /// ([`crate::gather::gpu::compensated::GpuCompensatedGather`] adds it); otherwise the whole gather,
-    /// as [`GpuRenderer::gather_sliced`].
+    /// as [`GpuDevice::gather_sliced`].
     pub fn gather_first_hits(
         &mut self,
         scene: &Scene,
