@@ -172,3 +172,29 @@ mod tests {
         }
     }
 }
+
+/// A number as a message shows it: the shortest text that reads back as the same `f64`, in
+/// exponent form outside `[1e-4, 1e16)` so that `1e300` is `1e300` and not 301 digits.
+///
+/// ```
+/// use sampling::float::Shown;
+/// assert_eq!(Shown(1e300).to_string(), "1e300");
+/// assert_eq!(Shown(2.5e-8).to_string(), "2.5e-8");
+/// assert_eq!(Shown(0.125).to_string(), "0.125");
+/// assert_eq!(Shown(1e15).to_string(), "1000000000000000");
+/// assert_eq!(Shown(f64::NAN).to_string(), "NaN");
+/// ```
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Shown(pub f64);
+
+impl std::fmt::Display for Shown {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let x = self.0;
+        let a = x.abs();
+        if !x.is_finite() || a == 0.0 || (1e-4..1e16).contains(&a) {
+            write!(f, "{x}")
+        } else {
+            write!(f, "{x:e}")
+        }
+    }
+}

@@ -38,7 +38,7 @@ pub enum DiscrepancyError {
         dim: usize,
     },
     /// A coordinate outside the closed unit interval `[0, 1]`.
-    #[error("point {point}, coordinate {dim} is {value}, outside the unit cube [0, 1]")]
+    #[error("point {point}, coordinate {dim} is {shown}, outside the unit cube [0, 1]", shown = crate::float::Shown(*value))]
     NotInUnitCube {
         /// Index of the point (0-based).
         point: usize,

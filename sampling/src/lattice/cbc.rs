@@ -13,7 +13,18 @@
 //! 903–920) order `k` and `z` by powers of a primitive root `g`, which turns the
 //! `(N−1) × (N−1)` matrix `ω(k z / N)` into a circulant, so each component costs one
 //! FFT-based correlation: O(d N log N).
+//!
+//! Extreme weights: the products `Π_j (1 + γ_j ω)` overflow for large `γ` (1e150 in three
+//! dimensions is past `f64`), and `−1 + mean` loses every digit of `P_α` for small `γ`
+//! (the candidates' errors then differ in the 16th digit, and every one ties with `z = 1`).
+//! Both constructions therefore carry `q = Π_j (1 + γ_j ω) − 1` rather than the product,
+//! updated as `q ← q (1 + γ ω) + γ ω`, so that `P_α = Σ_k q_k / N` has no cancellation
+//! against the `−1`; and the fast one holds `q` as `e^L · q'` with `max |q'| = 1`, the
+//! log-scale `L` tracked apart, so no weight in `(0, f64::MAX]` overflows or underflows it.
+//! Which candidate is best does not depend on the common scale, and `P_α` is reported both
+//! as an `f64` (infinite past `f64::MAX`) and as its base-10 logarithm.
 
+use crate::cubature::rqmc::Neumaier;
 use crate::{Error, Result};
 use rustfft::FftPlanner;
 use rustfft::num_complex::Complex;
@@ -38,7 +49,8 @@ impl Weights {
         }
         if let Some(g) = self.0.iter().find(|g| !(g.is_finite() && **g > 0.0)) {
             return Err(Error::InvalidParameter(format!(
-                "weight {g} is not a positive finite number"
+                "weight {} is not a positive finite number",
+                crate::float::Shown(*g)
             )));
         }
         Ok(())
@@ -52,8 +64,31 @@ pub struct CbcRule {
     pub z: Vec<u64>,
     /// The number of points `N`.
     pub points: u64,
-    /// `P_α(z_1 … z_s)` after each component `s`.
+    /// `P_α(z_1 … z_s)` after each component `s` (`+∞` where it is past `f64::MAX`).
     pub errors: Vec<f64>,
+    /// `log10 P_α(z_1 … z_s)` after each component, finite wherever `P_α > 0` even past the
+    /// range of `f64` (huge weights); `−∞` where `P_α` is below the rounding of its sum.
+    pub log10_errors: Vec<f64>,
+}
+
+impl CbcRule {
+    /// The first pair of components `(i, j)`, `i < j`, that are equal: their coordinates
+    /// coincide for every point, so the rule's projection onto them is the diagonal. CBC
+    /// cannot avoid this when `d` exceeds the `(N − 1) / 2` candidates.
+    pub fn repeated_components(&self) -> Option<(usize, usize)> {
+        (0..self.z.len()).find_map(|j| (0..j).find(|&i| self.z[i] == self.z[j]).map(|i| (i, j)))
+    }
+}
+
+/// Most points the fast construction takes: its tables cost about [`cbc_bytes`] (4.5 GiB
+/// at 2^26 points).
+pub const CBC_MAX_POINTS: u64 = 1 << 26;
+
+/// Estimated peak memory (bytes) of [`cbc`] with `n` points: the permutation, the kernel
+/// values and their transform, the products and one component's factors, the correlation
+/// buffer and the index table.
+pub fn cbc_bytes(n: u64) -> u64 {
+    n.saturating_mul(72)
 }
 
 /// `ω(x)` of the Korobov kernel of smoothness `alpha` ∈ {2, 4, 6}.
@@ -96,16 +131,19 @@ pub fn worst_case_error(z: &[u64], n: u64, weights: &Weights, alpha: u32) -> Res
     if n == 0 {
         return Err(Error::ZeroPoints);
     }
-    let mut sum = 0.0;
+    // Σ_k (Π_j (1 + γ_j ω) − 1) / N, each term carried as `q` (see the module docs): no
+    // cancellation against the −1 when the weights are small.
+    let mut sum = Neumaier::default();
     for k in 0..n {
-        let mut prod = 1.0;
+        let mut q = 0.0f64;
         for (&c, &g) in z.iter().zip(&weights.0) {
             let r = (k as u128 * c as u128 % n as u128) as f64 / n as f64;
-            prod *= 1.0 + g * omega(alpha, r);
+            let w = omega(alpha, r);
+            q = q * (1.0 + g * w) + g * w;
         }
-        sum += prod;
+        sum.add(q);
     }
-    Ok(sum / n as f64 - 1.0)
+    Ok(sum.value() / n as f64)
 }
 
 fn check_cbc(dims: usize, n: u64, weights: &Weights, alpha: u32) -> Result<()> {
@@ -114,29 +152,36 @@ fn check_cbc(dims: usize, n: u64, weights: &Weights, alpha: u32) -> Result<()> {
         return Err(Error::ZeroDimensions);
     }
     weights.check(dims)?;
+    // The size first: a prime test of a count near 2^64 by trial division takes minutes.
+    if n > CBC_MAX_POINTS {
+        return Err(Error::TooManyPoints {
+            requested: n,
+            max: CBC_MAX_POINTS,
+        });
+    }
     if !is_prime(n) {
         return Err(Error::InvalidParameter(format!(
             "the fast CBC construction needs a prime number of points (got N = {n})"
         )));
     }
-    if n > 1 << 26 {
-        return Err(Error::TooManyPoints {
-            requested: n,
-            max: 1 << 26,
-        });
-    }
     Ok(())
 }
 
 /// The CBC choice among candidates `1 ..= (N−1)/2` (`z` and `N − z` give the same
-/// error) given their `P_α`: the smallest `z` whose error is the minimum up to rounding.
-/// Exact ties are common (`z` and `z⁻¹ mod N` tie in two dimensions), and the fast and
-/// direct evaluations round differently, so equality is judged with a tolerance far
-/// above the rounding error of either and far below real differences.
-fn argmin(errors: &[(u64, f64)]) -> u64 {
-    let min = errors.iter().map(|e| e.1).fold(f64::INFINITY, f64::min);
-    let tol = 1e-10 * (1.0 + min.abs());
-    errors.iter().find(|e| e.1 <= min + tol).map_or(1, |e| e.0)
+/// error) given the part of their `P_α` that depends on them: the smallest `z` whose value
+/// is the minimum up to rounding. Exact ties are common (`z` and `z⁻¹ mod N` tie in two
+/// dimensions), and the fast and direct evaluations round differently, so equality is
+/// judged with a tolerance of `1e-13 · scale`, where `scale` bounds what rounding can touch
+/// (the sum of the magnitudes the values are made of): far above the rounding error of
+/// either evaluation (about `ε · scale`) and below real differences. An absolute tolerance
+/// would make every candidate tie when the weights, and with them the errors, are small.
+fn argmin(errors: impl Iterator<Item = (u64, f64)> + Clone, scale: f64) -> u64 {
+    let min = errors.clone().map(|e| e.1).fold(f64::INFINITY, f64::min);
+    let tol = 1e-13 * scale;
+    errors
+        .into_iter()
+        .find(|e| e.1 <= min + tol)
+        .map_or(1, |e| e.0)
 }
 
 /// Fast CBC (Nuyens–Cools) for a prime `n`: a vector of `dims` components for the
@@ -163,17 +208,18 @@ pub fn cbc(dims: usize, n: u64, weights: &Weights, alpha: u32) -> Result<CbcRule
         x = (x as u128 * g as u128 % n as u128) as u64;
     }
     let w: Vec<f64> = perm.iter().map(|&k| omega(alpha, k as f64 / nf)).collect();
+    let w_max = w.iter().fold(0.0f64, |a, v| a.max(v.abs()));
     let mut planner = FftPlanner::<f64>::new();
     let fft = planner.plan_fft_forward(m.max(1));
     let ifft = planner.plan_fft_inverse(m.max(1));
     let mut w_hat: Vec<Complex<f64>> = w.iter().map(|&v| Complex::new(v, 0.0)).collect();
     fft.process(&mut w_hat);
-    // p[a] = Π_{j<s} (1 + γ_j ω(g^a z_j / n)); p0 the k = 0 term.
-    let mut p = vec![1.0f64; m];
-    let mut p0 = 1.0f64;
+    // q[a] = Π_{j<s} (1 + γ_j ω(g^a z_j / n)) − 1 = e^L q'[a], and q0 the k = 0 term's.
+    let mut q = Scaled::new(m);
     let w0 = omega(alpha, 0.0);
     let mut z = Vec::with_capacity(dims);
     let mut errors = Vec::with_capacity(dims);
+    let mut log10_errors = Vec::with_capacity(dims);
     // index_of[z] = c with g^c = z, to read the correlation at a candidate z.
     let mut index_of = vec![0usize; n as usize];
     for (a, &k) in perm.iter().enumerate() {
@@ -184,37 +230,97 @@ pub fn cbc(dims: usize, n: u64, weights: &Weights, alpha: u32) -> Result<CbcRule
         let zs = if s == 0 || n <= 3 {
             1
         } else {
-            // e[c] = Σ_a p[a] w[a + c]: a correlation, conj(P̂)·Ŵ.
-            let mut buf: Vec<Complex<f64>> = p.iter().map(|&v| Complex::new(v, 0.0)).collect();
+            // With candidate c, Σ_a q_new[a] = Σ q + γ Σ_a q[a] w[a + c] + γ Σ w: only the
+            // correlation e[c] = Σ_a q'[a] w[a + c] (conj(Q̂)·Ŵ) depends on c, and γ e^L > 0.
+            let mut buf: Vec<Complex<f64>> = q.v.iter().map(|&v| Complex::new(v, 0.0)).collect();
             fft.process(&mut buf);
             for (b, wh) in buf.iter_mut().zip(&w_hat) {
                 *b = b.conj() * wh;
             }
             ifft.process(&mut buf);
-            // P_α with candidate c: the k = 0 term, the k ≠ 0 terms' constant part, and
-            // γ times the correlation.
-            let base = p0 * (1.0 + gamma * w0) + p.iter().sum::<f64>();
-            let errors: Vec<(u64, f64)> = (1..=(n - 1) / 2)
-                .map(|c| {
-                    let e = buf[index_of[c as usize]].re / m as f64;
-                    (c, (base + gamma * e) / nf - 1.0)
-                })
-                .collect();
-            argmin(&errors)
+            let scale = q.v.iter().map(|v| v.abs()).sum::<f64>() * w_max;
+            let candidates = (1..=(n - 1) / 2).map(|c| (c, buf[index_of[c as usize]].re));
+            argmin(candidates, scale)
         };
-        p0 *= 1.0 + gamma * w0;
-        for (pa, &k) in p.iter_mut().zip(&perm) {
-            let r = (k as u128 * zs as u128 % n as u128) as f64 / nf;
-            *pa *= 1.0 + gamma * omega(alpha, r);
-        }
+        let factors: Vec<f64> = perm
+            .iter()
+            .map(|&k| omega(alpha, (k as u128 * zs as u128 % n as u128) as f64 / nf))
+            .collect();
+        q.update(gamma, w0, &factors);
         z.push(zs);
-        errors.push((p0 + p.iter().sum::<f64>()) / nf - 1.0);
+        let (p, log10_p) = q.mean_over(nf);
+        errors.push(p);
+        log10_errors.push(log10_p);
     }
     Ok(CbcRule {
         z,
         points: n,
         errors,
+        log10_errors,
     })
+}
+
+/// `q = e^L · (q0', q'[0 … m))`: the products minus one of the fast construction, with the
+/// log-scale `L` apart and `max |q'| = 1` (or all zero).
+struct Scaled {
+    log_scale: f64,
+    q0: f64,
+    v: Vec<f64>,
+}
+
+impl Scaled {
+    fn new(m: usize) -> Self {
+        Scaled {
+            log_scale: f64::NEG_INFINITY,
+            q0: 0.0,
+            v: vec![0.0; m],
+        }
+    }
+
+    /// `q ← q (1 + γ ω) + γ ω` with `ω = w0` for the k = 0 term and `factors[a]` for the
+    /// rest. The two terms have log-scales `L (+ ln γ)` and `ln γ`; both are brought to the
+    /// larger, so every exponential is at most one, then `q'` is renormalised.
+    fn update(&mut self, gamma: f64, w0: f64, factors: &[f64]) {
+        let ln_g = gamma.ln();
+        // q (1 + γ ω) = e^(L + ln γ) q (1/γ + ω) for γ > 1: no product past f64.
+        let (l1, a, b) = if gamma > 1.0 {
+            (self.log_scale + ln_g, 1.0 / gamma, 1.0)
+        } else {
+            (self.log_scale, 1.0, gamma)
+        };
+        let l = l1.max(ln_g);
+        let (c1, c2) = ((l1 - l).exp(), (ln_g - l).exp());
+        let step = |q: f64, w: f64| q * (a + b * w) * c1 + w * c2;
+        self.q0 = step(self.q0, w0);
+        for (q, &w) in self.v.iter_mut().zip(factors) {
+            *q = step(*q, w);
+        }
+        self.log_scale = l;
+        let big = self.v.iter().fold(self.q0.abs(), |m, q| m.max(q.abs()));
+        if big > 0.0 && big.is_finite() {
+            self.q0 /= big;
+            self.v.iter_mut().for_each(|q| *q /= big);
+            self.log_scale += big.ln();
+        }
+    }
+
+    /// `P_α = Σ q / N`: as an `f64` and as its base-10 logarithm.
+    fn mean_over(&self, n: f64) -> (f64, f64) {
+        let mut sum = Neumaier::default();
+        sum.add(self.q0);
+        self.v.iter().for_each(|&q| sum.add(q));
+        let mean = sum.value() / n;
+        if mean > 0.0 {
+            let ln_p = self.log_scale + mean.ln();
+            (ln_p.exp(), ln_p / std::f64::consts::LN_10)
+        } else if mean == 0.0 {
+            (0.0, f64::NEG_INFINITY)
+        } else {
+            // Below zero only by rounding (P_α is a sum of squares, here below the sum's
+            // resolution): the value kept, with its scale; zero for the logarithm.
+            (-(self.log_scale + (-mean).ln()).exp(), f64::NEG_INFINITY)
+        }
+    }
 }
 
 /// The same construction by direct evaluation of every candidate, O(d N²): the
@@ -236,16 +342,41 @@ pub fn cbc_brute_force(dims: usize, n: u64, weights: &Weights, alpha: u32) -> Re
                     (c, e)
                 })
                 .collect();
-            argmin(&errors)
+            // The fast rule's scale in P units: γ_s max|ω| Σ_k |q_k| / N over the prefix.
+            let scale = weights.0[s] * omega_max(alpha, n) * prefix_abs_mean(&z, n, weights, alpha);
+            argmin(errors.iter().copied(), scale)
         };
         z.push(zs);
         errors.push(worst_case_error(&z, n, weights, alpha)?);
     }
+    let log10_errors = errors.iter().map(|e| e.log10()).collect();
     Ok(CbcRule {
         z,
         points: n,
         errors,
+        log10_errors,
     })
+}
+
+/// `max_k |ω(k / N)|`.
+fn omega_max(alpha: u32, n: u64) -> f64 {
+    (0..n).fold(0.0f64, |m, k| {
+        m.max(omega(alpha, k as f64 / n as f64).abs())
+    })
+}
+
+/// `Σ_k |Π_j (1 + γ_j ω(k z_j / N)) − 1| / N` of the vector `z`.
+fn prefix_abs_mean(z: &[u64], n: u64, weights: &Weights, alpha: u32) -> f64 {
+    let mut sum = 0.0;
+    for k in 0..n {
+        let mut q = 0.0f64;
+        for (&c, &g) in z.iter().zip(&weights.0) {
+            let w = omega(alpha, (k as u128 * c as u128 % n as u128) as f64 / n as f64);
+            q = q * (1.0 + g * w) + g * w;
+        }
+        sum += q.abs();
+    }
+    sum / n as f64
 }
 
 fn is_prime(n: u64) -> bool {
@@ -253,7 +384,7 @@ fn is_prime(n: u64) -> bool {
         return false;
     }
     let mut d = 2u64;
-    while d * d <= n {
+    while d <= n / d {
         if n.is_multiple_of(d) {
             return false;
         }
@@ -271,7 +402,7 @@ fn primitive_root(n: u64) -> u64 {
     let mut factors = Vec::new();
     let mut r = phi;
     let mut d = 2;
-    while d * d <= r {
+    while d <= r / d {
         if r.is_multiple_of(d) {
             factors.push(d);
             while r.is_multiple_of(d) {

@@ -25,7 +25,9 @@
 mod cbc;
 mod vector;
 
-pub use cbc::{CbcRule, Weights, cbc, cbc_brute_force, worst_case_error};
+pub use cbc::{
+    CBC_MAX_POINTS, CbcRule, Weights, cbc, cbc_brute_force, cbc_bytes, worst_case_error,
+};
 pub use vector::{GeneratingVector, KUO_DIMS, KUO_LOG2_POINTS};
 
 use crate::float::{ONE_MINUS_EPSILON, fixed_to_f32, fixed_to_f64, round_ratio};
