@@ -59,6 +59,15 @@ pub enum Error {
     /// A parameter outside its valid range.
     #[error("invalid parameter: {0}")]
     InvalidParameter(String),
+    /// An allocation the computation needs failed (the process's memory limit, or the
+    /// machine's memory): reported instead of the abort of a failed `Vec` growth.
+    #[error("cannot allocate {bytes} bytes for {what}")]
+    OutOfMemory {
+        /// What the memory was for.
+        what: &'static str,
+        /// The size of the failed allocation.
+        bytes: u64,
+    },
 }
 
 /// Result alias of the crate.

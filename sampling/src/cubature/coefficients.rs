@@ -9,6 +9,8 @@
 //! coefficient is that of the wavenumber-ordered form (QMCPy's `_update_kappanumap`), so
 //! the rules stop where QMCPy's do.
 
+use super::reserve;
+use crate::Result;
 use rayon::prelude::*;
 
 /// Work per rayon task: below it the loops run on the calling thread.
@@ -36,9 +38,13 @@ impl<T: Copy + Send + Sync> Ordered<T> {
     /// After the sample size doubles from `n` to `2n`: `split(k, c)` gives the new
     /// coefficients of wavenumbers `k` and `k + n` from the old one `c` of `k`; the map
     /// extends by `k ↦ k + n` on the new positions.
-    pub(super) fn double(&mut self, split: impl Fn(usize, T) -> (T, T) + Sync) {
+    pub(super) fn double(&mut self, split: impl Fn(usize, T) -> (T, T) + Sync) -> Result<()> {
         let n = self.kappa.len();
-        let mut upper = self.coef.clone();
+        let mut upper = Vec::new();
+        reserve(&mut upper, n, "the coefficients")?;
+        upper.extend_from_slice(&self.coef);
+        reserve(&mut self.coef, n, "the coefficients")?;
+        reserve(&mut self.kappa, n, "the coefficient map")?;
         self.coef
             .par_iter_mut()
             .zip(upper.par_iter_mut())
@@ -51,6 +57,7 @@ impl<T: Copy + Send + Sync> Ordered<T> {
             .par_iter_mut()
             .with_min_len(MIN_TASK)
             .for_each(|k| *k += n);
+        Ok(())
     }
 
     /// Level by level from `from` down to `to + 1`, puts the larger (by `mag`) of each pair
@@ -100,6 +107,15 @@ impl<T: Copy + Send + Sync> Ordered<T> {
         let nll = 1usize << mll;
         super::fudge(m) * self.coef[nll..2 * nll].iter().map(mag).sum::<f64>()
     }
+
+    /// The sum of the magnitudes at positions `2^(l−1) … 2^l` (level `l ≥ 1`), `S̃_l(m)`.
+    pub(super) fn level_sum(&self, l: u32, mag: impl Fn(&T) -> f64) -> f64 {
+        let lo = 1usize << (l - 1);
+        self.coef[lo..(2 * lo).min(self.coef.len())]
+            .iter()
+            .map(mag)
+            .sum()
+    }
 }
 
 #[cfg(test)]
@@ -143,7 +159,9 @@ mod tests {
             kappa.extend(shifted);
             let mll = m as i64 - 5;
             reorder_by_wavenumber(&mut kappa, &yt, m as i64 - 1, mll, m);
-            ordered.double(|k, t| ((t + w[k]) / 2.0, (t - w[k]) / 2.0));
+            ordered
+                .double(|k, t| ((t + w[k]) / 2.0, (t - w[k]) / 2.0))
+                .unwrap();
             ordered.reorder(m as i64 - 1, mll, m, |v| v.abs());
             assert_eq!(ordered.kappa, kappa, "m {m}");
             assert!(

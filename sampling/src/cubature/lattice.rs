@@ -16,11 +16,11 @@
 //! Constants (`r = 4`, `fudge(m) = 5 · 2^{−m}`, 2^10 initial points, the combined
 //! absolute/relative criterion) and the default periodization (the baker's, or tent,
 //! transform `1 − 2|x − 1/2|` applied to the points before the integrand) are those of
-//! QMCPy's `CubQMCLatticeG` (GAIL's `cubLattice_g`); its optional cone-condition
-//! diagnostic (`check_cone`, off by default) does not change where it stops and is not
-//! reproduced.
+//! QMCPy's `CubQMCLatticeG` (GAIL's `cubLattice_g`). The cone-condition check of
+//! [`super::cone`] (GAIL's necessary conditions) runs on the same data and does not change
+//! where the rule stops.
 
-use super::{Cubature, Ordered, R_LAG, Tolerance};
+use super::{ConeCheck, Cubature, Ordered, R_LAG, Tolerance, reserve};
 use crate::lattice::{Lattice, LatticeOrder};
 use crate::{Error, Result, Sequence};
 use rustfft::FftPlanner;
@@ -63,6 +63,19 @@ impl Default for LatticeRule {
             m_limit: crate::lattice::KUO_LOG2_POINTS,
             periodization: Periodization::Baker,
         }
+    }
+}
+
+impl LatticeRule {
+    /// Bytes per point the rule holds at its peak: the values (8), the complex coefficients
+    /// (16) and their map (8), the new half's transform (8) and the doubling's copy (8).
+    pub const BYTES_PER_POINT: u64 = 48;
+
+    /// Estimated peak memory (bytes) of a run that reaches `2^m_limit` points.
+    pub fn peak_bytes(&self) -> u64 {
+        1u64.checked_shl(self.m_limit)
+            .unwrap_or(u64::MAX)
+            .saturating_mul(Self::BYTES_PER_POINT)
     }
 }
 
@@ -137,6 +150,7 @@ fn lattice_g(
     let mut planner = FftPlanner::<f64>::new();
     let mut y: Vec<f64> = Vec::new();
     let mut coef: Option<Ordered<Complex<f64>>> = None;
+    let mut cone = ConeCheck::new(rule.m_init, rule.m_limit);
     loop {
         let n_min = y.len();
         let n_max = if n_min == 0 {
@@ -147,6 +161,7 @@ fn lattice_g(
         let m = n_max.trailing_zeros();
         let len = n_max - n_min;
         let baker = rule.periodization == Periodization::Baker;
+        reserve(&mut y, len, "the sampled values")?;
         y.resize(n_max, 0.0);
         super::sample_values(points, n_min as u64, &mut y[n_min..], &f, |x| {
             if baker {
@@ -159,9 +174,9 @@ fn lattice_g(
         // Radical-inverse position i holds lattice index rev(i): bit reversal gives the
         // natural order in which the lattice is a cyclic group and the DFT diagonalises it.
         let bits = len.trailing_zeros();
-        let mut c: Vec<Complex<f64>> = (0..len)
-            .map(|j| Complex::new(next[bit_reverse(j, bits)], 0.0))
-            .collect();
+        let mut c: Vec<Complex<f64>> = Vec::new();
+        reserve(&mut c, len, "the Fourier transform")?;
+        c.extend((0..len).map(|j| Complex::new(next[bit_reverse(j, bits)], 0.0)));
         planner.plan_fft_forward(len).process(&mut c);
         let s = len as f64;
         let mll = m as i64 - R_LAG as i64 - 1;
@@ -176,14 +191,18 @@ fn lattice_g(
                     let omega = Complex::from_polar(1.0, -PI * k as f64 / s);
                     let w = omega * c[k] / s;
                     ((t + w) / 2.0, (t - w) / 2.0)
-                });
+                })?;
                 o.reorder(m as i64 - 1, mll, m, |v| v.norm());
                 o
             }
         };
         let mean = pairwise_sum(&y) / y.len() as f64;
         let bound = ordered.bound(m, mll, |v| v.norm());
-        if let Some(done) = super::finish(tol, mean, bound, y.len(), m, rule.m_limit) {
+        let scale = super::mean_abs(&y);
+        cone.observe(m, mean, bound, scale, |l| {
+            ordered.level_sum(l, |v| v.norm())
+        });
+        if let Some(done) = super::finish(tol, mean, bound, y.len(), (m, rule.m_limit), &cone) {
             return Ok(done);
         }
     }

@@ -24,9 +24,12 @@ pub mod rqmc;
 use crate::{Error, Result, Sequence};
 
 mod coefficients;
+mod cone;
 mod lattice;
 
 use coefficients::Ordered;
+use cone::ConeCheck;
+pub use cone::ConeViolation;
 
 pub use lattice::{LatticeRule, Periodization, cub_lattice_g, cub_lattice_g_points};
 
@@ -46,7 +49,8 @@ impl Tolerance {
         if !ok(self.abs) || !ok(self.rel) || (self.abs == 0.0 && self.rel == 0.0) {
             return Err(Error::InvalidParameter(format!(
                 "tolerances must be positive finite numbers (abs {}, rel {})",
-                self.abs, self.rel
+                crate::float::Shown(self.abs),
+                crate::float::Shown(self.rel)
             )));
         }
         Ok(())
@@ -68,6 +72,21 @@ pub struct Cubature {
     pub n: u64,
     /// Whether the tolerance was met (false when `n_limit` stopped the doubling).
     pub met: bool,
+    /// Evidence from the samples that the integrand is outside the cone the bound assumes
+    /// (see [`ConeViolation`]), disjoint intervals first; empty when nothing contradicted
+    /// it, which is no proof that it holds (a stop at the first sample size has nothing to
+    /// compare).
+    pub cone: Vec<ConeViolation>,
+    /// The number of sample sizes (doublings plus one) whose data the cone check compared.
+    pub levels: u32,
+}
+
+impl Cubature {
+    /// Whether the tolerance was met and nothing contradicted the cone condition: the
+    /// error is then within the bound for every integrand of the cone.
+    pub fn guaranteed(&self) -> bool {
+        self.met && self.cone.is_empty()
+    }
 }
 
 /// Settings of the stopping rule (the defaults are QMCPy's).
@@ -88,6 +107,29 @@ impl Default for NetRule {
     }
 }
 
+impl NetRule {
+    /// Bytes per point the rule holds at its peak: the values (8), the coefficients (8) and
+    /// their map (8), the new half's transform (4) and the doubling's copy of the
+    /// coefficients (4).
+    pub const BYTES_PER_POINT: u64 = 32;
+
+    /// Estimated peak memory (bytes) of a run that reaches `2^m_limit` points.
+    pub fn peak_bytes(&self) -> u64 {
+        1u64.checked_shl(self.m_limit)
+            .unwrap_or(u64::MAX)
+            .saturating_mul(Self::BYTES_PER_POINT)
+    }
+}
+
+/// Grows `v` by `extra` elements' capacity, or the typed error of a failed allocation
+/// (instead of the abort of `Vec`'s own growth).
+pub(crate) fn reserve<T>(v: &mut Vec<T>, extra: usize, what: &'static str) -> Result<()> {
+    v.try_reserve_exact(extra).map_err(|_| Error::OutOfMemory {
+        what,
+        bytes: (extra as u64).saturating_mul(std::mem::size_of::<T>() as u64),
+    })
+}
+
 /// The lag `r` between the level whose coefficients bound the error and the sample size.
 const R_LAG: u32 = 4;
 
@@ -102,16 +144,23 @@ fn finish(
     mean: f64,
     bound: f64,
     n: usize,
-    m: u32,
-    m_limit: u32,
+    (m, m_limit): (u32, u32),
+    cone: &ConeCheck,
 ) -> Option<Cubature> {
     let (estimate, met) = combine(tol, mean, bound);
-    (met || m + 1 > m_limit).then_some(Cubature {
+    (met || m + 1 > m_limit).then(|| Cubature {
         estimate,
         error_bound: bound,
         n: n as u64,
         met,
+        cone: cone.violations(),
+        levels: cone.levels,
     })
+}
+
+/// The mean magnitude of `y` (the scale of the transforms' rounding noise).
+fn mean_abs(y: &[f64]) -> f64 {
+    y.iter().map(|v| v.abs()).sum::<f64>() / y.len().max(1) as f64
 }
 
 /// QMCPy's combined criterion on the interval `mean ± bound`: the estimate that
@@ -119,7 +168,9 @@ fn finish(
 /// enough for `max(ε_a, ε_r |μ|)` at both ends.
 fn combine(tol: Tolerance, mean: f64, bound: f64) -> (f64, bool) {
     let (lo, hi) = (mean - bound, mean + bound);
-    let estimate = 0.5 * (lo + hi + tol.of(lo) - tol.of(hi));
+    // The tolerances' difference first: `lo + hi + tol(lo) − tol(hi)` in QMCPy's order loses
+    // the whole mean when the tolerance is far larger than the value (1 + 1e-218 − 1 = 0).
+    let estimate = 0.5 * (lo + hi) + 0.5 * (tol.of(lo) - tol.of(hi));
     (estimate, hi - lo <= tol.of(lo) + tol.of(hi))
 }
 
@@ -264,6 +315,7 @@ fn net_g(
     check_sizes(rule.m_init, rule.m_limit)?;
     let mut y: Vec<f64> = Vec::new();
     let mut coef: Option<Ordered<f64>> = None;
+    let mut cone = ConeCheck::new(rule.m_init, rule.m_limit);
     let mut m = rule.m_init;
     loop {
         let (n_min, n_max) = if y.is_empty() {
@@ -272,9 +324,12 @@ fn net_g(
             (y.len(), 2 * y.len())
         };
         m = n_max.trailing_zeros();
+        reserve(&mut y, n_max - n_min, "the sampled values")?;
         y.resize(n_max, 0.0);
         sample_values(net, n_min as u64, &mut y[n_min..], &f, |_| {});
-        let mut next = y[n_min..].to_vec();
+        let mut next = Vec::new();
+        reserve(&mut next, n_max - n_min, "the Walsh transform")?;
+        next.extend_from_slice(&y[n_min..]);
         fwht(&mut next);
         let mll = m as i64 - R_LAG as i64 - 1;
         // ỹ = H y / n: the estimated Walsh coefficients (QMCPy's orthonormal transform
@@ -293,14 +348,17 @@ fn net_g(
                 c.double(|k, t| {
                     let w = next[k] / s;
                     ((t + w) / 2.0, (t - w) / 2.0)
-                });
+                })?;
                 c.reorder(m as i64 - 1, mll, m, |v| v.abs());
                 c
             }
         };
         let mean = y.iter().sum::<f64>() / y.len() as f64;
         let bound = c.bound(m, mll, |v| v.abs());
-        if let Some(done) = finish(tol, mean, bound, y.len(), m, rule.m_limit) {
+        cone.observe(m, mean, bound, mean_abs(&y), |l| {
+            c.level_sum(l, |v| v.abs())
+        });
+        if let Some(done) = finish(tol, mean, bound, y.len(), (m, rule.m_limit), &cone) {
             return Ok(done);
         }
     }

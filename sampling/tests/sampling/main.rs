@@ -4,6 +4,7 @@ mod common;
 mod cubature;
 mod cubature_lattice;
 mod discrepancy;
+mod huge_values;
 mod interlaced;
 mod kernels;
 mod lattice;
