@@ -88,3 +88,39 @@ fn bad_render_shards_are_refused() {
     assert!(!p.exists());
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn empty_parts_merge_in_any_order() {
+    // More shards than VPLs: some parts hold an empty range (k/6 of a 2-VPL walk). An
+    // empty range overlaps nothing, so every order of the parts merges to the same image.
+    let dir = scratch("shard-empty");
+    let common = ["--width", "8", "--height", "8", "--vpls", "2", "--quiet"];
+    let mut parts = Vec::new();
+    for k in 1..=6 {
+        let p = dir.join(format!("p{k}.irpart"));
+        let r = ir(&[
+            &["render"][..],
+            &common,
+            &["--shard", &format!("{k}/6"), "-o", s(&p)],
+        ]
+        .concat());
+        assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+        parts.push(p);
+    }
+    let forward: Vec<&str> = parts.iter().map(|p| s(p)).collect();
+    let backward: Vec<&str> = forward.iter().rev().copied().collect();
+    let mut images = Vec::new();
+    for (name, order) in [("f.exr", forward), ("b.exr", backward)] {
+        let m = dir.join(name);
+        let r = ir(&[&["merge"][..], &order, &["-o", s(&m)]].concat());
+        assert!(
+            r.status.success(),
+            "{name}: {}",
+            String::from_utf8_lossy(&r.stderr)
+        );
+        images.push(radiosity::io::read_image(&m).unwrap());
+    }
+    let err = radiosity::metrics::relative_rmse(&images[1], &images[0], None).unwrap();
+    assert!(err < 1e-12, "orders differ: {err}");
+    std::fs::remove_dir_all(&dir).ok();
+}

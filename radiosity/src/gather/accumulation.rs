@@ -169,7 +169,10 @@ impl Accumulation {
             out.shadow_rays += p.shadow_rays;
             out.vpl_ranges.extend(p.vpl_ranges.iter().cloned());
         }
-        out.vpl_ranges.sort_by_key(|r| r.start);
+        // An empty range holds no VPL and overlaps nothing: kept, it would sort among the
+        // others by its start alone and make the result depend on the order of the parts.
+        out.vpl_ranges.retain(|r| !r.is_empty());
+        out.vpl_ranges.sort_by_key(|r| (r.start, r.end));
         for w in out.vpl_ranges.windows(2) {
             if w[1].start < w[0].end {
                 return Err(Error::Partial(format!(
@@ -253,5 +256,50 @@ impl Accumulation {
             shadow_rays,
             settings: Some(PartSettings::of(s)),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A 1×1 part of a 200-VPL walk over `range`, its pixel sum the range's length.
+    fn part(range: Range<usize>) -> Accumulation {
+        let s = GatherSettings {
+            width: 1,
+            height: 1,
+            ..GatherSettings::default()
+        };
+        let sum = DVec3::splat(range.len() as f64);
+        Accumulation::from_rows(&s, range, 200, vec![sum], vec![DVec3::ZERO], &[])
+    }
+
+    #[test]
+    fn empty_parts_merge_in_any_order() {
+        let parts = [part(0..100), part(100..200), part(100..100), part(0..0)];
+        // Every order of the four parts: the same complete merge.
+        let mut order = [0usize, 1, 2, 3];
+        for _ in 0..24 {
+            let ps: Vec<Accumulation> = order.iter().map(|&i| parts[i].clone()).collect();
+            let m = Accumulation::merge(&ps).unwrap_or_else(|e| panic!("{order:?}: {e}"));
+            assert!(m.is_complete(), "{order:?}");
+            assert_eq!(m.vpl_ranges, [0..100, 100..200]);
+            assert_eq!(m.vpl_sum[0], DVec3::splat(200.0));
+            next_permutation(&mut order);
+        }
+        // Non-empty overlaps are still refused, in either order.
+        for ps in [[part(0..100), part(50..150)], [part(50..150), part(0..100)]] {
+            assert!(Accumulation::merge(&ps).is_err());
+        }
+    }
+
+    fn next_permutation(v: &mut [usize]) {
+        let Some(i) = (1..v.len()).rev().find(|&i| v[i - 1] < v[i]) else {
+            v.reverse();
+            return;
+        };
+        let j = (i..v.len()).rev().find(|&j| v[j] > v[i - 1]).unwrap();
+        v.swap(i - 1, j);
+        v[i..].reverse();
     }
 }
