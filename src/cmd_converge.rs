@@ -11,7 +11,7 @@
 mod parts;
 mod plot;
 
-use crate::output::write_atomic;
+use crate::output::OutputSet;
 use anyhow::{Context, Result};
 use radiosity::convergence::cornell::{
     CornellStudy, StudyScene, TimeStudy, equal_error_speedup, error_at_time,
@@ -309,6 +309,8 @@ fn create_dir(dir: &Path, what: &str) -> Result<()> {
 
 /// Runs `ir converge`.
 pub fn run(args: Args) -> Result<()> {
+    // The tables go to standard output: a closed one fails before the work.
+    crate::output::check_stdout()?;
     if let Some(Action::Merge(m)) = args.action {
         return parts::merge(m);
     }
@@ -400,13 +402,17 @@ struct Summary {
 }
 
 /// Writes a study's CSV, JSON and plots and prints its tables.
+/// The files go out as one [`OutputSet`]: a study's CSV, JSON and plots are all new, or (when
+/// one of them fails) all as they were.
 fn finish(dir: &Path, doc: &Summary, rows: &[Row], no_plots: bool) -> Result<()> {
     let name = doc.study.name();
     let series = summarise(rows, expected_slope);
-    write_outputs(dir, doc, rows, &series)?;
+    let mut set = OutputSet::new();
+    write_outputs(&mut set, dir, doc, rows, &series)?;
     if !no_plots {
-        plot_study(dir, doc, &series)?;
+        plot_study(&mut set, dir, doc, &series)?;
     }
+    set.commit()?;
     print_table(name, &series, doc.elapsed);
     if doc.study == Study::Time {
         print_ratios(&series);
@@ -414,10 +420,16 @@ fn finish(dir: &Path, doc: &Summary, rows: &[Row], no_plots: bool) -> Result<()>
     Ok(())
 }
 
-fn write_outputs(dir: &Path, doc: &Summary, rows: &[Row], series: &[Series]) -> Result<()> {
+fn write_outputs(
+    set: &mut OutputSet,
+    dir: &Path,
+    doc: &Summary,
+    rows: &[Row],
+    series: &[Series],
+) -> Result<()> {
     let name = doc.study.name();
     let csv = to_csv(rows);
-    write_atomic(&dir.join(format!("{name}.csv")), |w| {
+    set.add(&dir.join(format!("{name}.csv")), |w| {
         Ok(w.write_all(csv.as_bytes())?)
     })?;
     let mut json = json!({
@@ -433,12 +445,12 @@ fn write_outputs(dir: &Path, doc: &Summary, rows: &[Row], series: &[Series]) -> 
         json["shards"] = json!(n);
         json["wall_s_is"] = json!("the sum of the parts' wall times");
     }
-    write_atomic(&dir.join(format!("{name}.json")), |w| {
+    set.add(&dir.join(format!("{name}.json")), |w| {
         Ok(serde_json::to_writer(w, &json)?)
     })
 }
 
-fn plot_study(dir: &Path, doc: &Summary, series: &[Series]) -> Result<()> {
+fn plot_study(set: &mut OutputSet, dir: &Path, doc: &Summary, series: &[Series]) -> Result<()> {
     match doc.study {
         Study::Integrals => {
             let mut dims: Vec<usize> = series.iter().map(|s| s.dims).collect();
@@ -447,12 +459,19 @@ fn plot_study(dir: &Path, doc: &Summary, series: &[Series]) -> Result<()> {
             for d in dims {
                 let group: Vec<&Series> = series.iter().filter(|s| s.dims == d).collect();
                 let title = format!("Integrals with known values, d = {d}: relative RMSE");
-                plot::figure(&dir.join(format!("integrals_d{d}")), &title, &group, true)?;
+                plot::figure(
+                    set,
+                    &dir.join(format!("integrals_d{d}")),
+                    &title,
+                    &group,
+                    true,
+                )?;
             }
         }
         Study::Pixels => {
             let group: Vec<&Series> = series.iter().collect();
             plot::figure(
+                set,
                 &dir.join("pixels"),
                 "Pixels crossed by an edge: coverage RMSE",
                 &group,
@@ -462,6 +481,7 @@ fn plot_study(dir: &Path, doc: &Summary, series: &[Series]) -> Result<()> {
         Study::Cornell => {
             let group: Vec<&Series> = series.iter().collect();
             plot::figure(
+                set,
                 &dir.join("cornell"),
                 "Cornell box: relative RMSE against the number of VPLs",
                 &group,
@@ -476,7 +496,7 @@ fn plot_study(dir: &Path, doc: &Summary, series: &[Series]) -> Result<()> {
                 _ => "Cornell box",
             };
             let title = format!("{scene}: Instant Radiosity and path tracing");
-            plot::figure(&dir.join("time"), &title, &group, false)?;
+            plot::figure(set, &dir.join("time"), &title, &group, false)?;
         }
     }
     Ok(())

@@ -5,7 +5,7 @@ use sampling::discrepancy::{
     L2Accumulator, L2Method, Method, PointSet, StarOptions, Value, check_star_options, measure,
     projections,
 };
-use std::io::Write;
+use sampling::float::Shown;
 use std::path::PathBuf;
 
 /// Measure the discrepancy of a point set (CSV or .npy, as `ir points` writes).
@@ -35,11 +35,63 @@ pub struct Args {
     /// Star: stop the bracketing once upper − lower is at most this.
     #[arg(long, default_value_t = 0.0, value_name = "GAP")]
     pub tolerance: f64,
+    /// Largest work (elementary steps) of the `O(N²)` measures: the L2 discrepancies' pair
+    /// terms times the dimension, the 2-D star sweep's N², summed over the projections. A
+    /// larger set is refused before it starts (10^6 points take about 10^12 steps, tens of
+    /// minutes); the fast paths (1-D, L2-star in 2-D) and the bracketed star of higher
+    /// dimension (bounded by --exact-work and --max-cells) are not limited.
+    #[arg(long, default_value_t = DEFAULT_MAX_WORK, value_name = "STEPS")]
+    pub max_work: f64,
     /// Also print, on standard error, the set's size and (for star) the box attaining the value.
     #[arg(long, short)]
     pub verbose: bool,
     /// The point file; `-` or nothing reads standard input.
     pub file: Option<PathBuf>,
+}
+
+/// Default of `--max-work`: about a minute on one core (10^9 steps a second).
+pub const DEFAULT_MAX_WORK: f64 = 1e11;
+
+/// The worst-case work of `method` on `n` points in `d` dimensions, as `--max-work` counts
+/// it: 0 for what is fast or bounded by its own options.
+fn quadratic_work(method: Method, n: usize, d: usize) -> f64 {
+    let n = n as f64;
+    match method {
+        // 1-D is a sort; d ≥ 3 is bounded by --exact-work and --max-cells.
+        Method::Star if d == 2 => n * n,
+        Method::Star => 0.0,
+        // Warnock's formula has an O(N log N) path in one and two dimensions.
+        Method::L2(L2Method::L2Star) if d <= 2 => 0.0,
+        Method::L2(_) => n * (n + 1.0) / 2.0 * d as f64,
+    }
+}
+
+/// Refuses a measurement whose work is past `--max-work`.
+fn check_work(args: &Args, n: usize, d: usize) -> Result<()> {
+    if args.max_work.is_nan() || args.max_work < 0.0 {
+        anyhow::bail!(
+            "--max-work must be a non-negative number (got {})",
+            Shown(args.max_work)
+        );
+    }
+    let work = match args.projections {
+        None => quadratic_work(args.method, n, d),
+        Some(k) if k >= 1 && k <= d => {
+            // C(d, k) projections of k coordinates each.
+            let count = (0..k).fold(1.0f64, |c, i| c * (d - i) as f64 / (i + 1) as f64);
+            count * quadratic_work(args.method, n, k)
+        }
+        Some(_) => 0.0, // refused with its own message by `projections`
+    };
+    if work > args.max_work {
+        anyhow::bail!(
+            "the {} discrepancy of {n} points in {d} dimensions takes about {} steps (O(N²)), more than --max-work {}; pass a larger --max-work to run it anyway (about 10^9 steps a second per core)",
+            args.method,
+            Shown(work.round()),
+            Shown(args.max_work)
+        );
+    }
+    Ok(())
 }
 
 fn parse_method(s: &str) -> Result<Method, String> {
@@ -60,6 +112,8 @@ pub fn run(args: Args) -> Result<()> {
     });
     let bytes = crate::limits::read_input(file)?;
     let points = crate::pointfile::parse(&bytes).with_context(|| format!("reading {name}"))?;
+    check_work(&args, points.len(), points.dims())?;
+    crate::output::check_stdout()?;
     if args.verbose {
         eprintln!(
             "{} points of dimension {} from {name}",
@@ -97,12 +151,7 @@ pub fn run(args: Args) -> Result<()> {
             }
         }
     }
-    let stdout = std::io::stdout();
-    let mut lock = stdout.lock();
-    match lock.write_all(out.as_bytes()).and_then(|()| lock.flush()) {
-        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
-        r => r.context("writing to standard output"),
-    }
+    crate::output::print_stdout(&out)
 }
 
 /// Pair terms (`N²/2`) from which an L2 discrepancy shows a progress bar: about a second of

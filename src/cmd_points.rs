@@ -78,6 +78,11 @@ pub enum LatticeOrderArg {
 /// Coordinates generated per block: bounded memory whatever the count and dimension.
 const BLOCK_COORDS: usize = 1 << 16;
 
+/// Most bytes read from a `--generating-vector` file: a vector for every dimension of the
+/// Kuo–Nuyens table with 20-digit components is under 0.5 MiB, so 16 MiB is generous, and
+/// `/dev/zero` or an endless pipe is refused after that instead of a gibibyte.
+const MAX_VECTOR_BYTES: u64 = 16 << 20;
+
 pub fn run(args: Args) -> Result<()> {
     let kind: SequenceKind = args.sequence.parse()?;
     if args.count == 0 {
@@ -95,8 +100,9 @@ pub fn run(args: Args) -> Result<()> {
         .map(crate::output::target)
         .transpose()?;
     let seq = build(kind, &args, &options)?;
+    // The extension in any case, as `render` reads `.EXR`.
     let format = args.format.unwrap_or_else(|| match &args.output {
-        Some(p) if p.extension().is_some_and(|e| e == "npy") => Format::Npy,
+        Some(p) if p.extension().is_some_and(|e| e.eq_ignore_ascii_case("npy")) => Format::Npy,
         _ => Format::Csv,
     });
     if let Some(len) = sampling::Sequence::len(&seq)
@@ -108,12 +114,11 @@ pub fn run(args: Args) -> Result<()> {
         );
     }
     let (n, d) = (args.count, args.dims);
-    if let (Some(crate::output::Target::File(real)), Some(path)) = (&target, &args.output) {
-        crate::limits::check_output_size(
-            output_bytes(n, d, format),
-            real.parent().unwrap_or(std::path::Path::new(".")),
-            &format!("'{}'", path.display()),
-        )?;
+    match (&target, &args.output) {
+        (Some(_), Some(path)) => {
+            crate::limits::check_output_size(output_bytes(n, d, format), path)?;
+        }
+        _ => crate::output::check_stdout()?,
     }
     let write = |w: &mut dyn Write| -> Result<()> {
         if format == Format::Npy {
@@ -209,7 +214,7 @@ fn build(kind: SequenceKind, args: &Args, options: &SequenceOptions) -> Result<B
     let vector = match &args.generating_vector {
         None => GeneratingVector::kuo(),
         Some(path) => {
-            let text = crate::limits::read_text_input(path)?;
+            let text = crate::limits::read_text_input_capped(path, MAX_VECTOR_BYTES)?;
             GeneratingVector::parse(&text, args.vector_points)
                 .with_context(|| format!("generating vector {}", path.display()))?
         }
@@ -255,4 +260,29 @@ fn write_npy_header(w: &mut dyn Write, n: u64, d: usize) -> Result<()> {
     w.write_all(&(header.len() as u16).to_le_bytes())?;
     w.write_all(&header)?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 512, ..ProptestConfig::default() })]
+
+        /// Counts near 2^64 and any dimension: the size estimate saturates, never wraps to a
+        /// small number that would pass the free-space check.
+        #[test]
+        fn output_sizes_saturate_instead_of_wrapping(
+            n in prop_oneof![any::<u64>(), (u64::MAX - 1000)..=u64::MAX, Just(1u64 << 63)],
+            d in 1usize..=21_201,
+            npy in any::<bool>(),
+        ) {
+            let format = if npy { Format::Npy } else { Format::Csv };
+            let per = if npy { 8u128 } else { CSV_BYTES_PER_VALUE as u128 };
+            let exact = n as u128 * d as u128 * per;
+            let got = output_bytes(n, d, format);
+            prop_assert_eq!(got as u128, exact.min(u64::MAX as u128));
+        }
+    }
 }

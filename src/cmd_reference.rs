@@ -2,7 +2,7 @@
 //! `ir render --vpl-range`).
 
 use crate::cmd_render::{CommonArgs, load, outputs, pool, progress_bar, write_images};
-use crate::output::{check_writable, write_atomic};
+use crate::output::{OutputSet, check_writable};
 use anyhow::{Context, Result, bail};
 use radiosity::Accumulation;
 use radiosity::loader::RenderDefaults;
@@ -94,8 +94,19 @@ pub fn run_reference(a: ReferenceArgs) -> Result<()> {
         "time_s": { "trace": t_trace, "total": t0.elapsed().as_secs_f64() },
         "relative_noise_outside_luminaire": noise,
     });
-    write_atomic(&var_path, |w| Ok(radiosity::io::write_exr(&r.variance, w)?))?;
-    write_images(&out, &r.mean, a.common.exposure, &record)?;
+    // The four files as one set: all new, or (on a failure) all as before.
+    let mut set = OutputSet::new();
+    set.add(&out.exr, |w| Ok(radiosity::io::write_exr(&r.mean, w)?))?;
+    set.add(&out.png, |w| {
+        Ok(radiosity::io::write_png(&r.mean, a.common.exposure, w)?)
+    })?;
+    set.add(&out.json, |w| {
+        serde_json::to_writer_pretty(&mut *w, &record)?;
+        writeln!(w)?;
+        Ok(())
+    })?;
+    set.add(&var_path, |w| Ok(radiosity::io::write_exr(&r.variance, w)?))?;
+    set.commit()?;
     if !a.common.quiet {
         eprintln!(
             "ir: {} spp in {t_trace:.1} s, relative noise {}; wrote {}",

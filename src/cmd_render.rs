@@ -259,9 +259,16 @@ pub(crate) fn progress_bar(rows: u64, quiet: bool, msg: &'static str) -> indicat
 }
 
 pub(crate) fn write_images(o: &Outputs, im: &Image, exposure: f32, record: &Value) -> Result<()> {
-    write_atomic(&o.exr, |w| Ok(radiosity::io::write_exr(im, w)?))?;
-    write_atomic(&o.png, |w| Ok(radiosity::io::write_png(im, exposure, w)?))?;
-    write_json(&o.json, record)
+    // One output set: the EXR, PNG and JSON are all new, or (on a failure) all as before.
+    let mut set = crate::output::OutputSet::new();
+    set.add(&o.exr, |w| Ok(radiosity::io::write_exr(im, w)?))?;
+    set.add(&o.png, |w| Ok(radiosity::io::write_png(im, exposure, w)?))?;
+    set.add(&o.json, |w| {
+        serde_json::to_writer_pretty(&mut *w, record)?;
+        writeln!(w)?;
+        Ok(())
+    })?;
+    set.commit()
 }
 
 pub(crate) fn write_json(path: &Path, record: &Value) -> Result<()> {

@@ -19,21 +19,51 @@ pub fn check_threads(threads: Option<usize>) -> Result<()> {
 }
 
 /// Environment variable that caps the memory a command may plan to use (bytes); it replaces
-/// the available memory of the machine (for tests, and to keep a job inside a quota).
+/// the available memory of the machine (for tests, and to keep a job inside a quota). The
+/// process's own limits still apply.
 pub const MEMORY_LIMIT_VAR: &str = "IR_MEMORY_LIMIT";
 
-/// Refuses a command whose estimated memory `needed` (bytes) exceeds the memory available
-/// (`IR_MEMORY_LIMIT` if set, else the machine's available memory where it can be read).
+/// Refuses a command whose estimated memory `needed` (bytes) exceeds the memory it can have:
+/// the smallest of `IR_MEMORY_LIMIT` (else the machine's available memory), the headroom
+/// under the process's address-space and data limits (`ulimit -v`, `ulimit -d`) and under
+/// the memory limit of its cgroup (v2 `memory.max`, v1 `memory.limit_in_bytes`), where they
+/// can be read. An allocation past them would abort the process instead of failing cleanly.
 pub fn check_memory(needed: u64, what: &str) -> Result<()> {
-    let limit =
-        match std::env::var(MEMORY_LIMIT_VAR) {
-            Ok(v) => Some(v.trim().parse::<u64>().map_err(|_| {
-                anyhow::anyhow!("{MEMORY_LIMIT_VAR}='{v}' is not a number of bytes")
-            })?),
-            Err(_) => radiosity::memory::available_bytes(),
-        };
-    radiosity::memory::check(needed, limit, what)?;
+    let machine = match byte_var(MEMORY_LIMIT_VAR)? {
+        Some(l) => Some((l, format!("the limit {MEMORY_LIMIT_VAR}"))),
+        None => radiosity::memory::available_bytes()
+            .map(|a| (a, "the machine's available memory".to_string())),
+    };
+    let binding = machine
+        .into_iter()
+        .chain(crate::memlimits::process_headroom())
+        .min_by_key(|(bytes, _)| *bytes);
+    if let Some((avail, source)) = binding
+        && needed > avail
+    {
+        bail!(
+            "{what} needs about {}, more than the {} left under {source} (use a smaller size)",
+            bytes_text(needed),
+            bytes_text(avail)
+        );
+    }
     Ok(())
+}
+
+/// `1536` → `1.5 KiB`: sizes in messages.
+pub fn bytes_text(bytes: u64) -> String {
+    let units = ["B", "KiB", "MiB", "GiB", "TiB", "PiB", "EiB"];
+    let mut x = bytes as f64;
+    let mut u = 0;
+    while x >= 1024.0 && u + 1 < units.len() {
+        x /= 1024.0;
+        u += 1;
+    }
+    if u == 0 {
+        format!("{bytes} B")
+    } else {
+        format!("{x:.1} {}", units[u])
+    }
 }
 
 /// clap value parser: a number > 0 that an `f32` holds (a larger one, `1e300`, would read
@@ -84,7 +114,14 @@ fn byte_var(var: &str) -> Result<Option<u64>> {
 /// input, capped at [`input_limit`]: a regular file larger than the cap is refused by its size
 /// before it is read, a stream when it passes the cap.
 pub fn read_input(path: Option<&Path>) -> Result<Vec<u8>> {
-    let limit = input_limit()?;
+    read_input_capped(path, u64::MAX)
+}
+
+/// [`read_input`] with a cap of its own for a kind of input that is always small (a
+/// generating vector): the smaller of `cap` and [`input_limit`], so that `/dev/zero` or an
+/// endless pipe is refused after `cap` bytes instead of a gibibyte.
+pub fn read_input_capped(path: Option<&Path>, cap: u64) -> Result<Vec<u8>> {
+    let limit = input_limit()?.min(cap);
     let capped = |e: std::io::Error, what: &str| {
         anyhow::anyhow!("cannot read {what}: {e} (set {INPUT_LIMIT_VAR} to raise it)")
     };
@@ -109,7 +146,12 @@ pub fn read_input(path: Option<&Path>) -> Result<Vec<u8>> {
 
 /// [`read_input`] of a text file (the file's contents as UTF-8).
 pub fn read_text_input(path: &Path) -> Result<String> {
-    String::from_utf8(read_input(Some(path))?)
+    read_text_input_capped(path, u64::MAX)
+}
+
+/// [`read_input_capped`] of a text file.
+pub fn read_text_input_capped(path: &Path, cap: u64) -> Result<String> {
+    String::from_utf8(read_input_capped(Some(path), cap)?)
         .map_err(|_| anyhow::anyhow!("'{}' is not UTF-8 text", path.display()))
 }
 
@@ -123,42 +165,66 @@ pub fn read_scene_text(path: &Path) -> std::io::Result<String> {
 /// space of the output's file system is the limit.
 pub const OUTPUT_LIMIT_VAR: &str = "IR_OUTPUT_LIMIT";
 
-/// Refuses an output file of about `bytes` bytes in the directory `dir` when it is more than
-/// `IR_OUTPUT_LIMIT` (if set) or the space left on the file system (where it can be read),
-/// before anything is written: a runaway count then fails at once instead of filling the disk.
-pub fn check_output_size(bytes: u64, dir: &Path, what: &str) -> Result<()> {
-    let (limit, source) = match byte_var(OUTPUT_LIMIT_VAR)? {
-        Some(l) => (l, format!("the limit {OUTPUT_LIMIT_VAR}")),
-        None => match free_bytes(dir) {
-            Some(f) => (f, format!("the free space of '{}'", dir.display())),
-            None => return Ok(()),
-        },
+/// Refuses the output file `path` (as `-o` names it) when its estimated size `bytes` is more
+/// than it may take, before anything is written, so that a runaway count fails at once
+/// instead of filling the disk. `path` is resolved as [`crate::output::target`] resolves it
+/// (symbolic links followed; a bare name is in the current directory), and the limits are
+/// those of that real file: `IR_OUTPUT_LIMIT` if set, else the space left on its file
+/// system, and the process's file-size limit (`ulimit -f`, past which the kernel kills a
+/// writer with SIGXFSZ). Standard output, devices and FIFOs are bounded by their readers and
+/// not checked. The message names the file.
+pub fn check_output_size(bytes: u64, path: &Path) -> Result<()> {
+    let crate::output::Target::File(real) = crate::output::target(path)? else {
+        return Ok(());
     };
-    if bytes > limit {
+    let dir = crate::output::parent_dir(&real);
+    let space = match byte_var(OUTPUT_LIMIT_VAR)? {
+        Some(l) => (l, format!("the limit {OUTPUT_LIMIT_VAR}")),
+        None => {
+            let free = free_bytes(&dir).with_context(|| {
+                format!(
+                    "cannot read the free space of '{}' for '{}' (set {OUTPUT_LIMIT_VAR} to bypass)",
+                    dir.display(),
+                    path.display()
+                )
+            })?;
+            (free, format!("the free space of '{}'", dir.display()))
+        }
+    };
+    let fsize = crate::memlimits::rlimit(crate::memlimits::Resource::FileSize)
+        .map(|l| (l, "the process's file-size limit (ulimit -f)".to_string()));
+    // The first limit exceeded, the space before the file-size limit: a size past both is
+    // named by the disk it does not fit on.
+    if let Some((limit, source)) = std::iter::once(space)
+        .chain(fsize)
+        .find(|(l, _)| bytes > *l)
+    {
         bail!(
-            "{what} would be about {bytes} bytes, more than {source} ({limit} bytes); write fewer points or to '-' (standard output)"
+            "'{}' would be about {bytes} bytes, more than {source} ({limit} bytes); write fewer points or to '-' (standard output)",
+            path.display()
         );
     }
     Ok(())
 }
 
-/// Bytes an unprivileged process may still write on the file system holding `dir`, if known.
+/// Bytes an unprivileged process may still write on the file system holding `dir`.
 #[cfg(unix)]
-fn free_bytes(dir: &Path) -> Option<u64> {
+fn free_bytes(dir: &Path) -> std::io::Result<u64> {
     use std::os::unix::ffi::OsStrExt;
-    let c = std::ffi::CString::new(dir.as_os_str().as_bytes()).ok()?;
+    let c = std::ffi::CString::new(dir.as_os_str().as_bytes())
+        .map_err(|_| std::io::Error::other("a NUL byte in the path"))?;
     // SAFETY: `statvfs` reads the NUL-terminated path `c` and writes only into `st`, a
     // zero-initialised plain C struct that it fills on success.
     let mut st: libc::statvfs = unsafe { std::mem::zeroed() };
     let rc = unsafe { libc::statvfs(c.as_ptr(), &mut st) };
     if rc != 0 {
-        return None;
+        return Err(std::io::Error::last_os_error());
     }
     #[allow(clippy::unnecessary_cast)] // the field types differ between platforms
-    Some((st.f_bavail as u64).saturating_mul(st.f_frsize as u64))
+    Ok((st.f_bavail as u64).saturating_mul(st.f_frsize as u64))
 }
 
 #[cfg(not(unix))]
-fn free_bytes(_: &Path) -> Option<u64> {
-    None
+fn free_bytes(_: &Path) -> std::io::Result<u64> {
+    Ok(u64::MAX)
 }

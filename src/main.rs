@@ -4,6 +4,20 @@ use clap::Parser;
 use instant_radiosity::{Cli, clap_error_line, error_line, install_interrupt_handler, run};
 use std::process::ExitCode;
 
+/// Notes whether standard output was closed when the process started (`ir … >&-`). Rust's
+/// runtime reopens a closed descriptor 0–2 on `/dev/null` before `main`, after which every
+/// byte printed would vanish and the command exit 0; an ELF constructor runs before that
+/// initialisation and still sees the closed descriptor.
+#[cfg(target_os = "linux")]
+#[used]
+#[unsafe(link_section = ".init_array")]
+static NOTE_STDOUT: extern "C" fn() = {
+    extern "C" fn note() {
+        instant_radiosity::note_stdout_at_start();
+    }
+    note
+};
+
 fn main() -> ExitCode {
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,

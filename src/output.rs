@@ -2,6 +2,13 @@
 //! place only when complete, so an interrupted or failed command never leaves a partial file;
 //! a device or FIFO straight through (a rename would replace the node), `-` to standard
 //! output, and symbolic links followed to the file they name.
+//!
+//! A command that writes several files stages them all in an [`OutputSet`] and commits them
+//! together: either every new file is in place, or (on an error before or during the commit)
+//! none is and the old files are as they were. Temporary files are named
+//! `.NAME.PID-N.ir-tmp`; one that a process killed outright (SIGKILL, SIGXFSZ, a power cut)
+//! left behind is removed by the next command writing into that directory once its process is
+//! gone (see [`clean_stale`]).
 
 use anyhow::{Context, Result, bail};
 use std::io::Write;
@@ -11,6 +18,10 @@ use std::sync::Mutex;
 /// Temporary files being written right now: an interrupt removes them before the process
 /// exits, so Ctrl-C leaves neither a partial output nor a hidden temporary file.
 static IN_FLIGHT: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+
+/// Held while an [`OutputSet`] renames its files into place; the interrupt handler takes it
+/// before it exits, so a signal never stops a commit half-way (a commit is a few renames).
+static COMMIT: Mutex<()> = Mutex::new(());
 
 /// Exit status of a command stopped by SIGINT, SIGTERM or SIGHUP (128 + 2, as shells report
 /// SIGINT; the handler is not told which of the three arrived).
@@ -26,6 +37,7 @@ pub fn install_interrupt_handler() {
     // Failing to install (a handler already set by an embedding program) only loses the
     // clean-up, never correctness: outputs are still written by rename.
     let _ = ctrlc::set_handler(|| {
+        let _commit = COMMIT.lock().unwrap_or_else(|p| p.into_inner());
         let files = in_flight().clone();
         for f in files {
             let _ = std::fs::remove_file(f);
@@ -64,6 +76,20 @@ fn test_pause_hook(tmp: &Path) {
             let _ = std::fs::rename(&part, &marker);
         }
         std::thread::sleep(std::time::Duration::from_secs(60));
+    }
+}
+
+/// Test hook, for the output-set tests only: a staged file whose name is this variable's value
+/// fails as a full disk would, after it was written. Unset, it costs one environment lookup
+/// per output file.
+pub const TEST_FAIL_HOOK: &str = "IR_TEST_FAIL_OUTPUT";
+
+fn test_fail_hook(path: &Path) -> Result<()> {
+    match std::env::var_os(TEST_FAIL_HOOK) {
+        Some(name) if path.file_name() == Some(name.as_os_str()) => {
+            bail!("{TEST_FAIL_HOOK} fails this file")
+        }
+        _ => Ok(()),
     }
 }
 
@@ -166,6 +192,7 @@ pub(crate) fn target(path: &Path) -> Result<Target> {
     }
     check_dir_writable(&dir)
         .with_context(|| format!("cannot write output '{}'", path.display()))?;
+    clean_stale(&dir);
     Ok(Target::File(real))
 }
 
@@ -179,7 +206,7 @@ pub fn check_writable(path: &Path) -> Result<()> {
 pub fn check_dir_writable(dir: &Path) -> Result<()> {
     static PROBES: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
     let n = PROBES.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-    let probe = dir.join(format!(".ir-probe{}-{n}", std::process::id()));
+    let probe = dir.join(format!(".ir-probe.{}-{n}{TMP_SUFFIX}", std::process::id()));
     // Tracked like a temporary output, so a signal in between does not leave it behind.
     track(&probe, true);
     let made = std::fs::OpenOptions::new()
@@ -202,7 +229,9 @@ pub fn check_dir_writable(dir: &Path) -> Result<()> {
     }
 }
 
-fn parent_dir(path: &Path) -> PathBuf {
+/// The directory holding `path`: its parent, or `.` for a bare name (whose parent is the
+/// empty path, which no system call accepts).
+pub(crate) fn parent_dir(path: &Path) -> PathBuf {
     match path.parent() {
         Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
         _ => PathBuf::from("."),
@@ -211,33 +240,56 @@ fn parent_dir(path: &Path) -> PathBuf {
 
 /// Writes the bytes produced by `write` to `path`: a regular file atomically (a temporary
 /// file renamed into place; through symbolic links, which are kept), a character device or
-/// FIFO straight through, `-` to standard output (see [`target`]).
+/// FIFO straight through, `-` to standard output (see [`target`]). A one-file [`OutputSet`].
 pub fn write_atomic<F>(path: &Path, write: F) -> Result<()>
 where
     F: FnOnce(&mut dyn Write) -> Result<()>,
 {
-    match target(path)? {
-        Target::File(real) => write_file(&real, path, write),
-        Target::Stream(real) => {
-            let file = std::fs::OpenOptions::new()
-                .write(true)
-                .open(&real)
-                .with_context(|| format!("cannot open '{}'", path.display()))?;
-            let mut w = std::io::BufWriter::new(file);
-            write(&mut w)?;
-            w.flush()
-                .with_context(|| format!("cannot write '{}'", path.display()))
-        }
-        Target::Stdout => write_stdout(write),
+    let mut set = OutputSet::new();
+    set.add(path, write)?;
+    set.commit()
+}
+
+/// Whether standard output was closed at the start (see [`note_stdout_at_start`]).
+static STDOUT_CLOSED: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+/// Whether descriptor 1 is closed now.
+fn stdout_closed_now() -> bool {
+    #[cfg(unix)]
+    {
+        // SAFETY: F_GETFD only queries the descriptor table; no memory is passed.
+        let rc = unsafe { libc::fcntl(libc::STDOUT_FILENO, libc::F_GETFD) };
+        rc == -1 && std::io::Error::last_os_error().raw_os_error() == Some(libc::EBADF)
+    }
+    #[cfg(not(unix))]
+    false
+}
+
+/// Records whether standard output is closed; the binary calls it before the Rust runtime's
+/// start-up, which reopens a closed standard descriptor on `/dev/null`.
+pub fn note_stdout_at_start() {
+    if stdout_closed_now() {
+        STDOUT_CLOSED.store(true, std::sync::atomic::Ordering::Relaxed);
     }
 }
 
+/// Fails with one clear line when the process's standard output is closed (`ir … >&-`):
+/// the bytes would go nowhere (the runtime's `/dev/null`, or a handle that drops them and
+/// reports success), so a command would exit 0 having printed nothing.
+pub fn check_stdout() -> Result<()> {
+    if STDOUT_CLOSED.load(std::sync::atomic::Ordering::Relaxed) || stdout_closed_now() {
+        bail!("standard output is closed: redirect it, or write to a file with -o");
+    }
+    Ok(())
+}
+
 /// Writes the bytes produced by `write` to standard output; a closed pipe (`| head`) ends the
-/// output quietly, as it does for other tools.
+/// output quietly, as it does for other tools; a closed descriptor is an error.
 pub fn write_stdout<F>(write: F) -> Result<()>
 where
     F: FnOnce(&mut dyn Write) -> Result<()>,
 {
+    check_stdout()?;
     let stdout = std::io::stdout();
     let mut lock = std::io::BufWriter::new(stdout.lock());
     match write(&mut lock).and_then(|()| lock.flush().map_err(Into::into)) {
@@ -251,36 +303,267 @@ where
     }
 }
 
-/// The temporary-file-and-rename write of the regular file `real` (`shown` names it in errors).
-fn write_file<F>(real: &Path, shown: &Path, write: F) -> Result<()>
-where
-    F: FnOnce(&mut dyn Write) -> Result<()>,
-{
-    let dir = parent_dir(real);
+/// [`write_stdout`] of a text.
+pub fn print_stdout(text: &str) -> Result<()> {
+    write_stdout(|w| Ok(w.write_all(text.as_bytes())?))
+}
+
+/// Ending of every temporary file name (see [`clean_stale`]).
+const TMP_SUFFIX: &str = ".ir-tmp";
+
+/// A temporary file left this long (seconds since its last write) by a process that no
+/// longer exists is stale. The age guards a directory shared between machines, where a
+/// process id names a process of another host: a live writer touches its file constantly.
+const STALE_AGE_S: u64 = 600;
+
+/// A fresh temporary name beside `real`: `.NAME.PID-N.ir-tmp`.
+fn temp_name(real: &Path) -> PathBuf {
+    static NAMES: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+    let n = NAMES.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
     let name = real
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_default();
-    let tmp = dir.join(format!(".{name}.tmp{}", std::process::id()));
-    track(&tmp, true);
-    let result = (|| -> Result<()> {
-        let file = std::fs::File::create(&tmp)
-            .with_context(|| format!("cannot create '{}'", tmp.display()))?;
-        test_pause_hook(&tmp);
-        let mut w = std::io::BufWriter::new(file);
-        write(&mut w)?;
-        w.flush()
-            .with_context(|| format!("cannot write '{}'", shown.display()))?;
-        Ok(())
-    })();
-    let out = match result {
-        Ok(()) => std::fs::rename(&tmp, real)
-            .with_context(|| format!("cannot move the output into '{}'", shown.display())),
-        Err(e) => Err(e),
+    parent_dir(real).join(format!(".{name}.{}-{n}{TMP_SUFFIX}", std::process::id()))
+}
+
+/// The process id a temporary name of ours carries (`.NAME.PID-N.ir-tmp`), if it is one.
+fn temp_pid(file_name: &str) -> Option<u32> {
+    let stem = file_name.strip_prefix('.')?.strip_suffix(TMP_SUFFIX)?;
+    let (_, tail) = stem.rsplit_once('.')?;
+    let (pid, n) = tail.split_once('-')?;
+    n.parse::<u64>().ok()?;
+    pid.parse().ok()
+}
+
+/// Whether the process `pid` is gone (`kill(pid, 0)` answers ESRCH); a process of another
+/// user (EPERM) is alive.
+#[cfg(unix)]
+fn process_gone(pid: u32) -> bool {
+    let Ok(pid) = libc::pid_t::try_from(pid) else {
+        return false;
     };
-    if out.is_err() {
-        let _ = std::fs::remove_file(&tmp);
+    // SAFETY: signal 0 checks that the process exists and sends nothing.
+    let rc = unsafe { libc::kill(pid, 0) };
+    rc == -1 && std::io::Error::last_os_error().raw_os_error() == Some(libc::ESRCH)
+}
+
+#[cfg(not(unix))]
+fn process_gone(_: u32) -> bool {
+    false
+}
+
+/// Removes from `dir` the temporary files of ours (named by [`temp_name`] or the directory
+/// probe) whose process is gone and which have not been written for [`STALE_AGE_S`]: what a
+/// process killed outright left behind. Only our own name pattern is touched; once per
+/// directory per process. Errors are ignored (a file another process removed first, a
+/// directory that cannot be listed): cleaning is a courtesy, never a reason to fail.
+pub(crate) fn clean_stale(dir: &Path) {
+    static CLEANED: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+    {
+        let mut done = CLEANED.lock().unwrap_or_else(|p| p.into_inner());
+        let key = std::fs::canonicalize(dir).unwrap_or_else(|_| dir.to_path_buf());
+        if done.contains(&key) {
+            return;
+        }
+        done.push(key);
     }
-    track(&tmp, false);
-    out
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return;
+    };
+    let me = std::process::id();
+    for entry in entries.flatten() {
+        let name = entry.file_name();
+        let Some(pid) = name.to_str().and_then(temp_pid) else {
+            continue;
+        };
+        let old = entry
+            .metadata()
+            .ok()
+            .filter(|m| m.is_file())
+            .and_then(|m| m.modified().ok())
+            .and_then(|t| t.elapsed().ok())
+            .is_some_and(|age| age.as_secs() >= STALE_AGE_S);
+        if pid != me && old && process_gone(pid) {
+            let _ = std::fs::remove_file(entry.path());
+        }
+    }
+}
+
+/// One staged output of an [`OutputSet`].
+struct Staged {
+    /// The path as the command line named it (for messages).
+    shown: PathBuf,
+    /// The real file it replaces.
+    real: PathBuf,
+    /// The complete new contents, waiting to be renamed over `real`.
+    tmp: PathBuf,
+}
+
+/// The output files of one command, written together or not at all.
+///
+/// [`add`](OutputSet::add) writes each file completely into a temporary file beside its
+/// destination; [`commit`](OutputSet::commit) then renames them all into place. If anything
+/// fails before the commit (a later file's encoding, a full disk) or the set is dropped
+/// uncommitted, the temporaries are removed and every old file stays as it was; if a rename
+/// fails during the commit, the files already renamed are put back from hard-link backups.
+/// Devices, FIFOs and standard output cannot be staged or taken back: they are written
+/// straight through by `add`, so put them last.
+///
+/// ```ignore
+/// let mut set = OutputSet::new();
+/// set.add(&exr, |w| Ok(write_exr(&image, w)?))?;
+/// set.add(&png, |w| Ok(write_png(&image, exposure, w)?))?;
+/// set.add(&json, |w| Ok(serde_json::to_writer_pretty(w, &record)?))?;
+/// set.commit()?; // all three new, or (on an error) all three as before
+/// ```
+#[derive(Default)]
+pub struct OutputSet {
+    staged: Vec<Staged>,
+}
+
+impl OutputSet {
+    /// An empty set.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Writes the bytes produced by `write` for `path` (see [`target`]): a regular file into
+    /// a staged temporary file, a device, FIFO or `-` straight through. Errors name the file.
+    pub fn add<F>(&mut self, path: &Path, write: F) -> Result<()>
+    where
+        F: FnOnce(&mut dyn Write) -> Result<()>,
+    {
+        match target(path)? {
+            Target::File(real) => {
+                if self.staged.iter().any(|s| s.real == real) {
+                    bail!("'{}' is named twice among the outputs", path.display());
+                }
+                let tmp = temp_name(&real);
+                track(&tmp, true);
+                // Pushed before the write, so that a failure removes the partial temporary.
+                self.staged.push(Staged {
+                    shown: path.to_path_buf(),
+                    real,
+                    tmp: tmp.clone(),
+                });
+                let file = std::fs::File::create(&tmp)
+                    .with_context(|| format!("cannot create '{}'", tmp.display()))?;
+                test_pause_hook(&tmp);
+                let mut w = std::io::BufWriter::new(file);
+                write(&mut w)
+                    .and_then(|()| w.flush().map_err(Into::into))
+                    .and_then(|()| test_fail_hook(path))
+                    .with_context(|| format!("cannot write '{}'", path.display()))
+            }
+            Target::Stream(real) => {
+                let file = std::fs::OpenOptions::new()
+                    .write(true)
+                    .open(&real)
+                    .with_context(|| format!("cannot open '{}'", path.display()))?;
+                let mut w = std::io::BufWriter::new(file);
+                write(&mut w)
+                    .and_then(|()| w.flush().map_err(Into::into))
+                    .with_context(|| format!("cannot write '{}'", path.display()))
+            }
+            Target::Stdout => write_stdout(write),
+        }
+    }
+
+    /// Renames every staged file into place, all or none (see [`OutputSet`]).
+    pub fn commit(mut self) -> Result<()> {
+        let _commit = COMMIT.lock().unwrap_or_else(|p| p.into_inner());
+        let staged = std::mem::take(&mut self.staged);
+        // Backups of the files being replaced, as hard links (the old file stays in place
+        // until the rename replaces it atomically). A file system without hard links still
+        // gets the atomic renames, only without the way back for that file.
+        let backups: Vec<Backup> = staged
+            .iter()
+            .map(|s| {
+                if std::fs::symlink_metadata(&s.real).is_err() {
+                    return Backup::NoOldFile;
+                }
+                let b = temp_name(&s.real);
+                match std::fs::hard_link(&s.real, &b) {
+                    Ok(()) => Backup::Link(b),
+                    Err(_) => Backup::Unavailable,
+                }
+            })
+            .collect();
+        let mut result = Ok(());
+        let mut renamed = 0;
+        for s in &staged {
+            if let Err(e) = std::fs::rename(&s.tmp, &s.real) {
+                result = Err(e).with_context(|| {
+                    format!("cannot move the output into '{}'", s.shown.display())
+                });
+                break;
+            }
+            track(&s.tmp, false);
+            renamed += 1;
+        }
+        if result.is_err() {
+            // Back to the old set: the renamed files replaced by their backups (or removed
+            // where there was no old file), the rest of the temporaries removed.
+            for (s, b) in staged.iter().zip(&backups).take(renamed) {
+                let _ = match b {
+                    Backup::Link(b) => std::fs::rename(b, &s.real),
+                    Backup::NoOldFile => std::fs::remove_file(&s.real),
+                    Backup::Unavailable => Ok(()),
+                };
+            }
+            for s in &staged[renamed..] {
+                let _ = std::fs::remove_file(&s.tmp);
+                track(&s.tmp, false);
+            }
+        }
+        for b in &backups {
+            if let Backup::Link(b) = b {
+                let _ = std::fs::remove_file(b);
+            }
+        }
+        result
+    }
+}
+
+/// How a commit can take back the rename of one file.
+enum Backup {
+    /// A hard link to the old file.
+    Link(PathBuf),
+    /// There was no old file: the new one is removed.
+    NoOldFile,
+    /// The old file could not be linked: the new one stays.
+    Unavailable,
+}
+
+impl Drop for OutputSet {
+    /// An uncommitted set (an error on the way, a panic) removes its temporaries.
+    fn drop(&mut self) {
+        for s in self.staged.drain(..) {
+            let _ = std::fs::remove_file(&s.tmp);
+            track(&s.tmp, false);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn temporary_names_carry_the_pid_and_only_ours_are_recognised() {
+        let t = temp_name(Path::new("dir/x.csv"));
+        let name = t.file_name().unwrap().to_str().unwrap();
+        assert_eq!(temp_pid(name), Some(std::process::id()));
+        assert_eq!(temp_pid(".x.csv.123-0.ir-tmp"), Some(123));
+        assert_eq!(temp_pid(".ir-probe.77-3.ir-tmp"), Some(77));
+        for other in [
+            ".x.csv.tmp123",
+            "x.csv.123-0.ir-tmp",
+            ".x.123.ir-tmp",
+            ".x.a-0.ir-tmp",
+        ] {
+            assert_eq!(temp_pid(other), None, "{other}");
+        }
+    }
 }

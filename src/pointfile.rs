@@ -73,7 +73,8 @@ impl fmt::Display for PointFileError {
             } => {
                 write!(
                     f,
-                    "line {line}, field {column}: {value} is outside the unit cube [0, 1]"
+                    "line {line}, field {column}: {} is outside the unit cube [0, 1]",
+                    sampling::float::Shown(*value)
                 )
             }
             PointFileError::Npy(msg) => write!(f, "bad .npy file: {msg}"),

@@ -9,7 +9,7 @@
 //! order and writes what the unsharded run writes.
 
 use super::{Study, Summary, finish};
-use crate::output::write_atomic;
+use crate::output::OutputSet;
 use anyhow::{Context, Result, bail};
 use radiosity::convergence::Row;
 use radiosity::convergence::shard::{PartRows, Shard};
@@ -47,7 +47,10 @@ pub(super) fn write_part(
 ) -> Result<()> {
     let rows: Vec<Row> = part.units.iter().flat_map(|u| u.rows.clone()).collect();
     let csv = to_csv(&rows);
-    write_atomic(&dir.join(format!("{name}.part.csv")), |w| {
+    // The CSV and its manifest together: a part is read by its JSON, which must describe
+    // the CSV beside it.
+    let mut set = OutputSet::new();
+    set.add(&dir.join(format!("{name}.part.csv")), |w| {
         Ok(w.write_all(csv.as_bytes())?)
     })?;
     let units: Vec<Value> = part
@@ -66,9 +69,10 @@ pub(super) fn write_part(
         "units": units,
         "wall_s": elapsed,
     });
-    write_atomic(&dir.join(format!("{name}.part.json")), |w| {
+    set.add(&dir.join(format!("{name}.part.json")), |w| {
         Ok(serde_json::to_writer_pretty(w, &doc)?)
-    })
+    })?;
+    set.commit()
 }
 
 /// One part as read back.

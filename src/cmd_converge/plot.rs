@@ -2,7 +2,7 @@
 //! ab_glyph from a bundled DejaVu Sans, so no system font library is needed; encoded by
 //! `image`) and SVG, each drawn in memory and written whole.
 
-use crate::output::write_atomic;
+use crate::output::OutputSet;
 use anyhow::{Context, Result, anyhow};
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -83,7 +83,13 @@ fn color(sequence: &str) -> RGBColor {
 
 /// Writes `stem.png`/`stem.svg` (RMSE against N, with fits and 95 % bands; only when
 /// `against_n`) and `stem_time.png`/`stem_time.svg` (RMSE against wall time), one panel per case.
-pub fn figure(stem: &Path, title: &str, series: &[&Series], against_n: bool) -> Result<()> {
+pub fn figure(
+    set: &mut OutputSet,
+    stem: &Path,
+    title: &str,
+    series: &[&Series],
+    against_n: bool,
+) -> Result<()> {
     let mut cases: Vec<&str> = Vec::new();
     for s in series {
         if !cases.contains(&s.case.as_str()) {
@@ -126,7 +132,7 @@ pub fn figure(stem: &Path, title: &str, series: &[&Series], against_n: bool) -> 
         )?;
         let image = image::RgbImage::from_raw(size.0, size.1, rgb)
             .context("the plot's pixel buffer does not match its size")?;
-        write_atomic(&png, |w| {
+        set.add(&png, |w| {
             let mut bytes = std::io::Cursor::new(Vec::new());
             image.write_to(&mut bytes, image::ImageFormat::Png)?;
             Ok(w.write_all(bytes.get_ref())?)
@@ -140,7 +146,7 @@ pub fn figure(stem: &Path, title: &str, series: &[&Series], against_n: bool) -> 
             time,
             (rows, cols),
         )?;
-        write_atomic(&svg, |w| Ok(w.write_all(text.as_bytes())?))?;
+        set.add(&svg, |w| Ok(w.write_all(text.as_bytes())?))?;
     }
     Ok(())
 }

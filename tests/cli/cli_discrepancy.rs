@@ -150,3 +150,78 @@ fn bad_input_names_the_line() {
             && String::from_utf8_lossy(&o.stderr).contains("unknown discrepancy method")
     );
 }
+
+#[test]
+fn quadratic_measures_have_a_work_cap() {
+    // 2000 points: 2·10^6 pair terms in 2-D, 4·10^6 sweep steps for the 2-D star. A cap
+    // below that refuses before the work, naming it; the 1-D star and 2-D L2-star have fast
+    // paths and no cap.
+    let csv: String = (0..2000)
+        .map(|i| {
+            format!(
+                "{},{}\n",
+                (i as f64 + 0.5) / 2000.0,
+                ((i * 7919) % 2000) as f64 / 2000.0
+            )
+        })
+        .collect();
+    for (method, needle) in [
+        (
+            "centered",
+            "centered discrepancy of 2000 points in 2 dimensions takes about 4002000",
+        ),
+        (
+            "star",
+            "star discrepancy of 2000 points in 2 dimensions takes about 4000000",
+        ),
+        ("wrap-around", "more than --max-work 1000000"),
+    ] {
+        let o = ir(
+            &["discrepancy", "-m", method, "--max-work", "1e6"],
+            Some(csv.as_bytes()),
+        );
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success() && o.stdout.is_empty(), "{err}");
+        assert_eq!(err.lines().count(), 1, "{err}");
+        assert!(err.contains(needle), "{method}: {err}");
+    }
+    let o = ir(
+        &["discrepancy", "-m", "l2-star", "--max-work", "1e6"],
+        Some(csv.as_bytes()),
+    );
+    stdout(&o);
+    // The default cap admits it; projections count every one of them.
+    stdout(&ir(
+        &["discrepancy", "-m", "centered"],
+        Some(csv.as_bytes()),
+    ));
+    let o = ir(
+        &[
+            "discrepancy",
+            "-m",
+            "centered",
+            "--projections",
+            "1",
+            "--max-work",
+            "3e6",
+        ],
+        Some(csv.as_bytes()),
+    );
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("4002000"),
+        "{:?}",
+        o
+    );
+}
+
+#[test]
+fn huge_values_in_messages_are_short() {
+    // 1e300 outside the unit cube: named as 1e300, not as its 301 digits.
+    let o = ir(&["discrepancy", "-m", "star"], Some(b"0.5,1e300\n"));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success() && err.contains("1e300 is outside"),
+        "{err}"
+    );
+    assert!(err.len() < 200, "{err}");
+}

@@ -375,3 +375,80 @@ fn sigterm_removes_the_temporary_file() {
 fn sighup_removes_the_temporary_file() {
     stopped_by("HUP");
 }
+
+/// A process id that is no longer running: a child that has exited and been reaped.
+fn dead_pid() -> u32 {
+    let mut c = Command::new("true").spawn().unwrap();
+    let pid = c.id();
+    c.wait().unwrap();
+    pid
+}
+
+/// Sets the modification time of `path` to an hour ago.
+fn age(path: &Path) {
+    let f = std::fs::File::options().write(true).open(path).unwrap();
+    f.set_modified(std::time::SystemTime::now() - std::time::Duration::from_secs(3600))
+        .unwrap();
+}
+
+#[test]
+fn stale_temporary_files_of_dead_processes_are_removed() {
+    let dir = scratch("io-stale");
+    let dead = dead_pid();
+    let me = std::process::id();
+    let stale = format!(".p.csv.{dead}-0.ir-tmp");
+    let probe = format!(".ir-probe.{dead}-3.ir-tmp");
+    // Kept: a live process's file, a dead one's still being written (fresh), a name that is
+    // not ours.
+    let live = format!(".p.csv.{me}-0.ir-tmp");
+    let fresh = format!(".q.csv.{dead}-1.ir-tmp");
+    let foreign = format!(".p.csv.tmp{dead}");
+    for name in [&stale, &probe, &live, &fresh, &foreign] {
+        std::fs::write(dir.join(name), "partial").unwrap();
+    }
+    for name in [&stale, &probe, &live, &foreign] {
+        age(&dir.join(name));
+    }
+    let o = ir(&[&POINTS[..], &["-o", s(&dir.join("p.csv"))]].concat());
+    assert!(o.status.success(), "{}", err(&o));
+    let mut expected = vec![foreign, fresh, live, "p.csv".to_string()];
+    expected.sort();
+    assert_eq!(entries(&dir), expected);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn a_killed_write_leaves_a_temporary_that_the_next_run_removes() {
+    // SIGKILL cannot be caught: the temporary file stays, named with the dead process's id,
+    // until a later command writing into that directory finds it stale.
+    let dir = scratch("io-sigkill");
+    let out = dir.join("out");
+    std::fs::create_dir_all(&out).unwrap();
+    let marker = dir.join("tmp-path");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_ir"))
+        .args([&POINTS[..], &["-o", s(&out.join("p.csv"))]].concat())
+        .env("IR_TEST_PAUSE_AFTER_TMP", &marker)
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .expect("start ir");
+    let waited = std::time::Instant::now();
+    while !marker.exists() {
+        assert!(waited.elapsed() < std::time::Duration::from_secs(120));
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    let tmp = PathBuf::from(std::fs::read_to_string(&marker).unwrap());
+    child.kill().unwrap();
+    child.wait().unwrap();
+    assert!(tmp.is_file(), "SIGKILL cannot remove it");
+    let name = tmp.file_name().unwrap().to_string_lossy().into_owned();
+    assert!(
+        name.ends_with(".ir-tmp") && name.contains(&child.id().to_string()),
+        "{name}"
+    );
+    age(&tmp);
+    let o = ir(&[&POINTS[..], &["-o", s(&out.join("q.csv"))]].concat());
+    assert!(o.status.success(), "{}", err(&o));
+    assert_eq!(entries(&out), ["q.csv"]);
+    std::fs::remove_dir_all(&dir).ok();
+}

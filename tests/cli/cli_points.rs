@@ -160,3 +160,49 @@ fn bad_input_is_one_clear_line_and_a_failure() {
     assert!(!out.status.success());
     assert!(!String::from_utf8_lossy(&out.stderr).contains("panicked"));
 }
+
+#[test]
+fn the_npy_extension_is_read_in_any_case() {
+    let dir = crate::common::scratch("points-npy-case");
+    for name in ["p.NPY", "q.Npy", "r.npy"] {
+        let path = dir.join(name);
+        let o = ir(&[
+            "points",
+            "-s",
+            "halton",
+            "-n",
+            "4",
+            "-o",
+            crate::common::s(&path),
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let bytes = std::fs::read(&path).unwrap();
+        assert!(bytes.starts_with(b"\x93NUMPY"), "{name} is not NPY");
+        assert_eq!(bytes.len(), 128 + 4 * 2 * 8, "{name}");
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn an_endless_generating_vector_is_refused_after_a_small_read() {
+    // /dev/zero never ends: reading stops at the vector's own cap (16 MiB), not at the
+    // gibibyte a point file may take.
+    let t = std::time::Instant::now();
+    let o = ir(&[
+        "points",
+        "-s",
+        "lattice",
+        "-n",
+        "4",
+        "--generating-vector",
+        "/dev/zero",
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && o.stdout.is_empty(), "{err}");
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(
+        err.contains("/dev/zero") && err.contains("16777216 bytes"),
+        "{err}"
+    );
+    assert!(t.elapsed() < std::time::Duration::from_secs(20));
+}

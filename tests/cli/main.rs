@@ -7,6 +7,7 @@ mod cli_integrate;
 mod cli_io;
 mod cli_lattice;
 mod cli_messages;
+mod cli_output_sets;
 mod cli_points;
 mod common;
 mod converge_cli;

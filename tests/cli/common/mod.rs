@@ -26,3 +26,44 @@ pub fn scratch(name: &str) -> PathBuf {
 pub fn s(p: &Path) -> &str {
     p.to_str().unwrap()
 }
+
+/// Runs `ir` with `args` under the shell prelude `limits` (for example `ulimit -v 4000000`),
+/// in `dir` when given, killed if still running after `secs` seconds: a regression that
+/// hangs or fills the disk then fails the test instead of the machine.
+pub fn ir_limited(limits: &str, args: &[&str], dir: Option<&Path>, secs: u64) -> Output {
+    let mut cmd = Command::new("sh");
+    cmd.arg("-c")
+        .arg(format!("{limits}\nexec \"$0\" \"$@\""))
+        .arg(env!("CARGO_BIN_EXE_ir"))
+        .args(args)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped());
+    if let Some(d) = dir {
+        cmd.current_dir(d);
+    }
+    let child = cmd.spawn().expect("run sh");
+    let id = child.id();
+    let (tx, rx) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
+        let _ = tx.send(child.wait_with_output());
+    });
+    match rx.recv_timeout(std::time::Duration::from_secs(secs)) {
+        Ok(out) => out.expect("wait for ir"),
+        Err(_) => {
+            let _ = Command::new("kill")
+                .args(["-KILL", &id.to_string()])
+                .status();
+            panic!("ir {args:?} still ran after {secs} s");
+        }
+    }
+}
+
+/// The names in `dir`, sorted (hidden ones included).
+pub fn names(dir: &Path) -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    v.sort();
+    v
+}
