@@ -4,7 +4,10 @@
 use anyhow::{Result, bail};
 use clap::ValueEnum;
 use sampling::cubature::integrands::{GenzFamily, Integrand};
-use sampling::cubature::{LatticeRule, NetRule, Tolerance, cub_lattice_g, cub_net_g};
+use sampling::cubature::{
+    ConeViolation, LatticeRule, NetRule, Tolerance, cub_lattice_g, cub_net_g,
+};
+use sampling::float::Shown;
 use sampling::normal::{keister, keister_exact};
 use sampling::{Lattice, Sobol, SobolScramble, rqmc_estimate};
 use std::time::Instant;
@@ -66,6 +69,52 @@ pub struct Args {
     /// same result.
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=1000))]
     pub repeat: u32,
+    /// The sample budget: the most points a run may use (rounded down to a power of two
+    /// for net and lattice; in all, over the 16 replicates, for rqmc). Past it the result
+    /// prints and the command fails with "budget exhausted". Default: 2^24 (GAIL's), 2^20
+    /// for lattice (what its generating vector is built for).
+    #[arg(long, value_name = "N")]
+    pub max_points: Option<u64>,
+}
+
+/// The default budget of the net rule and RQMC: 2^24 points (GAIL's `cubSobol_g` default
+/// `mmax`), about 512 MiB for the net rule. QMCPy's 2^35 would need a terabyte.
+pub const DEFAULT_MAX_POINTS: u64 = 1 << 24;
+
+/// The smallest budget: the 2^10 points of the rules' first step (and of RQMC's, 16 × 64).
+const MIN_POINTS: u64 = 1 << 10;
+
+/// One run's outcome.
+struct Outcome {
+    estimate: f64,
+    bound: f64,
+    n: u64,
+    met: bool,
+    /// The guaranteed rules' cone check: the violations found, and the sample sizes
+    /// compared (`None` for RQMC, whose interval is statistical).
+    cone: Option<(Vec<ConeViolation>, u32)>,
+}
+
+/// log2 of the budget of the net and lattice rules: `--max-points` rounded down to a power
+/// of two, checked against what `method` can take.
+fn log2_budget(method: Method, max_points: Option<u64>) -> Result<u32> {
+    let lattice_max = 1u64 << sampling::lattice::KUO_LOG2_POINTS;
+    let n = max_points.unwrap_or(match method {
+        Method::Lattice => lattice_max,
+        _ => DEFAULT_MAX_POINTS,
+    });
+    if n < MIN_POINTS {
+        bail!("--max-points {n} is less than the {MIN_POINTS} points of the first step");
+    }
+    if method == Method::Lattice && n > lattice_max {
+        bail!(
+            "--max-points {n} is more than the {lattice_max} points the lattice's generating vector is built for"
+        );
+    }
+    if method == Method::Net && n > 1 << 40 {
+        bail!("--max-points {n} is more than the net rule's 2^40 points");
+    }
+    Ok(n.ilog2())
 }
 
 pub fn run(args: Args) -> Result<()> {
@@ -83,7 +132,7 @@ pub fn run(args: Args) -> Result<()> {
         if let Some(t) = t
             && !(t.is_finite() && t > 0.0)
         {
-            bail!("{name} must be a positive finite number (got {t})");
+            bail!("{name} must be a positive finite number (got {})", Shown(t));
         }
     }
     let (f, exact, params): (Integrand01, f64, serde_json::Value) = if args.integrand == "keister" {
@@ -108,6 +157,24 @@ pub fn run(args: Args) -> Result<()> {
         };
         (Box::new(move |x: &[f64]| g.eval(x)), exact, params)
     };
+    // The budget and its memory are checked before anything runs: the net rule keeps every
+    // value and coefficient, so a budget past the memory would abort the process.
+    let m_limit = log2_budget(args.method, args.max_points)?;
+    let net_rule = NetRule {
+        m_limit,
+        ..NetRule::default()
+    };
+    let lattice_rule = LatticeRule {
+        m_limit,
+        ..LatticeRule::default()
+    };
+    let peak = match args.method {
+        Method::Net => net_rule.peak_bytes(),
+        Method::Lattice => lattice_rule.peak_bytes(),
+        Method::Rqmc => 0,
+    };
+    crate::limits::check_memory(peak, &format!("a budget of 2^{m_limit} points"))?;
+    crate::output::check_stdout()?;
     // The point set is built before the clock, as QMCPy's is before its `integrate()`; only
     // the method's own (a net may have more dimensions than the lattice's vector holds).
     enum Points {
@@ -123,62 +190,105 @@ pub fn run(args: Args) -> Result<()> {
         Method::Lattice => Points::Lattice(Lattice::new(args.dims)?.shifted(args.seed)),
         Method::Rqmc => Points::Rqmc,
     };
-    let timed = || -> Result<((f64, f64, u64, bool), f64)> {
+    let rqmc_budget = args.max_points.unwrap_or(DEFAULT_MAX_POINTS);
+    let timed = || -> Result<(Outcome, f64)> {
         let start = Instant::now();
+        let guaranteed = |r: sampling::cubature::Cubature| Outcome {
+            estimate: r.estimate,
+            bound: r.error_bound,
+            n: r.n,
+            met: r.met,
+            cone: Some((r.cone, r.levels)),
+        };
         let r = match &points {
-            Points::Net(net) => {
-                let r = cub_net_g(net, &f, tol, NetRule::default())?;
-                (r.estimate, r.error_bound, r.n, r.met)
-            }
-            Points::Lattice(lattice) => {
-                let r = cub_lattice_g(lattice, &f, tol, LatticeRule::default())?;
-                (r.estimate, r.error_bound, r.n, r.met)
-            }
-            Points::Rqmc => rqmc_to_tolerance(&f, args.dims, args.seed, tol)?,
+            Points::Net(net) => guaranteed(cub_net_g(net, &f, tol, net_rule)?),
+            Points::Lattice(lattice) => guaranteed(cub_lattice_g(lattice, &f, tol, lattice_rule)?),
+            Points::Rqmc => rqmc_to_tolerance(&f, args.dims, args.seed, tol, rqmc_budget)?,
         };
         Ok((r, start.elapsed().as_secs_f64()))
     };
-    let ((estimate, bound, n, met), time_first_s) = timed()?;
+    let (r, time_first_s) = timed()?;
     let mut times = vec![time_first_s];
     for _ in 1..args.repeat {
         times.push(timed()?.1);
     }
     times.sort_by(f64::total_cmp);
     let time_s = times[times.len() / 2];
+    let Outcome {
+        estimate,
+        bound,
+        n,
+        met,
+        ref cone,
+    } = r;
+    let violations = cone.as_ref().map(|c| c.0.clone()).unwrap_or_default();
+    // Disjoint intervals show the bound itself failed at some sample size: the result is
+    // not to be trusted, the text says so and the command fails. Inconsistent level sums
+    // (GAIL's necessary condition) show the cone's decay assumption failing, which smooth
+    // integrands such as Keister's also do at fine tolerances with their bounds holding
+    // (docs/cubature.md): recorded in the JSON, not raised.
+    let jumped = violations
+        .iter()
+        .find(|v| matches!(v, ConeViolation::DisjointIntervals { .. }));
     // The result prints either way (an exhausted budget still has its estimate and
-    // bound); an unmet tolerance then fails the command.
-    match args.format {
-        Format::Json => println!(
-            "{}",
-            serde_json::json!({
-                "integrand": args.integrand, "dims": args.dims, "method": format!("{:?}", args.method).to_lowercase(),
-                "estimate": estimate, "error_bound": bound, "n": n, "time_s": time_s, "met": met,
-                "time_first_s": time_first_s, "repeat": args.repeat,
-                "exact": exact, "params": params,
-            })
-        ),
-        Format::Text => println!(
-            "estimate {estimate} error_bound {bound:e} n {n} time_s {time_s:.6} (exact {exact})"
-        ),
-    }
+    // bound); an unmet tolerance, or a bound the samples show wrong, then fails.
+    let line = match args.format {
+        Format::Json => serde_json::json!({
+            "integrand": args.integrand, "dims": args.dims, "method": format!("{:?}", args.method).to_lowercase(),
+            "estimate": estimate, "error_bound": bound, "n": n, "time_s": time_s, "met": met,
+            "time_first_s": time_first_s, "repeat": args.repeat,
+            "exact": exact, "params": params,
+            "cone_condition": cone.as_ref().map(|(v, levels)| serde_json::json!({
+                "violated": !v.is_empty(),
+                "bound_jumped": jumped.is_some(),
+                "evidence": v.iter().map(|v| v.to_string()).collect::<Vec<_>>(),
+                "sample_sizes_compared": levels,
+            })),
+            "guaranteed": cone.is_some() && met && violations.is_empty(),
+        })
+        .to_string(),
+        Format::Text => {
+            let mut t = format!(
+                "estimate {estimate} error_bound {bound:e} n {n} time_s {time_s:.6} (exact {exact})"
+            );
+            if jumped.is_some() {
+                t.push_str(" [cone condition violated: the bound is not guaranteed]");
+            }
+            t
+        }
+    };
+    crate::output::print_stdout(&format!("{line}\n"))?;
     if !met {
         bail!(
-            "budget exhausted: the tolerance was not met within the sample limit of {n} points (estimate {estimate}, bound {bound:e})"
+            "budget exhausted: the tolerance was not met within the sample limit of {n} points (estimate {}, bound {bound:e})",
+            Shown(estimate)
+        );
+    }
+    if let Some(v) = jumped {
+        bail!(
+            "the error bound is not guaranteed: the integrand is outside the cone the rule assumes ({v}); the true error may be many times {bound:e}"
         );
     }
     Ok(())
 }
 
 /// Doubles the points per replicate (16 replicates) until the 99% interval's half-width
-/// meets the tolerance; at most 2^30 points in all.
+/// meets the tolerance, or until the next doubling would pass `budget` points in all.
 fn rqmc_to_tolerance(
     f: &dyn Fn(&[f64]) -> f64,
     dims: usize,
     seed: u64,
     tol: Tolerance,
-) -> Result<(f64, f64, u64, bool)> {
+    budget: u64,
+) -> Result<Outcome> {
     let replicates = 16u64;
     let mut points = 64u64;
+    if points * replicates > budget {
+        bail!(
+            "--max-points {budget} is less than the {} points of the first step",
+            points * replicates
+        );
+    }
     loop {
         let est = rqmc_estimate(
             |r| {
@@ -196,9 +306,39 @@ fn rqmc_to_tolerance(
         )?;
         let half = 0.5 * (est.ci_high - est.ci_low);
         let allowed = tol.abs.max(tol.rel * est.mean.abs());
-        if half <= allowed || points * replicates >= 1 << 30 {
-            return Ok((est.mean, half, points * replicates, half <= allowed));
+        let met = half <= allowed;
+        if met || 2 * points * replicates > budget {
+            return Ok(Outcome {
+                estimate: est.mean,
+                bound: half,
+                n: points * replicates,
+                met,
+                cone: None,
+            });
         }
         points *= 2;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        /// Any budget, up to 2^64 − 1: a power of two the method can take, or a refusal.
+        #[test]
+        fn any_budget_is_a_valid_size_or_refused(n in prop_oneof![any::<u64>(), (u64::MAX - 10)..=u64::MAX, 0u64..5000]) {
+            for method in [Method::Net, Method::Lattice, Method::Rqmc] {
+                match log2_budget(method, Some(n)) {
+                    Ok(m) => {
+                        prop_assert!((10..=63).contains(&m) && 1u64 << m <= n && n >> m == 1);
+                        prop_assert!(method != Method::Lattice || m <= 20);
+                        prop_assert!(method != Method::Net || m <= 40);
+                    }
+                    Err(e) => prop_assert!(e.to_string().contains("--max-points")),
+                }
+            }
+        }
     }
 }

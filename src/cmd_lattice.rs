@@ -1,7 +1,7 @@
 //! `ir lattice`: constructions of rank-1 lattice rules.
 
 use anyhow::{Result, bail};
-use sampling::lattice::{Weights, cbc};
+use sampling::lattice::{CBC_MAX_POINTS, Weights, cbc, cbc_bytes};
 use std::io::Write;
 use std::path::PathBuf;
 
@@ -49,8 +49,9 @@ pub fn run(args: Args) -> Result<()> {
 }
 
 fn run_cbc(a: CbcArgs) -> Result<()> {
-    if let Some(path) = &a.output {
-        crate::output::check_writable(path)?;
+    match &a.output {
+        Some(path) => crate::output::check_writable(path)?,
+        None => crate::output::check_stdout()?,
     }
     let weights = match a.weights.len() {
         0 => Weights::inverse_square(a.dims),
@@ -61,11 +62,40 @@ fn run_cbc(a: CbcArgs) -> Result<()> {
             a.dims
         ),
     };
+    // The size before the primality test (trial division near 2^64 takes minutes) and the
+    // memory before the tables.
+    if a.count > CBC_MAX_POINTS {
+        bail!(
+            "--count {} is more than the {CBC_MAX_POINTS} points the fast CBC construction takes",
+            a.count
+        );
+    }
+    crate::limits::check_memory(
+        cbc_bytes(a.count),
+        &format!("a CBC construction for {} points", a.count),
+    )?;
     let rule = cbc(a.dims, a.count, &weights, a.smoothness)?;
     let p = rule.errors.last().copied().unwrap_or(0.0);
+    let log10_p = rule
+        .log10_errors
+        .last()
+        .copied()
+        .unwrap_or(f64::NEG_INFINITY);
+    if let Some((i, j)) = rule.repeated_components() {
+        eprintln!(
+            "ir: warning: components {} and {} of the vector are both {}: those two coordinates are equal for every point (the projection is the diagonal); use fewer dimensions or more points",
+            i + 1,
+            j + 1,
+            rule.z[j]
+        );
+    }
     let mut text = format!(
-        "# rank-1 lattice by fast CBC: d = {}, N = {}, alpha = {}, P_alpha = {p:e}\n# max_points = {}\n",
-        a.dims, a.count, a.smoothness, a.count
+        "# rank-1 lattice by fast CBC: d = {}, N = {}, alpha = {}, P_alpha = {}\n# max_points = {}\n",
+        a.dims,
+        a.count,
+        a.smoothness,
+        error_text(p, log10_p),
+        a.count
     );
     for z in &rule.z {
         text.push_str(&format!("{z}\n"));
@@ -77,5 +107,28 @@ fn run_cbc(a: CbcArgs) -> Result<()> {
     match &a.output {
         Some(path) => crate::output::write_atomic(path, write),
         None => crate::output::write_stdout(write),
+    }
+}
+
+/// `P_α` as text: the `f64` in exponent form, or from its logarithm where it is past the
+/// range of `f64` (huge weights: `3.2e450`).
+fn error_text(p: f64, log10_p: f64) -> String {
+    if p.is_finite() || !log10_p.is_finite() {
+        return format!("{p:e}");
+    }
+    let exponent = log10_p.floor();
+    let mantissa = 10f64.powf(log10_p - exponent);
+    format!("{mantissa:.6}e{exponent}")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn errors_past_f64_print_from_their_logarithm() {
+        assert_eq!(error_text(1.5e-3, (1.5e-3f64).log10()), "1.5e-3");
+        assert_eq!(error_text(f64::INFINITY, 450.5), "3.162278e450");
+        assert_eq!(error_text(0.0, f64::NEG_INFINITY), "0e0");
     }
 }

@@ -423,3 +423,105 @@ fn bad_input_is_one_clear_line_and_a_failure() {
         assert!(out.stdout.is_empty(), "{args:?} printed");
     }
 }
+
+/// The vector and the `P_alpha` text of `ir lattice cbc ARGS`, which must succeed.
+fn cbc_output(args: &[&str]) -> (Vec<u64>, String, String) {
+    let o = ir(&[&["lattice", "cbc"][..], args].concat());
+    let err = String::from_utf8_lossy(&o.stderr).into_owned();
+    assert!(o.status.success(), "{args:?}: {err}");
+    let text = String::from_utf8(o.stdout).unwrap();
+    let header = text.lines().next().unwrap();
+    let p = header.split("P_alpha = ").nth(1).unwrap().to_string();
+    let z = text
+        .lines()
+        .filter(|l| !l.starts_with('#'))
+        .map(|l| l.parse().unwrap())
+        .collect();
+    (z, p, err)
+}
+
+#[test]
+fn counts_near_two_to_the_64_are_refused_at_once() {
+    // The largest prime below 2^64: trial division took over a minute before the size check.
+    for count in ["18446744073709551557", "4294967311", "67108879"] {
+        let t = std::time::Instant::now();
+        let o =
+            crate::common::ir_limited("", &["lattice", "cbc", "-d", "2", "-n", count], None, 30);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success() && o.stdout.is_empty(), "{err}");
+        assert!(
+            err.lines().count() == 1 && err.contains("67108864 points"),
+            "{err}"
+        );
+        assert!(
+            t.elapsed() < std::time::Duration::from_secs(5),
+            "{count}: {:?}",
+            t.elapsed()
+        );
+    }
+}
+
+#[test]
+fn huge_and_tiny_weights_give_finite_errors_and_real_vectors() {
+    // Products of 1 + γω past f64 (γ = 1e150 in three dimensions) printed NaN, and from 1e160
+    // or at 1e-8 every candidate tied and the vector was all ones: every point on the
+    // diagonal. Scaled arithmetic keeps both ends exact enough to choose.
+    for w in [
+        "1e150", "1e160", "1e300", "1.7e308", "1e-8", "1e-100", "1e-300",
+    ] {
+        let (z, p, err) = cbc_output(&["-d", "5", "-n", "1009", "--weights", w]);
+        assert_eq!(z.len(), 5);
+        assert!(z[1..].iter().all(|&c| c > 1 && c <= 504), "{w}: {z:?}");
+        let mut sorted = z.clone();
+        sorted.sort_unstable();
+        sorted.dedup();
+        let g: f64 = w.parse().unwrap();
+        // Huge weights make the d-fold interactions (γ^d) outweigh the pairs a repeated
+        // component costs (γ^(d−1)), so CBC may repeat one; then it says so.
+        if sorted.len() < 5 {
+            assert!(g > 1.0, "{w}: repeated components {z:?}");
+            assert!(
+                err.contains("warning: components"),
+                "{w}: {z:?} without a warning"
+            );
+        } else {
+            assert!(err.is_empty(), "{w}: {err}");
+        }
+        // Mantissa and exponent apart: past f64 (1.7e308 in five dimensions) the text still
+        // holds the value.
+        let (mantissa, exponent) = p.split_once('e').unwrap_or_else(|| panic!("{w}: {p}"));
+        let (mantissa, exponent): (f64, f64) =
+            (mantissa.parse().unwrap(), exponent.parse().unwrap());
+        assert!((1.0..10.0).contains(&mantissa), "{w}: P_alpha = {p}");
+        // P_α grows with the weights like γ^d for large γ and like γ for small γ.
+        let log = mantissa.log10() + exponent;
+        if g > 1.0 {
+            assert!(log > 5.0 * g.log10() - 10.0, "{w}: {p}");
+        } else {
+            assert!((log - g.log10()).abs() < 6.0, "{w}: {p}");
+        }
+    }
+    // Tiny equal weights tend to the weights' own limit rule, not to z = 1: the first
+    // choices agree with those of moderately small weights.
+    let (z8, ..) = cbc_output(&["-d", "5", "-n", "1009", "--weights", "1e-8"]);
+    let (z6, ..) = cbc_output(&["-d", "5", "-n", "1009", "--weights", "1e-6"]);
+    assert_eq!(z8[1], z6[1]);
+    assert_ne!(z8, [1; 5]);
+    // Huge equal weights: the same choice whatever their size once 1 + γω ≈ γω.
+    let (z150, ..) = cbc_output(&["-d", "5", "-n", "1009", "--weights", "1e150"]);
+    let (z300, ..) = cbc_output(&["-d", "5", "-n", "1009", "--weights", "1e300"]);
+    assert_eq!(z150, z300);
+}
+
+#[test]
+fn a_vector_with_repeated_components_is_not_printed_silently() {
+    // N = 7 has three candidates: six dimensions must repeat one, which puts two coordinates
+    // on the diagonal of their projection.
+    let (z, _, err) = cbc_output(&["-d", "6", "-n", "7"]);
+    assert_eq!(z.len(), 6);
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(
+        err.starts_with("ir: warning: components") && err.contains("diagonal"),
+        "{err}"
+    );
+}

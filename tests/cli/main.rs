@@ -5,6 +5,7 @@ mod cli_bad_input;
 mod cli_discrepancy;
 mod cli_integrate;
 mod cli_io;
+mod cli_limits;
 mod cli_lattice;
 mod cli_messages;
 mod cli_output_sets;
