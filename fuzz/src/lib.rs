@@ -8,12 +8,13 @@
 use std::path::{Path, PathBuf};
 
 /// Names of the targets, as in `fuzz/Cargo.toml` and `fuzz/corpus/`.
-pub const TARGETS: [&str; 5] = [
+pub const TARGETS: [&str; 6] = [
     "scene_file",
     "obj_mtl",
     "point_file",
     "partial_file",
     "cli_args",
+    "numeric_args",
 ];
 
 /// Runs the target `name` on `data`; `false` if there is no such target.
@@ -24,6 +25,7 @@ pub fn run_target(name: &str, data: &[u8]) -> bool {
         "point_file" => point_file(data),
         "partial_file" => partial_file(data),
         "cli_args" => cli_args(data),
+        "numeric_args" => numeric_args(data),
         _ => return false,
     }
     true
@@ -140,5 +142,100 @@ pub fn cli_args(data: &[u8]) {
             let line = instant_radiosity::clap_error_line(&e);
             assert!(!line.contains('\n'), "a multi-line error: {line:?}");
         }
+    }
+}
+
+/// The numbers of a command line pushed through the arithmetic they feed, in-process and
+/// with small budgets (the input split as in [`cli_args`]): `lattice cbc`'s count and weights
+/// through the CBC construction (errors never NaN), `integrate`'s tolerances and integrand
+/// through the net rule with at most 2^11 points (a finite estimate and bound), and
+/// `points`' count, skip and dimension through the sequence at its first and last index
+/// (points in `[0, 1)`). Typed errors are fine; panics, NaN and hangs are the bugs.
+pub fn numeric_args(data: &[u8]) {
+    use clap::Parser;
+    use instant_radiosity::Command;
+    let text = String::from_utf8_lossy(data);
+    let args = std::iter::once("ir").chain(text.split(['\0', '\n']));
+    let Ok(cli) = instant_radiosity::Cli::try_parse_from(args) else {
+        return;
+    };
+    match cli.command {
+        Command::Lattice(a) => {
+            let instant_radiosity::cmd_lattice::LatticeCommand::Cbc(c) = a.command;
+            // Counts past the construction's limit are refused before any work, so any count
+            // is safe here; the dimension is capped to keep one input fast.
+            let dims = c.dims.min(32);
+            let weights = match c.weights.len() {
+                0 => sampling::lattice::Weights::inverse_square(dims),
+                _ => sampling::lattice::Weights(
+                    (0..dims).map(|j| c.weights[j % c.weights.len()]).collect(),
+                ),
+            };
+            if c.count > 1 << 14 && c.count <= sampling::lattice::CBC_MAX_POINTS {
+                return;
+            }
+            if let Ok(rule) = sampling::lattice::cbc(dims, c.count, &weights, c.smoothness) {
+                assert!(rule.errors.iter().all(|e| !e.is_nan()), "NaN P_alpha");
+                assert!(rule.log10_errors.iter().all(|e| !e.is_nan() || dims == 0));
+            }
+        }
+        Command::Integrate(a) => {
+            use sampling::cubature::{NetRule, Tolerance, cub_net_g};
+            let tol = Tolerance {
+                abs: a.abs_tol.unwrap_or(0.0),
+                rel: a.rel_tol.unwrap_or(0.0),
+            };
+            let dims = a.dims.min(1024);
+            let Ok(net) = sampling::Sobol::scrambled(
+                dims.max(1),
+                sampling::SobolScramble::Lms { seed: a.seed },
+            ) else {
+                return;
+            };
+            let rule = NetRule {
+                m_init: 10,
+                m_limit: 11,
+            };
+            let r = if a.integrand == "keister" {
+                cub_net_g(&net, sampling::normal::keister, tol, rule)
+            } else {
+                let Ok(family) = a.integrand.parse() else {
+                    return;
+                };
+                let Ok(g) = sampling::cubature::integrands::Integrand::genz(family, dims, a.seed)
+                else {
+                    return;
+                };
+                cub_net_g(&net, |x| g.eval(x), tol, rule)
+            };
+            if let Ok(r) = r {
+                assert!(r.estimate.is_finite() && !r.error_bound.is_nan());
+                assert!(r.n <= 1 << 11);
+            }
+        }
+        Command::Points(a) => {
+            let Ok(kind) = a.sequence.parse::<sampling::SequenceKind>() else {
+                return;
+            };
+            let options = sampling::SequenceOptions {
+                seed: a.seed,
+                skip: a.skip,
+                count: Some(a.count),
+            };
+            let Ok(seq) = sampling::build_sequence(kind, a.dims.min(64), &options) else {
+                return;
+            };
+            let last = a.count.saturating_sub(1);
+            for i in [0, last / 2, last] {
+                if sampling::Sequence::len(&seq).is_some_and(|n| i >= n) {
+                    continue;
+                }
+                for d in 0..sampling::Sequence::dims(&seq) {
+                    let x = sampling::Sequence::sample(&seq, i, d);
+                    assert!((0.0..1.0).contains(&x), "point {i} dim {d}: {x}");
+                }
+            }
+        }
+        _ => {}
     }
 }
