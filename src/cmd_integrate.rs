@@ -214,13 +214,25 @@ pub fn run(args: Args) -> Result<()> {
     }
     times.sort_by(f64::total_cmp);
     let time_s = times[times.len() / 2];
+    report(&args, &r, exact, params, (time_s, time_first_s))
+}
+
+/// Prints the result (text or JSON) and fails on an exhausted budget or a bound the
+/// samples show wrong.
+fn report(
+    args: &Args,
+    r: &Outcome,
+    exact: f64,
+    params: serde_json::Value,
+    (time_s, time_first_s): (f64, f64),
+) -> Result<()> {
     let Outcome {
         estimate,
         bound,
         n,
         met,
         ref cone,
-    } = r;
+    } = *r;
     let violations = cone.as_ref().map(|c| c.0.clone()).unwrap_or_default();
     // Disjoint intervals show the bound itself failed at some sample size: the result is
     // not to be trusted, the text says so and the command fails. Inconsistent level sums
