@@ -50,20 +50,9 @@ pub fn check_memory(needed: u64, what: &str) -> Result<()> {
     Ok(())
 }
 
-/// `1536` → `1.5 KiB`: sizes in messages.
+/// `1536` → `1.50 KiB`: sizes in messages (indicatif's binary units).
 pub fn bytes_text(bytes: u64) -> String {
-    let units = ["B", "KiB", "MiB", "GiB", "TiB", "PiB", "EiB"];
-    let mut x = bytes as f64;
-    let mut u = 0;
-    while x >= 1024.0 && u + 1 < units.len() {
-        x /= 1024.0;
-        u += 1;
-    }
-    if u == 0 {
-        format!("{bytes} B")
-    } else {
-        format!("{x:.1} {}", units[u])
-    }
+    indicatif::HumanBytes(bytes).to_string()
 }
 
 /// clap value parser: a number > 0 that an `f32` holds (a larger one, `1e300`, would read

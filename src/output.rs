@@ -6,7 +6,7 @@
 //! A command that writes several files stages them all in an [`OutputSet`] and commits them
 //! together: either every new file is in place, or (on an error before or during the commit)
 //! none is and the old files are as they were. Temporary files are named
-//! `.NAME.PID-N.ir-tmp`; one that a process killed outright (SIGKILL, SIGXFSZ, a power cut)
+//! `.NAME.PID-N.ir.tmp`; one that a process killed outright (SIGKILL, SIGXFSZ, a power cut)
 //! left behind is removed by the next command writing into that directory once its process is
 //! gone (see [`clean_stale`]).
 
@@ -309,14 +309,14 @@ pub fn print_stdout(text: &str) -> Result<()> {
 }
 
 /// Ending of every temporary file name (see [`clean_stale`]).
-const TMP_SUFFIX: &str = ".ir-tmp";
+const TMP_SUFFIX: &str = ".ir.tmp";
 
 /// A temporary file left this long (seconds since its last write) by a process that no
 /// longer exists is stale. The age guards a directory shared between machines, where a
 /// process id names a process of another host: a live writer touches its file constantly.
 const STALE_AGE_S: u64 = 600;
 
-/// A fresh temporary name beside `real`: `.NAME.PID-N.ir-tmp`.
+/// A fresh temporary name beside `real`: `.NAME.PID-N.ir.tmp`.
 fn temp_name(real: &Path) -> PathBuf {
     static NAMES: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
     let n = NAMES.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
@@ -327,7 +327,7 @@ fn temp_name(real: &Path) -> PathBuf {
     parent_dir(real).join(format!(".{name}.{}-{n}{TMP_SUFFIX}", std::process::id()))
 }
 
-/// The process id a temporary name of ours carries (`.NAME.PID-N.ir-tmp`), if it is one.
+/// The process id a temporary name of ours carries (`.NAME.PID-N.ir.tmp`), if it is one.
 fn temp_pid(file_name: &str) -> Option<u32> {
     let stem = file_name.strip_prefix('.')?.strip_suffix(TMP_SUFFIX)?;
     let (_, tail) = stem.rsplit_once('.')?;
@@ -555,13 +555,13 @@ mod tests {
         let t = temp_name(Path::new("dir/x.csv"));
         let name = t.file_name().unwrap().to_str().unwrap();
         assert_eq!(temp_pid(name), Some(std::process::id()));
-        assert_eq!(temp_pid(".x.csv.123-0.ir-tmp"), Some(123));
-        assert_eq!(temp_pid(".ir-probe.77-3.ir-tmp"), Some(77));
+        assert_eq!(temp_pid(".x.csv.123-0.ir.tmp"), Some(123));
+        assert_eq!(temp_pid(".ir-probe.77-3.ir.tmp"), Some(77));
         for other in [
             ".x.csv.tmp123",
-            "x.csv.123-0.ir-tmp",
-            ".x.123.ir-tmp",
-            ".x.a-0.ir-tmp",
+            "x.csv.123-0.ir.tmp",
+            ".x.123.ir.tmp",
+            ".x.a-0.ir.tmp",
         ] {
             assert_eq!(temp_pid(other), None, "{other}");
         }

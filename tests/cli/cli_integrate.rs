@@ -228,7 +228,7 @@ fn a_budget_past_the_memory_is_refused_before_it_runs() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(!o.status.success() && o.stdout.is_empty(), "{err}");
     assert!(
-        err.contains("a budget of 2^40 points needs about 32.0 TiB"),
+        err.contains("a budget of 2^40 points needs about 32.00 TiB"),
         "{err}"
     );
 }

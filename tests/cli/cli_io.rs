@@ -396,12 +396,12 @@ fn stale_temporary_files_of_dead_processes_are_removed() {
     let dir = scratch("io-stale");
     let dead = dead_pid();
     let me = std::process::id();
-    let stale = format!(".p.csv.{dead}-0.ir-tmp");
-    let probe = format!(".ir-probe.{dead}-3.ir-tmp");
+    let stale = format!(".p.csv.{dead}-0.ir.tmp");
+    let probe = format!(".ir-probe.{dead}-3.ir.tmp");
     // Kept: a live process's file, a dead one's still being written (fresh), a name that is
     // not ours.
-    let live = format!(".p.csv.{me}-0.ir-tmp");
-    let fresh = format!(".q.csv.{dead}-1.ir-tmp");
+    let live = format!(".p.csv.{me}-0.ir.tmp");
+    let fresh = format!(".q.csv.{dead}-1.ir.tmp");
     let foreign = format!(".p.csv.tmp{dead}");
     for name in [&stale, &probe, &live, &fresh, &foreign] {
         std::fs::write(dir.join(name), "partial").unwrap();
@@ -443,7 +443,7 @@ fn a_killed_write_leaves_a_temporary_that_the_next_run_removes() {
     assert!(tmp.is_file(), "SIGKILL cannot remove it");
     let name = tmp.file_name().unwrap().to_string_lossy().into_owned();
     assert!(
-        name.ends_with(".ir-tmp") && name.contains(&child.id().to_string()),
+        name.ends_with(".ir.tmp") && name.contains(&child.id().to_string()),
         "{name}"
     );
     age(&tmp);
