@@ -309,9 +309,10 @@ fn create_dir(dir: &Path, what: &str) -> Result<()> {
 
 /// Runs `ir converge`.
 pub fn run(args: Args) -> Result<()> {
-    // The tables go to standard output: a closed one fails before the work.
-    crate::output::check_stdout()?;
+    // The tables of a merge and of a whole run go to standard output: a closed one fails
+    // before the work (a part or the references alone print no table).
     if let Some(Action::Merge(m)) = args.action {
+        crate::output::check_stdout()?;
         return parts::merge(m);
     }
     crate::limits::check_threads(args.threads)?;
@@ -347,6 +348,9 @@ pub fn run(args: Args) -> Result<()> {
             }
         }
         return Ok(());
+    }
+    if args.shard.is_none() {
+        crate::output::check_stdout()?;
     }
     create_dir(&args.out, "output directory")?;
     if let Some(shard) = args.shard {

@@ -170,6 +170,17 @@ fn a_closed_standard_output_fails_with_one_line() {
         let o = ir_limited("exec >&-", args, Some(&dir), 60);
         refused(&o, &["standard output is closed"]);
     }
+    // converge prints its tables: refused before it creates its directory.
+    let o = ir_limited(
+        "exec >&-",
+        &[
+            "converge", "--quick", "--study", "pixels", "--reps", "4", "-o", "c",
+        ],
+        Some(&dir),
+        60,
+    );
+    refused(&o, &["standard output is closed"]);
+    assert!(!dir.join("c").exists());
     // Redirected to /dev/null on purpose: not an error.
     let o = ir_limited(
         "exec >/dev/null",
