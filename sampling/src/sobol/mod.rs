@@ -315,54 +315,79 @@ impl Sobol {
     /// `out` (row-major), applying `emit` to each 64-bit fraction.
     #[inline]
     fn fill_with<T: Copy>(&self, start: u64, out: &mut [T], emit: impl Fn(u64) -> T + Copy) {
+        self.fill_walk(start, start, &self.cum, out, emit)
+    }
+
+    /// Writes the points of consecutive positions from `position` into `out`: the state
+    /// starts at the raw point of index `first` and, stepping to position `p`, is XORed
+    /// with row `ctz(p)` of `steps` (`cum` walks the natural order, `dirs` the Gray code).
+    #[inline]
+    fn fill_walk<T: Copy>(
+        &self,
+        position: u64,
+        first: u64,
+        steps: &[u64],
+        out: &mut [T],
+        emit: impl Fn(u64) -> T + Copy,
+    ) {
+        let walk = Walk {
+            position,
+            first,
+            steps,
+        };
         if !self.owen.is_empty() {
-            return self.fill_owen(start, out, emit);
+            return self.fill_owen(walk, out, emit);
         }
         #[cfg(target_arch = "x86_64")]
         if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("bmi1") {
             // SAFETY: the CPU was just checked to support AVX2 and BMI1, the only
             // requirement of the target-feature function.
-            return unsafe { self.fill_linear_avx2(start, out, emit) };
+            return unsafe { self.fill_linear_avx2(walk, out, emit) };
         }
-        self.fill_linear(start, out, emit)
+        self.fill_linear(walk, out, emit)
     }
 
     /// [`Sobol::fill_linear`] compiled for AVX2 (four 64-bit lanes: the XOR and the
     /// integer-to-float conversion of four coordinates per instruction) and BMI1 (`tzcnt`).
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,bmi1")]
-    fn fill_linear_avx2<T: Copy>(&self, start: u64, out: &mut [T], emit: impl Fn(u64) -> T + Copy) {
-        self.fill_linear(start, out, emit)
+    fn fill_linear_avx2<T: Copy>(
+        &self,
+        walk: Walk<'_>,
+        out: &mut [T],
+        emit: impl Fn(u64) -> T + Copy,
+    ) {
+        self.fill_linear(walk, out, emit)
     }
 
     /// The unscrambled, shifted and linearly scrambled sequences: the digital shift is
     /// folded into the state (XOR commutes), so each coordinate costs one XOR and one
     /// conversion, a loop the compiler vectorises.
     #[inline(always)]
-    fn fill_linear<T: Copy>(&self, start: u64, out: &mut [T], emit: impl Fn(u64) -> T + Copy) {
+    fn fill_linear<T: Copy>(&self, walk: Walk<'_>, out: &mut [T], emit: impl Fn(u64) -> T + Copy) {
         // Few dimensions: fixed-size state in registers, no per-row slicing.
         match self.dims {
-            1 => self.fill_small::<1, T>(start, out, emit),
-            2 => self.fill_small::<2, T>(start, out, emit),
-            3 => self.fill_small::<3, T>(start, out, emit),
-            4 => self.fill_small::<4, T>(start, out, emit),
-            _ => self.fill_any(start, out, emit),
+            1 => self.fill_small::<1, T>(walk, out, emit),
+            2 => self.fill_small::<2, T>(walk, out, emit),
+            3 => self.fill_small::<3, T>(walk, out, emit),
+            4 => self.fill_small::<4, T>(walk, out, emit),
+            _ => self.fill_any(walk, out, emit),
         }
     }
 
     #[inline(always)]
     fn fill_small<const D: usize, T: Copy>(
         &self,
-        start: u64,
+        walk: Walk<'_>,
         out: &mut [T],
         emit: impl Fn(u64) -> T,
     ) {
         let mut state = [0u64; D];
-        let mut cum = [[0u64; D]; 64];
+        let mut steps = [[0u64; D]; 64];
         for j in 0..D {
-            state[j] = self.raw(start, j) ^ self.shift[j];
-            for (k, c) in cum.iter_mut().enumerate() {
-                c[j] = self.cum[k * D + j];
+            state[j] = self.raw(walk.first, j) ^ self.shift[j];
+            for (k, c) in steps.iter_mut().enumerate() {
+                c[j] = walk.steps[k * D + j];
             }
         }
         let mut rows = out.chunks_exact_mut(D);
@@ -370,11 +395,13 @@ impl Sobol {
         for j in 0..D {
             first[j] = emit(state[j]);
         }
-        let mut index = start;
+        let mut position = walk.position;
         for row in rows {
-            let Some(i) = index.checked_add(1) else { break };
-            index = i;
-            let c = &cum[index.trailing_zeros() as usize];
+            let Some(p) = position.checked_add(1) else {
+                break;
+            };
+            position = p;
+            let c = &steps[position.trailing_zeros() as usize];
             for j in 0..D {
                 state[j] ^= c[j];
                 row[j] = emit(state[j]);
@@ -383,22 +410,26 @@ impl Sobol {
     }
 
     #[inline(always)]
-    fn fill_any<T: Copy>(&self, start: u64, out: &mut [T], emit: impl Fn(u64) -> T) {
+    fn fill_any<T: Copy>(&self, walk: Walk<'_>, out: &mut [T], emit: impl Fn(u64) -> T) {
         let d = self.dims;
-        let mut state: Vec<u64> = (0..d).map(|j| self.raw(start, j) ^ self.shift[j]).collect();
+        let mut state: Vec<u64> = (0..d)
+            .map(|j| self.raw(walk.first, j) ^ self.shift[j])
+            .collect();
         let mut rows = out.chunks_exact_mut(d);
         let Some(first) = rows.next() else { return };
         for (o, &s) in first.iter_mut().zip(&state) {
             *o = emit(s);
         }
-        let mut index = start;
+        let mut position = walk.position;
         for row in rows {
             // past u64::MAX: nothing more to write
-            let Some(i) = index.checked_add(1) else { break };
-            index = i;
-            let k = index.trailing_zeros() as usize;
-            let cum = &self.cum[k * d..(k + 1) * d];
-            for ((o, s), c) in row.iter_mut().zip(state.iter_mut()).zip(cum) {
+            let Some(p) = position.checked_add(1) else {
+                break;
+            };
+            position = p;
+            let k = position.trailing_zeros() as usize;
+            let step = &walk.steps[k * d..(k + 1) * d];
+            for ((o, s), c) in row.iter_mut().zip(state.iter_mut()).zip(step) {
                 *s ^= c;
                 *o = emit(*s);
             }
@@ -407,16 +438,18 @@ impl Sobol {
 
     /// Owen-scrambled fill: the state walks the (reversed) unscrambled points and each
     /// coordinate is hashed on the way out.
-    fn fill_owen<T: Copy>(&self, start: u64, out: &mut [T], emit: impl Fn(u64) -> T) {
+    fn fill_owen<T: Copy>(&self, walk: Walk<'_>, out: &mut [T], emit: impl Fn(u64) -> T) {
         let d = self.dims;
-        let mut state: Vec<u64> = (0..d).map(|j| self.raw(start, j)).collect();
-        let mut index = start;
+        let mut state: Vec<u64> = (0..d).map(|j| self.raw(walk.first, j)).collect();
+        let mut position = walk.position;
         for (n, row) in out.chunks_exact_mut(d).enumerate() {
             if n > 0 {
-                let Some(i) = index.checked_add(1) else { break };
-                index = i;
-                let k = index.trailing_zeros() as usize;
-                for (s, c) in state.iter_mut().zip(&self.cum[k * d..(k + 1) * d]) {
+                let Some(p) = position.checked_add(1) else {
+                    break;
+                };
+                position = p;
+                let k = position.trailing_zeros() as usize;
+                for (s, c) in state.iter_mut().zip(&walk.steps[k * d..(k + 1) * d]) {
                     *s ^= c;
                 }
             }
@@ -444,6 +477,44 @@ impl Sobol {
     pub fn fill_f32(&self, start: u64, out: &mut [f32]) {
         self.fill_with(start, out, fixed_to_f32);
     }
+
+    /// Fills `out` (row-major, `dims()` values per point) with the points of the Gray-code
+    /// positions `position, position + 1, …` (see [`SobolIter`]): position `n` is the point
+    /// of index `n ^ (n >> 1)`, the order of scipy's `qmc.Sobol`. One XOR per coordinate,
+    /// like [`Sequence::fill`]; every block of `2^m` positions starting at a multiple of
+    /// `2^m` holds the same points as the natural-order block. Rows past position
+    /// `u64::MAX` are left as they are.
+    ///
+    /// ```
+    /// use sampling::{Sequence, Sobol};
+    /// let s = Sobol::new(2).unwrap();
+    /// let mut out = [0.0; 8];
+    /// s.fill_gray(0, &mut out);
+    /// assert_eq!(out, [0.0, 0.0, 0.5, 0.5, 0.75, 0.25, 0.25, 0.75]);
+    /// let mut p = [0.0; 2];
+    /// s.point(3, &mut p); // position 2 is index 3
+    /// assert_eq!(out[4..6], p);
+    /// ```
+    pub fn fill_gray(&self, position: u64, out: &mut [f64]) {
+        let first = position ^ (position >> 1);
+        self.fill_walk(position, first, &self.dirs, out, fixed_to_f64);
+    }
+
+    /// `f32` form of [`Sobol::fill_gray`] (each coordinate rounded once from its 64-bit
+    /// fraction, as [`Sequence::sample_f32`]).
+    pub fn fill_gray_f32(&self, position: u64, out: &mut [f32]) {
+        let first = position ^ (position >> 1);
+        self.fill_walk(position, first, &self.dirs, out, fixed_to_f32);
+    }
+}
+
+/// Where a block fill starts and how it steps: the first row is the raw point of index
+/// `first` (at position `position`); moving to position `p` XORs row `ctz(p)` of `steps`.
+#[derive(Clone, Copy)]
+struct Walk<'a> {
+    position: u64,
+    first: u64,
+    steps: &'a [u64],
 }
 
 impl Sequence for Sobol {

@@ -383,6 +383,52 @@ fn gray_code_iteration_and_fast_forward() {
 }
 
 #[test]
+fn gray_code_fills_equal_random_access_at_every_scramble_and_edge_position() {
+    let scrambles = [
+        SobolScramble::None,
+        SobolScramble::Shift { seed: 2 },
+        SobolScramble::Lms { seed: 3 },
+        SobolScramble::Owen { seed: 4 },
+    ];
+    // 1–4 take the fixed-size path, 5 and 70 the general one (70 past the byte tables).
+    for dims in [1usize, 2, 3, 4, 5, 70] {
+        for scramble in scrambles {
+            let s = Sobol::scrambled(dims, scramble).unwrap();
+            for start in [0u64, 7, (1 << 32) - 3, (1 << 53) - 2, u64::MAX - 5] {
+                let rows = 9usize;
+                let mut out = vec![f64::NAN; rows * dims];
+                let mut out32 = vec![f32::NAN; rows * dims];
+                s.fill_gray(start, &mut out);
+                s.fill_gray_f32(start, &mut out32);
+                for r in 0..rows {
+                    let Some(p) = start.checked_add(r as u64) else {
+                        // Past the last position the rows are left untouched.
+                        assert!(out[r * dims].is_nan() && out32[r * dims].is_nan());
+                        continue;
+                    };
+                    let g = p ^ (p >> 1);
+                    for j in 0..dims {
+                        assert_eq!(out[r * dims + j], s.sample(g, j), "{scramble:?} {dims} {p}");
+                        assert_eq!(
+                            out32[r * dims + j],
+                            s.sample_f32(g, j),
+                            "{scramble:?} {dims} {p}"
+                        );
+                    }
+                }
+            }
+            // The same points as the Gray-code iterator.
+            let mut it = s.gray_iter(11);
+            let mut out = vec![0.0; 40 * dims];
+            s.fill_gray(11, &mut out);
+            for row in out.chunks_exact(dims) {
+                assert_eq!(row, &it.next().unwrap()[..]);
+            }
+        }
+    }
+}
+
+#[test]
 fn skip_and_leap_are_index_maps() {
     let h = Halton::new(3).unwrap();
     let s = Skip::new(h.clone(), 100).unwrap();
