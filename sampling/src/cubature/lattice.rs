@@ -89,18 +89,7 @@ pub fn cub_lattice_g(
     tol: Tolerance,
     rule: LatticeRule,
 ) -> Result<Cubature> {
-    if lattice.order() != LatticeOrder::RadicalInverse {
-        return Err(Error::InvalidParameter(
-            "the lattice stopping rule needs a lattice in radical-inverse order".into(),
-        ));
-    }
-    let limit = lattice.max_points();
-    if rule.m_limit >= 64 || 1u64 << rule.m_limit > limit {
-        return Err(Error::TooManyPoints {
-            requested: 1u64.checked_shl(rule.m_limit).unwrap_or(u64::MAX),
-            max: limit,
-        });
-    }
+    check_lattice(lattice, rule)?;
     cub_lattice_g_points(lattice, f, tol, rule)
 }
 
@@ -123,15 +112,74 @@ pub fn cub_lattice_g_points(
     tol: Tolerance,
     rule: LatticeRule,
 ) -> Result<Cubature> {
-    super::in_pool(|| lattice_g(points, &f, tol, rule))
+    super::in_pool(|| {
+        lattice_g(tol, rule, |start, values, map| {
+            super::sample_values(points, start, values, &f, map);
+            Ok::<(), Error>(())
+        })
+    })
 }
 
-fn lattice_g(
-    points: &dyn Sequence,
-    f: impl Fn(&[f64]) -> f64 + Sync,
+/// [`cub_lattice_g_points`] with an integrand that the caller evaluates a block of points
+/// at a time (as [`super::cub_net_g_blocks`]): `f` gets the periodized points, at most
+/// `block` rows per call, on the calling thread; its error ends the rule. Like
+/// [`cub_lattice_g`], a [`Lattice`] must be in radical-inverse order and `m_limit` within
+/// its generating vector.
+///
+/// ```
+/// use sampling::cubature::{cub_lattice_g_blocks, LatticeRule, Tolerance};
+/// use sampling::{Error, Lattice};
+/// let l = Lattice::new(2).unwrap().shifted(3);
+/// let tol = Tolerance { abs: 1e-6, rel: 0.0 };
+/// let f = |x: &[f64], v: &mut [f64]| {
+///     for (v, p) in v.iter_mut().zip(x.chunks_exact(2)) {
+///         *v = p[0] * p[1];
+///     }
+///     Ok::<(), Error>(())
+/// };
+/// let r = cub_lattice_g_blocks(&l, f, tol, LatticeRule::default(), 4096).unwrap();
+/// assert!((r.estimate - 0.25).abs() <= 1e-6 && r.met);
+/// ```
+pub fn cub_lattice_g_blocks<E: From<Error>>(
+    lattice: &Lattice,
+    mut f: impl FnMut(&[f64], &mut [f64]) -> std::result::Result<(), E>,
     tol: Tolerance,
     rule: LatticeRule,
-) -> Result<Cubature> {
+    block: usize,
+) -> std::result::Result<Cubature, E> {
+    check_lattice(lattice, rule)?;
+    super::check_block(block)?;
+    lattice_g(tol, rule, |start, values, map| {
+        super::sample_blocks(lattice, start, values, block, &mut f, map)
+    })
+}
+
+/// What [`cub_lattice_g`] requires of its lattice: radical-inverse order, and `2^m_limit`
+/// points within its generating vector.
+fn check_lattice(lattice: &Lattice, rule: LatticeRule) -> Result<()> {
+    if lattice.order() != LatticeOrder::RadicalInverse {
+        return Err(Error::InvalidParameter(
+            "the lattice stopping rule needs a lattice in radical-inverse order".into(),
+        ));
+    }
+    let limit = lattice.max_points();
+    if rule.m_limit >= 64 || 1u64 << rule.m_limit > limit {
+        return Err(Error::TooManyPoints {
+            requested: 1u64.checked_shl(rule.m_limit).unwrap_or(u64::MAX),
+            max: limit,
+        });
+    }
+    Ok(())
+}
+
+/// The rule itself; `sample(start, values, map)` writes the integrand's values at the
+/// points `start..start + values.len()`, each point first passed through `map` (the
+/// periodization).
+fn lattice_g<E: From<Error>>(
+    tol: Tolerance,
+    rule: LatticeRule,
+    mut sample: impl FnMut(u64, &mut [f64], &(dyn Fn(&mut [f64]) + Sync)) -> std::result::Result<(), E>,
+) -> std::result::Result<Cubature, E> {
     tol.check()?;
     super::check_sizes(rule.m_init, rule.m_limit)?;
     let mut planner = FftPlanner::<f64>::new();
@@ -148,13 +196,13 @@ fn lattice_g(
         let len = n_max - n_min;
         let baker = rule.periodization == Periodization::Baker;
         y.resize(n_max, 0.0);
-        super::sample_values(points, n_min as u64, &mut y[n_min..], &f, |x| {
+        sample(n_min as u64, &mut y[n_min..], &|x: &mut [f64]| {
             if baker {
                 for v in x.iter_mut() {
                     *v = 1.0 - 2.0 * (*v - 0.5).abs();
                 }
             }
-        });
+        })?;
         let next = &y[n_min..];
         // Radical-inverse position i holds lattice index rev(i): bit reversal gives the
         // natural order in which the lattice is a cyclic group and the DFT diagonalises it.

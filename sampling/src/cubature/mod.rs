@@ -28,7 +28,9 @@ mod lattice;
 
 use coefficients::Ordered;
 
-pub use lattice::{LatticeRule, Periodization, cub_lattice_g, cub_lattice_g_points};
+pub use lattice::{
+    LatticeRule, Periodization, cub_lattice_g, cub_lattice_g_blocks, cub_lattice_g_points,
+};
 
 /// Error tolerances: the bound must be below `max(abs, rel · |estimate|)`.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -158,6 +160,51 @@ fn sample_values(
     );
 }
 
+/// Fills `values[j]` with the caller's `f` at point `start + j`, a block of at most `block`
+/// points per call: the block's points are generated (on rayon's threads when large),
+/// passed through `map`, and handed to `f` as `rows × d` coordinates with the `rows` values
+/// to write. `f` runs on the calling thread, so it may hold a lock or an interpreter; its
+/// error ends the sampling.
+fn sample_blocks<E>(
+    points: &dyn Sequence,
+    start: u64,
+    values: &mut [f64],
+    block: usize,
+    f: &mut impl FnMut(&[f64], &mut [f64]) -> std::result::Result<(), E>,
+    map: impl Fn(&mut [f64]) + Sync,
+) -> std::result::Result<(), E> {
+    use rayon::prelude::*;
+    let d = points.dims();
+    let mut buf = vec![0.0; block.min(values.len()) * d];
+    for (b, vals) in values.chunks_mut(block).enumerate() {
+        let first = start + (b * block) as u64;
+        let pts = &mut buf[..vals.len() * d];
+        if vals.len() <= BLOCK {
+            points.fill(first, pts);
+            map(pts);
+        } else {
+            pts.par_chunks_mut(BLOCK * d)
+                .enumerate()
+                .for_each(|(k, chunk)| {
+                    points.fill(first + (k * BLOCK) as u64, chunk);
+                    map(chunk);
+                });
+        }
+        f(pts, vals)?;
+    }
+    Ok(())
+}
+
+/// Checks the points per call of a block-evaluated rule.
+fn check_block(block: usize) -> Result<()> {
+    if block == 0 {
+        return Err(Error::InvalidParameter(
+            "the block of points per integrand call must hold at least one point".into(),
+        ));
+    }
+    Ok(())
+}
+
 /// The fast Walsh–Hadamard transform in natural (Hadamard) order, in place.
 ///
 /// The first levels run inside cache-sized blocks, the rest pair whole blocks, both on
@@ -244,7 +291,46 @@ pub fn cub_net_g(
     tol: Tolerance,
     rule: NetRule,
 ) -> Result<Cubature> {
-    in_pool(|| net_g(net, &f, tol, rule))
+    in_pool(|| {
+        net_g(tol, rule, |start, values| {
+            sample_values(net, start, values, &f, |_| {});
+            Ok::<(), Error>(())
+        })
+    })
+}
+
+/// [`cub_net_g`] with an integrand that the caller evaluates a block of points at a time:
+/// `f(points, values)` gets `rows × d` coordinates (row-major, at most `block` rows) and
+/// writes the `rows` values. It runs on the calling thread, in index order, and may fail:
+/// its error (or the rule's own, converted by `From`) ends the rule. The same points and
+/// the same stopping rule as [`cub_net_g`], so the same result for the same values; for
+/// integrands written in another language, evaluated in bulk, or interruptible.
+///
+/// ```
+/// use sampling::cubature::{cub_net_g_blocks, NetRule, Tolerance};
+/// use sampling::{Error, Sobol, SobolScramble};
+/// let net = Sobol::scrambled(2, SobolScramble::Lms { seed: 1 }).unwrap();
+/// let tol = Tolerance { abs: 1e-6, rel: 0.0 };
+/// let f = |x: &[f64], v: &mut [f64]| {
+///     for (v, p) in v.iter_mut().zip(x.chunks_exact(2)) {
+///         *v = p[0] * p[1];
+///     }
+///     Ok::<(), Error>(())
+/// };
+/// let r = cub_net_g_blocks(&net, f, tol, NetRule::default(), 4096).unwrap();
+/// assert!((r.estimate - 0.25).abs() <= 1e-6 && r.met);
+/// ```
+pub fn cub_net_g_blocks<E: From<Error>>(
+    net: &dyn Sequence,
+    mut f: impl FnMut(&[f64], &mut [f64]) -> std::result::Result<(), E>,
+    tol: Tolerance,
+    rule: NetRule,
+    block: usize,
+) -> std::result::Result<Cubature, E> {
+    check_block(block)?;
+    net_g(tol, rule, |start, values| {
+        sample_blocks(net, start, values, block, &mut f, |_| {})
+    })
 }
 
 /// Runs `body` on a worker of rayon's pool: its parallel loops then split or run inline
@@ -254,12 +340,13 @@ pub(crate) fn in_pool<R: Send>(body: impl FnOnce() -> R + Send) -> R {
     rayon::scope(|_| body())
 }
 
-fn net_g(
-    net: &dyn Sequence,
-    f: impl Fn(&[f64]) -> f64 + Sync,
+/// The rule itself; `sample(start, values)` writes the integrand's values at the points
+/// `start..start + values.len()` of the net.
+fn net_g<E: From<Error>>(
     tol: Tolerance,
     rule: NetRule,
-) -> Result<Cubature> {
+    mut sample: impl FnMut(u64, &mut [f64]) -> std::result::Result<(), E>,
+) -> std::result::Result<Cubature, E> {
     tol.check()?;
     check_sizes(rule.m_init, rule.m_limit)?;
     let mut y: Vec<f64> = Vec::new();
@@ -273,7 +360,7 @@ fn net_g(
         };
         m = n_max.trailing_zeros();
         y.resize(n_max, 0.0);
-        sample_values(net, n_min as u64, &mut y[n_min..], &f, |_| {});
+        sample(n_min as u64, &mut y[n_min..])?;
         let mut next = y[n_min..].to_vec();
         fwht(&mut next);
         let mll = m as i64 - R_LAG as i64 - 1;

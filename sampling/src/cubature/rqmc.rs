@@ -54,31 +54,85 @@ where
     M: Fn(u64) -> Result<S>,
     F: Fn(&[f64]) -> f64,
 {
+    let f = |x: &[f64], values: &mut [f64]| {
+        let d = x.len() / values.len();
+        for (v, p) in values.iter_mut().zip(x.chunks_exact(d)) {
+            *v = f(p);
+        }
+        Ok::<(), Error>(())
+    };
+    rqmc_estimate_blocks(make, points, replicates, confidence, 256, f)
+}
+
+/// [`rqmc_estimate`] with an integrand that the caller evaluates a block of points at a
+/// time: `f(points, values)` gets `rows × d` coordinates (row-major, at most `block` rows,
+/// in index order, on the calling thread) and writes the `rows` values; its error (or the
+/// estimate's own, converted by `From`) ends the estimate. The values are summed in the
+/// same order as by [`rqmc_estimate`], so the same values give the same estimate.
+///
+/// ```
+/// use sampling::cubature::rqmc::rqmc_estimate_blocks;
+/// use sampling::{Error, Sobol, SobolScramble};
+/// let make = |r| Sobol::scrambled(2, SobolScramble::Owen { seed: r });
+/// let f = |x: &[f64], v: &mut [f64]| {
+///     for (v, p) in v.iter_mut().zip(x.chunks_exact(2)) {
+///         *v = p[0] * p[1];
+///     }
+///     Ok::<(), Error>(())
+/// };
+/// let est = rqmc_estimate_blocks(make, 1024, 16, 0.99, 512, f).unwrap();
+/// assert!(est.covers(0.25));
+/// ```
+pub fn rqmc_estimate_blocks<S, M, F, E>(
+    make: M,
+    points: u64,
+    replicates: usize,
+    confidence: f64,
+    block: usize,
+    mut f: F,
+) -> std::result::Result<RqmcEstimate, E>
+where
+    S: Sequence,
+    M: Fn(u64) -> Result<S>,
+    F: FnMut(&[f64], &mut [f64]) -> std::result::Result<(), E>,
+    E: From<Error>,
+{
     if points == 0 {
-        return Err(Error::ZeroPoints);
+        return Err(Error::ZeroPoints.into());
     }
     if replicates < 2 {
         return Err(Error::InvalidParameter(format!(
             "an RQMC estimate needs at least 2 replicates (got {replicates})"
-        )));
+        ))
+        .into());
     }
     if !(confidence > 0.0 && confidence < 1.0) {
         return Err(Error::InvalidParameter(format!(
             "confidence {confidence} is not inside (0, 1)"
-        )));
+        ))
+        .into());
+    }
+    if block == 0 {
+        return Err(Error::InvalidParameter(
+            "the block of points per integrand call must hold at least one point".into(),
+        )
+        .into());
     }
     let mut means = Vec::with_capacity(replicates);
     for r in 0..replicates {
         let seq = make(r as u64)?;
         let d = seq.dims();
-        let mut buf = vec![0.0; d * 256];
+        let rows = (block as u64).min(points) as usize;
+        let mut buf = vec![0.0; d * rows];
+        let mut values = vec![0.0; rows];
         let mut sum = Neumaier::default();
         let mut start = 0u64;
         while start < points {
-            let n = (points - start).min(256) as usize;
+            let n = (points - start).min(rows as u64) as usize;
             seq.fill(start, &mut buf[..n * d]);
-            for p in buf[..n * d].chunks_exact(d) {
-                sum.add(f(p));
+            f(&buf[..n * d], &mut values[..n])?;
+            for &v in &values[..n] {
+                sum.add(v);
             }
             start += n as u64;
         }

@@ -1,5 +1,6 @@
 //! The integration tests of `sampling`, linked into one binary (one module per concern).
 
+mod blocks;
 mod common;
 mod cubature;
 mod cubature_lattice;
