@@ -129,8 +129,9 @@ class QMCEngine(_Base):
                 f"At most {self.max_points} distinct points can be generated. {start} points have been "
                 f"previously generated, then: n={start}+{n}={start + n}."
             )
-        if self._core is None:
-            return np.empty((n, 0), dtype=np.float32 if f32 else np.float64)
+        if self._core is None or n == 0:
+            # Nothing to compute (and `start` may be 2**64, past every u64 index).
+            return np.empty((n, self.d), dtype=np.float32 if f32 else np.float64)
         return self._core.fill(start, n, f32)
 
     def _draw_into(self, start: int, n: int, out: Any) -> np.ndarray:

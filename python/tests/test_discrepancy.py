@@ -127,7 +127,7 @@ def test_star_discrepancy_brackets_in_higher_dimension():
         (np.array([[0.1, np.nan]]), ValueError, "NaN"),
         (np.array([[0.1, 1.5]]), ValueError, "1.5"),
         (np.empty((0, 3)), ValueError, "point"),
-        ([["a", "b"]], ValueError, ""),
+        ([["a", "b"]], ValueError, "convert"),
     ],
 )
 def test_bad_samples_are_value_errors(bad, error, match):

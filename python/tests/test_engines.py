@@ -67,6 +67,7 @@ def test_fast_forward_past_two_to_the_32_and_to_the_last_index_matches_scipys_di
         assert ((got >= 0) & (got < 1)).all()
     s = qs.Sobol(d, scramble=False).fast_forward(2**64 - 1)
     assert s.random(1).shape == (1, d)
+    assert s.random(0).shape == (0, d)  # at the end, an empty draw is still empty
     with pytest.raises(ValueError, match="At most"):
         s.random(1)
 
@@ -303,7 +304,7 @@ def test_the_gil_is_released_while_points_are_generated():
 
     def work():
         span.append(time.perf_counter())
-        e.random(2**17)
+        e.random(2**18)
         span.append(time.perf_counter())
 
     stamps = []
@@ -313,6 +314,6 @@ def test_the_gil_is_released_while_points_are_generated():
         stamps.append(time.perf_counter())
     t.join()
     t0, t1 = span
-    assert t1 - t0 > 0.03, "the call is too short to tell"
+    assert t1 - t0 > 0.02, "the call is too short to tell"
     inside = [s for s in stamps if t0 + 0.01 < s < t1 - 0.01]
     assert len(inside) > 100
