@@ -6,16 +6,12 @@ use numpy::{PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use sampling::discrepancy::{
-    L2Accumulator, L2Method, PointSet, StarOptions, check_star_options, l2, l2_squared,
-    star_discrepancy as star,
+    L2Accumulator, L2Method, PointSet, StarOptions, check_star_options, star_discrepancy as star,
 };
 
 /// Points per chunk added to the accumulator between two Ctrl-C polls: large enough to keep
 /// the accumulator's parallel loop busy (its cross terms are `O(chunk · N · d)`).
 const CHUNK: usize = 4096;
-/// Below this many pair-coordinate terms (`N² d`, about a second of work) the sum runs in
-/// one call of the crate's direct evaluation, which is faster than the accumulator.
-const ONE_CALL_TERMS: f64 = 2e9;
 
 /// A copy of the sample's coordinates (the computation runs without the GIL, when another
 /// Python thread could write to the caller's array) and its dimension.
@@ -43,17 +39,8 @@ pub fn l2_discrepancy(
         // Checks the whole set first (NaN, outside [0, 1], no points), so a bad value far
         // down the sample fails at once rather than after the chunks before it.
         let all = PointSet::new(&data, d).map_err(discrepancy_to_py)?;
-        let n = all.len();
-        if (n as f64) * (n as f64) * (d as f64) <= ONE_CALL_TERMS {
-            return Ok(py.detach(|| {
-                if squared {
-                    l2_squared(&all, method)
-                } else {
-                    l2(&all, method)
-                }
-            }));
-        }
         let mut acc = L2Accumulator::new(method, d).map_err(discrepancy_to_py)?;
+        let n = all.len();
         let mut done = 0;
         while done < n {
             let end = (done + CHUNK).min(n);
