@@ -9,7 +9,7 @@ use sampling::cubature::{
 };
 use sampling::float::Shown;
 use sampling::normal::{keister, keister_exact};
-use sampling::{Lattice, Sobol, SobolScramble, rqmc_estimate};
+use sampling::{Lattice, Sobol, SobolScramble};
 use std::time::Instant;
 
 /// The stopping rules.
@@ -284,8 +284,8 @@ fn report(
     Ok(())
 }
 
-/// Doubles the points per replicate (16 replicates) until the 99% interval's half-width
-/// meets the tolerance, or until the next doubling would pass `budget` points in all.
+/// [`sampling::cubature::rqmc::rqmc_to_tolerance`] as an outcome of `ir integrate`, its
+/// budget named by the flag that sets it.
 fn rqmc_to_tolerance(
     f: &dyn Fn(&[f64]) -> f64,
     dims: usize,
@@ -293,43 +293,15 @@ fn rqmc_to_tolerance(
     tol: Tolerance,
     budget: u64,
 ) -> Result<Outcome> {
-    let replicates = 16u64;
-    let mut points = 64u64;
-    if points * replicates > budget {
-        bail!(
-            "--max-points {budget} is less than the {} points of the first step",
-            points * replicates
-        );
-    }
-    loop {
-        let est = rqmc_estimate(
-            |r| {
-                Sobol::scrambled(
-                    dims,
-                    SobolScramble::Owen {
-                        seed: seed.wrapping_mul(1000).wrapping_add(r),
-                    },
-                )
-            },
-            points,
-            replicates as usize,
-            0.99,
-            f,
-        )?;
-        let half = 0.5 * (est.ci_high - est.ci_low);
-        let allowed = tol.abs.max(tol.rel * est.mean.abs());
-        let met = half <= allowed;
-        if met || 2 * points * replicates > budget {
-            return Ok(Outcome {
-                estimate: est.mean,
-                bound: half,
-                n: points * replicates,
-                met,
-                cone: None,
-            });
-        }
-        points *= 2;
-    }
+    let out = sampling::cubature::rqmc::rqmc_to_tolerance(f, dims, seed, tol, budget)
+        .map_err(|e| anyhow::anyhow!("--max-points: {e}"))?;
+    Ok(Outcome {
+        estimate: out.estimate.mean,
+        bound: out.half_width(),
+        n: out.points,
+        met: out.met,
+        cone: None,
+    })
 }
 
 #[cfg(test)]

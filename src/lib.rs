@@ -12,7 +12,6 @@ pub mod cmd_points;
 pub mod cmd_reference;
 pub mod cmd_render;
 mod limits;
-mod memlimits;
 mod output;
 pub use output::{INTERRUPTED_EXIT, install_interrupt_handler, note_stdout_at_start};
 pub mod pointfile;

@@ -31,28 +31,14 @@ pub const MEMORY_LIMIT_VAR: &str = "IR_MEMORY_LIMIT";
 pub fn check_memory(needed: u64, what: &str) -> Result<()> {
     let machine = match byte_var(MEMORY_LIMIT_VAR)? {
         Some(l) => Some((l, format!("the limit {MEMORY_LIMIT_VAR}"))),
-        None => radiosity::pipeline::memory::available_bytes()
-            .map(|a| (a, "the machine's available memory".to_string())),
+        None => radiosity::pipeline::memory::machine_available(),
     };
-    let binding = machine
+    let limits = machine
         .into_iter()
-        .chain(crate::memlimits::process_headroom())
-        .min_by_key(|(bytes, _)| *bytes);
-    if let Some((avail, source)) = binding
-        && needed > avail
-    {
-        bail!(
-            "{what} needs about {}, more than the {} left under {source} (use a smaller size)",
-            bytes_text(needed),
-            bytes_text(avail)
-        );
-    }
-    Ok(())
-}
-
-/// `1536` → `1.50 KiB`: sizes in messages (indicatif's binary units).
-pub fn bytes_text(bytes: u64) -> String {
-    indicatif::HumanBytes(bytes).to_string()
+        .chain(radiosity::limits::process_headroom());
+    Ok(radiosity::pipeline::memory::check_limits(
+        needed, what, limits,
+    )?)
 }
 
 /// clap value parser: a number > 0 that an `f32` holds (a larger one, `1e300`, would read
@@ -180,7 +166,7 @@ pub fn check_output_size(bytes: u64, path: &Path) -> Result<()> {
             (free, format!("the free space of '{}'", dir.display()))
         }
     };
-    let fsize = crate::memlimits::rlimit(crate::memlimits::Resource::FileSize)
+    let fsize = radiosity::limits::rlimit(radiosity::limits::Resource::FileSize)
         .map(|l| (l, "the process's file-size limit (ulimit -f)".to_string()));
     // The first limit exceeded, the space before the file-size limit: a size past both is
     // named by the disk it does not fit on.

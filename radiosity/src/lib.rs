@@ -46,6 +46,7 @@ pub mod gpu;
 mod hash;
 pub mod image;
 pub mod lighttree;
+pub mod limits;
 pub mod output;
 pub mod pipeline;
 pub mod reference;

@@ -1,16 +1,10 @@
-//! Every relative Markdown link of `README.md` and `docs/*.md` points at a file or folder of the
+//! Every relative Markdown link of `README.md`, `ARCHITECTURE.md` and `docs/*.md` points at a file or folder of the
 //! repository (and a `#fragment` into a Markdown file at one of its headings), and every
 //! repository path that their text names in backticks (a span whose first word starts with one
 //! of [`PATH_PREFIXES`]) exists. Fenced code blocks are skipped: what they hold is commands and
 //! code, not links.
 
 use std::path::{Component, Path, PathBuf};
-
-/// Paths that a change under way moves or creates: `radiosity/src/` is being regrouped into
-/// folders (its paths in the text follow in the same change), and `ARCHITECTURE.md` is being
-/// written. Links and backticked paths under these prefixes are not checked until then; remove
-/// each entry when its change lands.
-const PENDING_PREFIXES: &[&str] = &["radiosity/src/", "ARCHITECTURE.md"];
 
 /// The top-level folders whose paths the text names in backticks.
 const PATH_PREFIXES: &[&str] = &[
@@ -163,11 +157,6 @@ fn exists(root: &Path, rel: &Path) -> bool {
     }
 }
 
-fn pending(rel: &Path) -> bool {
-    let rel = rel.to_string_lossy().replace('\\', "/");
-    PENDING_PREFIXES.iter().any(|p| rel.starts_with(p))
-}
-
 /// Checks the Markdown file `file` (relative to `root`) whose text is `text`: the number of
 /// links and paths checked, and a line for each one that does not exist.
 fn check(root: &Path, file: &Path, text: &str) -> (usize, Vec<String>) {
@@ -195,9 +184,6 @@ fn check(root: &Path, file: &Path, text: &str) -> (usize, Vec<String>) {
             broken.push(format!("{}: {what} leaves the repository", file.display()));
             continue;
         };
-        if pending(&rel) {
-            continue;
-        }
         checked += 1;
         if rel != file && !exists(root, &rel) {
             broken.push(format!(
@@ -223,9 +209,9 @@ fn check(root: &Path, file: &Path, text: &str) -> (usize, Vec<String>) {
     (checked, broken)
 }
 
-/// `README.md` and every `docs/*.md`, relative to the repository root.
+/// `README.md`, `ARCHITECTURE.md` and every `docs/*.md`, relative to the repository root.
 fn markdown_files(root: &Path) -> Vec<PathBuf> {
-    let mut files = vec![PathBuf::from("README.md")];
+    let mut files = vec![PathBuf::from("README.md"), PathBuf::from("ARCHITECTURE.md")];
     let mut docs: Vec<PathBuf> = std::fs::read_dir(root.join("docs"))
         .expect("read docs/")
         .flatten()
@@ -280,7 +266,7 @@ fn links_and_paths_are_found_outside_code_blocks() {
 }
 
 #[test]
-fn a_missing_link_or_path_is_reported_and_pending_ones_are_not() {
+fn a_missing_link_or_path_is_reported() {
     let root = scratch("missing");
     let file = Path::new("docs/b.md");
     let good = "# Here\n[a](a.md) ![f](./fig.png) [up](../docs/a.md#top) [b](a.md#the-clamps-bias-10d²)\n\
@@ -298,13 +284,11 @@ fn a_missing_link_or_path_is_reported_and_pending_ones_are_not() {
     assert!(broken[2].contains("leaves the repository"), "{broken:?}");
     assert!(broken[3].contains("scripts/gone.py"), "{broken:?}");
     assert!(broken[4].contains("docs/*.txt"), "{broken:?}");
-    let pending = "[moved](../radiosity/src/old.rs) `radiosity/src/old.rs` [a](../ARCHITECTURE.md)";
-    assert_eq!(check(&root, file, pending), (0, vec![]));
     std::fs::remove_dir_all(&root).ok();
 }
 
 #[test]
-fn every_link_and_path_of_the_readme_and_the_docs_exists() {
+fn every_link_and_path_of_the_readme_the_architecture_and_the_docs_exists() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let files = markdown_files(root);
     assert!(files.len() > 5, "too few Markdown files: {files:?}");

@@ -18,6 +18,7 @@ mod docs_links;
 mod fuzz_corpus;
 mod library_render;
 mod lightcuts_cli;
+mod readme_examples;
 mod readme_glance;
 mod render_cli;
 mod render_gpu_cli;

@@ -3,11 +3,13 @@
 //! or the kernel's out-of-memory killer.
 //!
 //! ```
-//! use radiosity::pipeline::memory::{check, gather_bytes};
+//! use radiosity::pipeline::memory::{check_limits, gather_bytes};
 //! let need = gather_bytes(8192, 8192, 5_000);
 //! assert!(need > 5 << 30); // 8192² pixels of f64 accumulators and an f32 image
-//! assert!(check(need, Some(1 << 30), "the render").is_err());
-//! assert!(check(need, None, "the render").is_ok()); // unknown availability: not refused
+//! let quota = [(1 << 30, "a quota".to_string())];
+//! let e = check_limits(need, "the render", quota).unwrap_err();
+//! assert!(e.to_string().contains("a quota"));
+//! assert!(check_limits(need, "the render", []).is_ok()); // no limit known: not refused
 //! ```
 
 use crate::{Error, Result, Vpl};
@@ -35,22 +37,39 @@ pub fn reference_bytes(width: usize, height: usize) -> u64 {
         .saturating_mul(REFERENCE_BYTES_PER_PIXEL)
 }
 
-/// The memory available to this process (Linux: `MemAvailable` of `/proc/meminfo`), if known.
-pub fn available_bytes() -> Option<u64> {
+/// The machine's available memory (Linux: `MemAvailable` of `/proc/meminfo`), if known, with
+/// its name for a message.
+pub fn machine_available() -> Option<(u64, String)> {
     let text = std::fs::read_to_string("/proc/meminfo").ok()?;
     let line = text.lines().find(|l| l.starts_with("MemAvailable:"))?;
     let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
-    kib.checked_mul(1024)
+    Some((
+        kib.checked_mul(1024)?,
+        "the machine's available memory".into(),
+    ))
 }
 
-/// `Ok` when `needed` bytes fit in `available` (or when the available memory is unknown);
-/// otherwise an [`Error::InvalidSetting`] naming both amounts.
-pub fn check(needed: u64, available: Option<u64>, what: &str) -> Result<()> {
-    match available {
-        Some(avail) if needed > avail => Err(Error::InvalidSetting {
+/// Every limit on what this process may still allocate that can be read: the machine's
+/// available memory and the process's own limits ([`crate::limits::process_headroom`]).
+pub fn limits() -> Vec<(u64, String)> {
+    machine_available()
+        .into_iter()
+        .chain(crate::limits::process_headroom())
+        .collect()
+}
+
+/// `Ok` when `needed` bytes fit under every one of `limits` (bytes, name); otherwise an
+/// [`Error::InvalidSetting`] naming the one that binds. No limit known: not refused.
+pub fn check_limits(
+    needed: u64,
+    what: &str,
+    limits: impl IntoIterator<Item = (u64, String)>,
+) -> Result<()> {
+    match limits.into_iter().min_by_key(|(bytes, _)| *bytes) {
+        Some((avail, source)) if needed > avail => Err(Error::InvalidSetting {
             name: "memory",
             reason: format!(
-                "{what} needs about {} but only {} is available (use a smaller image or fewer VPLs)",
+                "{what} needs about {}, more than the {} left under {source} (use a smaller image or fewer VPLs)",
                 human(needed),
                 human(avail)
             ),
@@ -59,7 +78,7 @@ pub fn check(needed: u64, available: Option<u64>, what: &str) -> Result<()> {
     }
 }
 
-/// `1536` → `1.5 KiB`.
+/// `1536` → `1.50 KiB`.
 fn human(bytes: u64) -> String {
     let units = ["B", "KiB", "MiB", "GiB", "TiB", "PiB", "EiB"];
     let mut x = bytes as f64;
@@ -71,6 +90,6 @@ fn human(bytes: u64) -> String {
     if u == 0 {
         format!("{bytes} B")
     } else {
-        format!("{x:.1} {}", units[u])
+        format!("{x:.2} {}", units[u])
     }
 }

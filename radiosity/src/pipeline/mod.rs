@@ -53,7 +53,7 @@ use crate::scene::Scene;
 use crate::vpl::VplSet;
 
 /// Renders `scene` with `settings`: checks and plans ([`RenderJob::new`]), refuses a render
-/// that needs more memory than the machine has available, and runs it in the current rayon
+/// that needs more memory than the machine and the process's limits allow, and runs it in the current rayon
 /// thread pool.
 pub fn render(
     scene: &Scene,
@@ -61,10 +61,10 @@ pub fn render(
     progress: &dyn RenderProgress,
 ) -> Result<Render> {
     let job = RenderJob::new(scene, settings)?;
-    memory::check(
+    memory::check_limits(
         job.memory_bytes(),
-        memory::available_bytes(),
         &job.memory_description(),
+        memory::limits(),
     )?;
     job.run(progress)
 }

@@ -426,21 +426,22 @@ fn one_pixel_images_render_and_see_the_centre_ray() {
 
 #[test]
 fn an_8192_square_image_is_checked_against_memory() {
-    use radiosity::pipeline::memory::{check, gather_bytes, reference_bytes};
+    use radiosity::pipeline::memory::{check_limits, gather_bytes, reference_bytes};
     radiosity::scene::camera::check_resolution(8192, 8192).unwrap();
     let need = gather_bytes(8192, 8192, 5000);
     // 2^26 pixels of two f64 RGB sums, the f32 image and its encodings.
     assert!(need >= (1u64 << 26) * 60, "{need}");
     assert!(reference_bytes(8192, 8192) >= (1u64 << 26) * 24);
-    let err = check(need, Some(4 << 30), "an 8192×8192 render").unwrap_err();
+    let limit = |bytes: u64| [(bytes, "a limit".to_string())];
+    let err = check_limits(need, "an 8192×8192 render", limit(4 << 30)).unwrap_err();
     let msg = err.to_string();
     assert!(msg.contains("8192×8192") && msg.contains("GiB"), "{msg}");
-    check(need, Some(64 << 30), "an 8192×8192 render").unwrap();
+    check_limits(need, "an 8192×8192 render", limit(64 << 30)).unwrap();
     // Absurd sizes are refused before any estimate; the estimate itself never overflows.
     assert!(radiosity::scene::camera::check_resolution(100_000, 100_000).is_err());
     assert_eq!(gather_bytes(usize::MAX, usize::MAX, u64::MAX), u64::MAX);
     if cfg!(target_os = "linux") {
-        assert!(radiosity::pipeline::memory::available_bytes().is_some_and(|b| b > 0));
+        assert!(radiosity::pipeline::memory::machine_available().is_some_and(|(b, _)| b > 0));
     }
     println!(
         "8192×8192: estimated {:.1} GiB for a render, {:.1} GiB for a reference",

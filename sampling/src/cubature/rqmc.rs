@@ -159,6 +159,82 @@ where
     })
 }
 
+/// What [`rqmc_to_tolerance`] ends with: the last estimate, whether its interval met the
+/// tolerance, and the points it used in all.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RqmcOutcome {
+    /// The last estimate (its interval's half-width is the error bound).
+    pub estimate: RqmcEstimate,
+    /// Whether the half-width met the tolerance (else the budget stopped it).
+    pub met: bool,
+    /// Points of all replicates of the last estimate.
+    pub points: u64,
+}
+
+impl RqmcOutcome {
+    /// Half the width of the confidence interval: the error bound.
+    pub fn half_width(&self) -> f64 {
+        0.5 * (self.estimate.ci_high - self.estimate.ci_low)
+    }
+}
+
+/// Integrates `f` over `[0,1)^dims` by Owen-scrambled Sobol points (16 replicates seeded from
+/// `seed`), doubling the points per replicate from 64 until the 99 % Student-t interval's
+/// half-width is within `tol` of the estimate, or until the next doubling would pass `budget`
+/// points in all.
+///
+/// ```
+/// use sampling::cubature::{Tolerance, rqmc::rqmc_to_tolerance};
+/// let tol = Tolerance { abs: 1e-4, rel: 0.0 };
+/// let out = rqmc_to_tolerance(&|x: &[f64]| x[0] * x[1], 2, 1, tol, 1 << 20)?;
+/// assert!(out.met && out.half_width() <= 1e-4 && (out.estimate.mean - 0.25).abs() < 1e-3);
+/// let small = rqmc_to_tolerance(&|x: &[f64]| x[0] * x[1], 2, 1, tol, 512);
+/// assert!(small.is_err()); // less than the first step's 16 × 64 points
+/// # Ok::<(), sampling::Error>(())
+/// ```
+pub fn rqmc_to_tolerance(
+    f: &dyn Fn(&[f64]) -> f64,
+    dims: usize,
+    seed: u64,
+    tol: crate::cubature::Tolerance,
+    budget: u64,
+) -> Result<RqmcOutcome> {
+    const REPLICATES: u64 = 16;
+    let mut points = 64u64;
+    if points * REPLICATES > budget {
+        return Err(Error::InvalidParameter(format!(
+            "a budget of {budget} points is less than the {} points of the first step",
+            points * REPLICATES
+        )));
+    }
+    loop {
+        let estimate = rqmc_estimate(
+            |r| {
+                crate::Sobol::scrambled(
+                    dims,
+                    crate::SobolScramble::Owen {
+                        seed: seed.wrapping_mul(1000).wrapping_add(r),
+                    },
+                )
+            },
+            points,
+            REPLICATES as usize,
+            0.99,
+            f,
+        )?;
+        let half = 0.5 * (estimate.ci_high - estimate.ci_low);
+        let met = half <= tol.abs.max(tol.rel * estimate.mean.abs());
+        if met || 2 * points * REPLICATES > budget {
+            return Ok(RqmcOutcome {
+                estimate,
+                met,
+                points: points * REPLICATES,
+            });
+        }
+        points *= 2;
+    }
+}
+
 /// Neumaier's compensated sum: keeps the digits a plain running sum loses.
 ///
 /// ```

@@ -1,7 +1,8 @@
 //! The process's own resource limits, beside the machine's: `getrlimit` (address space, data
 //! segment, file size) and the memory limit of the process's cgroup (v2 and v1), each as
 //! the headroom it leaves. A container or `ulimit -v` commonly allows far less than the
-//! machine has, and an allocation past it aborts the process.
+//! machine has, and an allocation past it aborts the process; size checks read them here
+//! ([`crate::pipeline::memory::check_limits`]).
 
 use std::path::{Path, PathBuf};
 
