@@ -25,6 +25,7 @@
 //! roughness = 0.25             # … and roughness β (or: exponent = 30.0)
 //! # mirror = [0.9, 0.9, 0.9]   # or an ideal mirror of this reflectance
 //! # glass = 1.5                # or glass of this index of refraction (faces pointing out)
+//! # tint = [0.9, 0.95, 1.0]    # … and its transmission per refraction (replaces the MTL's Tf)
 //! # reflectance = [0.2, 0.2, 0.2]  # diffuse part
 //! [render]                     # optional; command-line flags override these
 //! width = 256
@@ -38,117 +39,10 @@ use crate::error::{Error, Result};
 pub use crate::pipeline::config::RenderDefaults;
 use crate::scene::camera::Camera;
 use crate::scene::obj_lines;
+pub use crate::scene::scene_file::{CameraSpec, MaterialSpec, SceneFile, Tint, parse_scene_file};
 use crate::scene::{Material, Scene, SceneBuilder};
 use glam::Vec3;
-use serde::Deserialize;
-use std::path::{Path, PathBuf};
-
-/// The scene file.
-#[derive(Clone, Debug, Deserialize, PartialEq)]
-#[serde(deny_unknown_fields)]
-pub struct SceneFile {
-    /// Path of the OBJ file, relative to the scene file.
-    pub mesh: PathBuf,
-    /// The camera.
-    pub camera: CameraSpec,
-    /// Material overrides by MTL material name (all optional).
-    #[serde(default)]
-    pub materials: std::collections::BTreeMap<String, MaterialSpec>,
-    /// Render settings (all optional).
-    #[serde(default)]
-    pub render: RenderDefaults,
-}
-
-/// A scene file's override of an MTL material: any field given replaces the MTL value.
-#[derive(Clone, Debug, Default, Deserialize, PartialEq)]
-#[serde(deny_unknown_fields)]
-pub struct MaterialSpec {
-    /// Diffuse reflectance (replaces `Kd`).
-    pub reflectance: Option<[f32; 3]>,
-    /// Emitted radiance (replaces `Ke`).
-    pub emission: Option<[f32; 3]>,
-    /// Glossy lobe reflectance (with `roughness` or `exponent`).
-    pub specular: Option<[f32; 3]>,
-    /// Roughness `β ∈ (0, 1]` of the glossy lobe (exponent `2/β² − 2`).
-    pub roughness: Option<f32>,
-    /// Phong exponent of the glossy lobe (instead of `roughness`).
-    pub exponent: Option<f32>,
-    /// Make the material an ideal mirror of this reflectance (no diffuse part).
-    pub mirror: Option<[f32; 3]>,
-    /// Make the material glass (an ideal dielectric) of this index of refraction (no diffuse
-    /// part; an MTL glass keeps its `Tf` tint, anything else is clear).
-    pub glass: Option<f32>,
-}
-
-impl MaterialSpec {
-    /// Applies the override to `m`.
-    pub fn apply(&self, m: &mut Material) -> Result<()> {
-        use crate::scene::brdf::Specular;
-        let name = m.name.clone();
-        let bad = |reason: String| Error::InvalidMaterial {
-            name: name.clone(),
-            reason,
-        };
-        if let Some(r) = self.reflectance {
-            m.reflectance = Vec3::from_array(r);
-        }
-        if let Some(e) = self.emission {
-            m.emission = Vec3::from_array(e);
-        }
-        let lobe = self.specular.is_some() || self.roughness.is_some() || self.exponent.is_some();
-        if self.mirror.is_some() && lobe {
-            return Err(bad(
-                "give either 'mirror' or a glossy lobe ('specular' with 'roughness'/'exponent'), not both".into(),
-            ));
-        }
-        if self.glass.is_some() && (lobe || self.mirror.is_some() || self.reflectance.is_some()) {
-            return Err(bad(
-                "'glass' has no diffuse part, mirror or glossy lobe: give it alone (with 'emission' at most)".into(),
-            ));
-        }
-        if let Some(ior) = self.glass {
-            let tint = match m.specular {
-                Specular::Dielectric { tint, .. } => tint,
-                _ => Vec3::ONE,
-            };
-            m.reflectance = Vec3::ZERO;
-            m.specular = Specular::Dielectric { ior, tint };
-        }
-        if let Some(r) = self.mirror {
-            m.reflectance = Vec3::ZERO;
-            m.specular = Specular::Mirror {
-                reflectance: Vec3::from_array(r),
-            };
-        }
-        if lobe {
-            let reflectance = match (self.specular, m.specular) {
-                (Some(s), _) => Vec3::from_array(s),
-                (None, Specular::Glossy { reflectance, .. }) => reflectance,
-                _ => {
-                    return Err(bad(
-                        "a glossy lobe needs 'specular' (its reflectance)".into()
-                    ));
-                }
-            };
-            let exponent = match (self.roughness, self.exponent, m.specular) {
-                (Some(_), Some(_), _) => {
-                    return Err(bad("give 'roughness' or 'exponent', not both".into()));
-                }
-                (Some(r), None, _) => crate::scene::brdf::exponent_from_roughness(r)?,
-                (None, Some(e), _) => e,
-                (None, None, Specular::Glossy { exponent, .. }) => exponent,
-                (None, None, _) => {
-                    return Err(bad("a glossy lobe needs 'roughness' or 'exponent'".into()));
-                }
-            };
-            m.specular = Specular::Glossy {
-                reflectance,
-                exponent,
-            };
-        }
-        Ok(())
-    }
-}
+use std::path::Path;
 
 /// The material an MTL entry describes (see the module documentation for `illum` and glass).
 pub fn mtl_material(m: &tobj::Material) -> Material {
@@ -276,62 +170,6 @@ fn materials_note(materials: &[tobj::Material]) -> Option<String> {
     (!parts.is_empty()).then(|| format!("of {} materials, {}", materials.len(), parts.join("; ")))
 }
 
-/// Camera as written in a scene file: `look_at` or `direction` (exactly one).
-#[derive(Clone, Debug, Deserialize, PartialEq)]
-#[serde(deny_unknown_fields)]
-pub struct CameraSpec {
-    /// Centre of projection.
-    pub position: [f32; 3],
-    /// Point looked at.
-    pub look_at: Option<[f32; 3]>,
-    /// Viewing direction.
-    pub direction: Option<[f32; 3]>,
-    /// Up vector (default +y).
-    #[serde(default = "default_up")]
-    pub up: [f32; 3],
-    /// Full vertical field of view in degrees.
-    pub fov_deg: f32,
-}
-
-fn default_up() -> [f32; 3] {
-    [0.0, 1.0, 0.0]
-}
-
-impl CameraSpec {
-    /// The camera this describes.
-    pub fn camera(&self) -> Result<Camera> {
-        let p = Vec3::from_array(self.position);
-        let up = Vec3::from_array(self.up);
-        match (self.look_at, self.direction) {
-            (Some(t), None) => Camera::look_at(p, Vec3::from_array(t), up, self.fov_deg),
-            (None, Some(d)) => Camera::new(p, Vec3::from_array(d), up, self.fov_deg),
-            _ => Err(Error::InvalidCamera(
-                "give exactly one of 'look_at' and 'direction'".into(),
-            )),
-        }
-    }
-}
-
-/// Parses a scene file (`.toml` or `.json`, by extension).
-pub fn parse_scene_file(path: &Path, text: &str) -> Result<SceneFile> {
-    let bad = |reason: String| Error::SceneFile {
-        path: path.to_path_buf(),
-        reason,
-    };
-    match path
-        .extension()
-        .and_then(|e| e.to_str())
-        .map(str::to_ascii_lowercase)
-        .as_deref()
-    {
-        Some("toml") => toml::from_str(text).map_err(|e| bad(e.to_string())),
-        Some("json") => serde_json::from_str(text).map_err(|e| bad(e.to_string())),
-        _ => Err(bad(
-            "a scene file must end in .toml or .json (or give an .obj directly)".into(),
-        )),
-    }
-}
-
 /// Reads one of a scene's files as text: from the file system, or from text built into the
 /// binary (the built-in scenes are OBJ/MTL/TOML files too, and go through the same parser).
 pub type ReadText<'a> = &'a dyn Fn(&Path) -> std::io::Result<String>;
@@ -397,7 +235,9 @@ pub fn load_scene_with(path: &Path, read: ReadText) -> Result<(Scene, RenderDefa
             path: path.to_path_buf(),
             reason: format!("[materials.{name}]: the mesh has no material '{name}'"),
         })?;
-        spec.apply(m)?;
+        if let Some(note) = spec.apply(m)? {
+            b.note(note);
+        }
     }
     b.camera(file.camera.camera()?);
     Ok((b.build()?, file.render))
@@ -706,5 +546,65 @@ mod tests {
             "{note}"
         );
         assert_eq!(materials_note(&all[3..]), None);
+    }
+
+    /// A scene file's `tint` replaces an MTL glass's `Tf` (one grey value or three channels),
+    /// `glass` alone keeps it, and each says so in a note; a tint needs a glass.
+    #[test]
+    fn a_scene_file_tint_overrides_the_mtl_transmission() {
+        use crate::scene::brdf::Specular;
+        let files = |toml: &'static str| {
+            move |p: &Path| -> std::io::Result<String> {
+                match p.file_name().and_then(|n| n.to_str()) {
+                    Some("s.toml") => Ok(toml.into()),
+                    Some("m.obj") => Ok("mtllib m.mtl\nusemtl dark\n\
+                        v 0 0 0\nv 1 0 0\nv 1 0 1\nf 1 2 3\n\
+                        usemtl lamp\nv 0 1 0\nv 1 1 0\nv 1 1 1\nf 4 5 6\n"
+                        .into()),
+                    Some("m.mtl") => Ok("newmtl dark\nillum 7\nNi 1.5\nTf 0.1 0.1 0.1\n\
+                        newmtl lamp\nKd 0 0 0\nKe 5 5 5\n"
+                        .into()),
+                    _ => Err(std::io::ErrorKind::NotFound.into()),
+                }
+            }
+        };
+        let head = "mesh = 'm.obj'\n[camera]\nposition = [0.5, 0.5, -2]\nlook_at = [0.5, 0.5, 0]\nfov_deg = 40.0\n";
+        let tint_of = |s: &Scene| match s.materials()[0].specular {
+            Specular::Dielectric { ior, tint } => (ior, tint),
+            other => panic!("not glass: {other:?}"),
+        };
+        let load = |body: &'static str| {
+            let text: &'static str = Box::leak(format!("{head}{body}").into_boxed_str());
+            load_scene_with(Path::new("s.toml"), &files(text))
+        };
+        let (s, _) = load("[materials.dark]\nglass = 2.5\ntint = [1.0, 0.9, 0.8]\n").unwrap();
+        assert_eq!(tint_of(&s), (2.5, Vec3::new(1.0, 0.9, 0.8)));
+        let notes = s.notes().join("\n");
+        assert!(
+            notes.contains("tint Vec3(1.0, 0.9, 0.8) from the scene file")
+                && notes.contains("Tf Vec3(0.1, 0.1, 0.1) is not used"),
+            "{notes}"
+        );
+        let (s, _) = load("[materials.dark]\ntint = 0.5\n").unwrap();
+        assert_eq!(
+            tint_of(&s),
+            (1.5, Vec3::splat(0.5)),
+            "an MTL glass keeps its Ni"
+        );
+        let (s, _) = load("[materials.dark]\nglass = 2.5\n").unwrap();
+        assert_eq!(tint_of(&s), (2.5, Vec3::splat(0.1)));
+        assert!(
+            s.notes().join("\n").contains("keeps the MTL's Tf"),
+            "{:?}",
+            s.notes()
+        );
+        for bad in [
+            "[materials.lamp]\ntint = 0.5\n",
+            "[materials.dark]\ntint = 1.5\n",
+            "[materials.dark]\ntint = [0.5, 0.5]\n",
+            "[materials.dark]\ntint = 0.5\nmirror = [1, 1, 1]\n",
+        ] {
+            assert!(load(bad).is_err(), "{bad}");
+        }
     }
 }

@@ -12,6 +12,7 @@ pub mod light;
 pub mod loader;
 pub mod material;
 mod obj_lines;
+pub mod scene_file;
 
 use crate::error::{Error, Result};
 use crate::scene::camera::Camera;
