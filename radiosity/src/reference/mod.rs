@@ -1,5 +1,6 @@
 //! The ground truth: an independent path tracer, and the metrics that compare images with it.
 
+pub mod bias;
 pub mod metrics;
 mod path_tracer;
 

@@ -18,6 +18,7 @@ mod materials;
 mod metropolis;
 mod mirror_nee;
 mod pipeline;
+mod pixel_bias;
 mod reverse;
 mod robustness;
 mod selection;

@@ -1,0 +1,165 @@
+//! The default render's bias per pixel at 256², over independent seeds, against the project's
+//! path tracer (16,384 samples per pixel, stored in `tests/data/` with its per-pixel variance;
+//! `scripts/make-bias-references` makes them).
+//!
+//! The statistic is [`SeedSums::bias`]: the mean of `K` renders against the reference, the
+//! renders' variance of the mean and the reference's variance subtracted, per surface and over
+//! the image, with jackknife standard errors over the renders (a render's errors are
+//! correlated across a whole surface, so a per-pixel error count would overstate what `K`
+//! seeds show).
+
+use radiosity::Image;
+use radiosity::pipeline::{RenderSettings, render};
+use radiosity::reference::bias::{SeedSums, SetBias, surface_labels};
+use radiosity::reference::metrics::luminaire_mask;
+use statrs::distribution::{ContinuousCDF, StudentsT};
+use std::path::Path;
+
+const SIZE: usize = 256;
+const SEEDS: std::ops::Range<u64> = 20..28;
+
+/// The per-pixel RMS bias that the data may not show to be exceeded (at [`t_quantile`]
+/// standard errors),
+/// per surface and over the image. The default's interleaving filter blurs the irradiance
+/// across its 3 × 3 support where it changes fast (contact shadows, the blocks' edges, the
+/// penumbra of the door), which leaves 1–2.5 % on some surfaces at 256²; `--interleave 1`
+/// leaves none that 16 seeds can see. A misplaced, mis-weighted or mis-normalised filter
+/// leaves far more.
+const RMS_BOUND: f64 = 0.03;
+
+/// How many jackknife standard errors a set may be from the reference: Student's t with
+/// `K − 1` degrees of freedom at a two-sided 0.1 % (about a dozen sets are tested per scene, so
+/// a right renderer fails one of them by chance about 1 % of the time). A render's errors are
+/// heavy-tailed (a VPL near a surface), so `K = 8` seeds leave wide margins; normal
+/// quantiles would make the test fail on the two rooms with a right renderer.
+fn t_quantile() -> f64 {
+    let dof = (SEEDS.end - SEEDS.start - 1) as f64;
+    StudentsT::new(0.0, 1.0, dof)
+        .unwrap()
+        .inverse_cdf(1.0 - 0.0005)
+}
+
+struct Measured {
+    sums: SeedSums,
+    labels: Vec<Option<u32>>,
+    reference: Image,
+    variance: Image,
+}
+
+impl Measured {
+    /// The default renders of seeds 20–27 of a built-in scene at 256², with the pixels
+    /// outside the luminaire and its one-pixel border labelled by surface.
+    fn of(scene_name: &str) -> Self {
+        let (scene, _) = radiosity::scene::builtin::scene(scene_name)
+            .unwrap()
+            .unwrap();
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data");
+        let read = |file: String| radiosity::output::read_linear_image(&dir.join(file)).unwrap();
+        let reference = read(format!("{scene_name}256.exr"));
+        let variance = read(format!("{scene_name}256.var.exr"));
+        assert_eq!((reference.width, reference.height), (SIZE, SIZE));
+        let mut settings = RenderSettings::default();
+        settings.config.gather.width = SIZE;
+        settings.config.gather.height = SIZE;
+        let mut sums = SeedSums::new(SIZE, SIZE);
+        for seed in SEEDS {
+            settings.config.seed = seed;
+            settings.config.gather.seed = seed;
+            let out = render(&scene, &settings, &()).unwrap();
+            sums.add(&out.accumulation.image()).unwrap();
+        }
+        let keep = luminaire_mask(&scene, SIZE, SIZE, 1).unwrap();
+        let labels = surface_labels(&scene, SIZE, SIZE, &keep).unwrap();
+        Measured {
+            sums,
+            labels,
+            reference,
+            variance,
+        }
+    }
+
+    /// Every surface of at least 400 pixels, and the image last.
+    fn biases(&self, sums: &SeedSums) -> Vec<(u32, SetBias)> {
+        let all = sums.bias(&self.reference, &self.variance, &self.labels);
+        all.unwrap()
+            .into_iter()
+            .filter(|(l, b)| *l == u32::MAX || b.pixels >= 400)
+            .collect()
+    }
+}
+
+fn name_of(label: u32) -> String {
+    if label == u32::MAX {
+        "the image".to_string()
+    } else {
+        format!("surface {label}")
+    }
+}
+
+/// Every surface's and the image's mean within [`t_quantile`] of its standard errors of the
+/// reference's, and no RMS bias shown above [`RMS_BOUND`] at that many standard errors.
+fn check(scene: &str, biases: &[(u32, SetBias)]) {
+    let t = t_quantile();
+    for (label, b) in biases {
+        let what = name_of(*label);
+        eprintln!(
+            "{scene} {what}: {} px, RMS bias {:.3} % ({t:.2}-SE range {:.3}–{:.3} %), mean {:+.3} % ± {:.3} %",
+            b.pixels,
+            100.0 * b.rms,
+            100.0 * b.rms_lower(t),
+            100.0 * b.rms_upper(t),
+            100.0 * b.mean,
+            100.0 * b.mean_error
+        );
+        assert!(
+            b.mean.abs() <= t * b.mean_error,
+            "{scene} {what}: mean bias {:+.3} % is more than {t:.2} SE ({:.3} %) from the reference",
+            100.0 * b.mean,
+            100.0 * b.mean_error
+        );
+        assert!(
+            b.rms_lower(t) <= RMS_BOUND,
+            "{scene} {what}: an RMS bias of at least {:.3} % (bound {:.1} %)",
+            100.0 * b.rms_lower(t),
+            100.0 * RMS_BOUND
+        );
+    }
+}
+
+#[test]
+fn cornell_default_per_pixel_bias_is_bounded_and_the_statistic_sees_a_larger_one() {
+    let m = Measured::of("cornell");
+    check("cornell", &m.biases(&m.sums));
+    // The same renders with a per-pixel bias of ±5 % in a checkerboard (none in the mean):
+    // the statistic must show it above the bound over the image, so the bound above is one
+    // that 8 seeds can test.
+    let mut biased = SeedSums::new(SIZE, SIZE);
+    for im in m.sums.images() {
+        let mut im = im.clone();
+        for (p, px) in im.pixels.iter_mut().enumerate() {
+            *px *= if (p % SIZE + p / SIZE).is_multiple_of(2) {
+                1.05
+            } else {
+                0.95
+            };
+        }
+        biased.add(&im).unwrap();
+    }
+    let image = m.biases(&biased).pop().unwrap().1;
+    eprintln!(
+        "cornell with a ±5 % checkerboard: RMS bias {:.3} % (at least {:.3} %)",
+        100.0 * image.rms,
+        100.0 * image.rms_lower(t_quantile())
+    );
+    assert!(
+        image.rms_lower(t_quantile()) > RMS_BOUND,
+        "a ±5 % checkerboard bias shows only as ≥ {:.3} %",
+        100.0 * image.rms_lower(t_quantile())
+    );
+}
+
+#[test]
+fn two_rooms_default_per_pixel_bias_is_bounded() {
+    let m = Measured::of("two-rooms");
+    check("two-rooms", &m.biases(&m.sums));
+}
