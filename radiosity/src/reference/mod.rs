@@ -2,6 +2,7 @@
 
 pub mod bias;
 pub mod metrics;
+pub mod outliers;
 mod path_tracer;
 
 pub use path_tracer::*;

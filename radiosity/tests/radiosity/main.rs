@@ -1,6 +1,7 @@
 //! The integration tests of `radiosity`, linked into one binary (one module per concern).
 
 mod common;
+mod compensation_cost;
 mod convergence;
 mod energy;
 mod furnace;
