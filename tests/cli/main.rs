@@ -22,6 +22,7 @@ mod readme_examples;
 mod readme_glance;
 mod render_cli;
 mod render_gpu_cli;
+mod render_inputs;
 mod render_shard;
 mod scheduler_recipes;
 mod vpls_out;
