@@ -3,8 +3,22 @@
 //! vectors that are zero or overflow, and an error target that is not met. Each is one clear
 //! error line before any work, or a finite image.
 
-use crate::common::{ir, s, scratch};
+use crate::common::{ir, names, s, scratch};
 use radiosity::output::read_image;
+use std::path::Path;
+
+/// The one `ir: error:` line of a run that must fail (and leave nothing behind in `dir`).
+fn one_error(args: &[&str], dir: &Path) -> String {
+    let before = names(dir);
+    let out = ir(args);
+    let err = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert!(!out.status.success(), "{args:?} succeeded: {err}");
+    let lines: Vec<&str> = err.lines().filter(|l| !l.trim().is_empty()).collect();
+    assert_eq!(lines.len(), 1, "{args:?}: not one line: {err}");
+    assert!(lines[0].starts_with("ir: error: "), "{args:?}: {err}");
+    assert_eq!(names(dir), before, "{args:?} left files");
+    lines[0].to_string()
+}
 
 /// The standard error of a run that must succeed.
 fn ok(args: &[&str]) -> String {
@@ -12,6 +26,100 @@ fn ok(args: &[&str]) -> String {
     let err = String::from_utf8_lossy(&out.stderr).into_owned();
     assert!(out.status.success(), "{args:?}: {err}");
     err
+}
+
+/// A floor and a light quad above it facing down, seen from below the light, with the MTL
+/// colours `floor_kd` and `light_ke`; returns the scene file.
+fn lamp_scene(dir: &Path, floor_kd: &str, light_ke: &str) -> std::path::PathBuf {
+    std::fs::write(
+        dir.join("lamp.mtl"),
+        format!("newmtl floor\nKd {floor_kd}\nnewmtl lamp\nKd 0 0 0\nKe {light_ke}\n"),
+    )
+    .unwrap();
+    std::fs::write(
+        dir.join("lamp.obj"),
+        "mtllib lamp.mtl\nusemtl floor\nv -1 0 -1\nv 1 0 -1\nv 1 0 1\nv -1 0 1\nf 1 4 3 2\n\
+         usemtl lamp\nv -0.3 1 -0.3\nv 0.3 1 -0.3\nv 0.3 1 0.3\nv -0.3 1 0.3\nf 5 6 7 8\n",
+    )
+    .unwrap();
+    let toml = dir.join("lamp.toml");
+    std::fs::write(
+        &toml,
+        "mesh = \"lamp.obj\"\n[camera]\nposition = [0.0, 0.3, -1.5]\nlook_at = [0.0, 0.6, 0.0]\n\
+         fov_deg = 60\n",
+    )
+    .unwrap();
+    toml
+}
+
+/// `ir render` small and quiet (the last element, `-q`).
+const SMALL: [&str; 10] = [
+    "render", "--width", "8", "--height", "8", "--paths", "64", "--passes", "2", "-q",
+];
+
+/// A scene whose surfaces reflect nothing (or that is only a light) renders its direct light,
+/// with a note; `--bounces 0` does too, and an absorption out of range has its own message.
+#[test]
+fn black_scenes_render_their_direct_light() {
+    let dir = scratch("inputs-black");
+    let scene = lamp_scene(&dir, "0 0 0", "5 5 5");
+    let o = dir.join("black.exr");
+    let mut args = vec!["render", "--scene", s(&scene), "-o", s(&o)];
+    args.extend(&SMALL[1..9]);
+    let err = ok(&args);
+    assert!(
+        err.contains("ir: the scene reflects no light (mean reflectance 0)"),
+        "{err}"
+    );
+    let image = read_image(&o).unwrap();
+    assert!(image.is_finite());
+    let lit = image
+        .pixels
+        .iter()
+        .filter(|p| p.min_element() > 0.0)
+        .count();
+    assert!(lit > 0, "the light is in view");
+    // Direct light only: the black floor shows nothing, the luminaire its radiance (pixels
+    // on its edge the covered share of it).
+    let brightest = image
+        .pixels
+        .iter()
+        .map(|p| p.max_element())
+        .fold(0.0, f32::max);
+    assert!((brightest - 5.0).abs() < 1e-3, "{brightest}");
+    let quiet = ok(&[&args[..], &["-q", "--bounces", "0"]].concat());
+    assert!(quiet.is_empty(), "{quiet}");
+    // A file holding only the luminaire.
+    let only = dir.join("only.obj");
+    std::fs::write(
+        &only,
+        "mtllib lamp.mtl\nusemtl lamp\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n",
+    )
+    .unwrap();
+    ok(&[
+        "render",
+        "--scene",
+        s(&only),
+        "-o",
+        s(&dir.join("only.exr")),
+        "--width",
+        "8",
+        "--height",
+        "8",
+        "-q",
+    ]);
+    for bad in ["2", "1", "nan"] {
+        let e = one_error(&[&args[..], &["--absorption", bad]].concat(), &dir);
+        assert!(
+            e.contains("--absorption: ρ̄ = ") && e.contains("is out of range"),
+            "{bad}: {e}"
+        );
+        assert!(
+            !e.contains("black scene") && !e.contains("--bounces 0"),
+            "{e}"
+        );
+    }
+    std::fs::remove_dir_all(&dir).ok();
 }
 
 /// With one pass the default pattern samples the whole pixel: a 1×1 Cornell box is lit, and

@@ -32,7 +32,8 @@ pub trait RenderProgress: Sync {
         let _ = name;
     }
 
-    /// A setting the gatherer does not have was turned off (one sentence), before it starts.
+    /// A setting the gatherer does not have was turned off, or the walk is the direct light
+    /// only (one sentence each), before the gather starts.
     fn note(&self, note: &str) {
         let _ = note;
     }
@@ -164,6 +165,9 @@ impl<'a> RenderJob<'a> {
         let fitted = gather::fit(gatherer, scene, &config.gather)?;
         for note in &fitted.notes {
             progress.note(note);
+        }
+        if let Some(note) = crate::vpl::walk::direct_only_note(&plan, &s.config.walk) {
+            progress.note(&note);
         }
         config.gather = fitted.settings;
         let mut settings_record = settings_record(&s, scene, gatherer, adapter, &config, &plan);

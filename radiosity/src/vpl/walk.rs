@@ -82,6 +82,13 @@ pub fn walk_dims(depth_counts: &[u64]) -> usize {
 }
 
 /// Checks the walk settings against the scene and returns the `ρ̄` to use.
+///
+/// A given `ρ̄` must lie in `[0, 1)`: it is the fraction of paths continued at each bounce, and
+/// at 1 or more fractional absorption would never end. `0` continues none: direct light only,
+/// as `max_bounces = Some(0)`. Without one, `ρ̄` is the scene's mean reflectance, which is `0`
+/// for a scene whose surfaces all are black (or that holds only its luminaires): such a scene
+/// has no indirect light, so the walk then makes only the luminaire VPLs and the render is its
+/// direct light, which is the right image (`ir render` says so in a note).
 pub fn resolve_absorption(scene: &Scene, s: &WalkSettings) -> Result<f32> {
     if s.paths == 0 {
         return Err(Error::InvalidSetting {
@@ -89,16 +96,42 @@ pub fn resolve_absorption(scene: &Scene, s: &WalkSettings) -> Result<f32> {
             reason: "the number of light paths must be at least 1".into(),
         });
     }
-    let rho = s.absorption.unwrap_or_else(|| scene.average_reflectivity());
-    if !(rho > 0.0 && rho < 1.0) {
-        return Err(Error::InvalidSetting {
+    let in_range = |rho: f32| (0.0..1.0).contains(&rho);
+    match s.absorption {
+        Some(rho) if !in_range(rho) => Err(Error::InvalidSetting {
             name: "absorption",
             reason: format!(
-                "ρ̄ = {rho} must lie in (0, 1) (a black scene has no indirect light to walk for; use --bounces 0)"
+                "ρ̄ = {rho} is out of range: it is the fraction of light paths continued at each \
+                 bounce and must lie in [0, 1) (0: direct light only)"
             ),
-        });
+        }),
+        Some(rho) => Ok(rho),
+        None => {
+            let rho = scene.average_reflectivity();
+            // Material validation keeps every reflectance in [0, 1), so the area-weighted
+            // mean is too; this guards the arithmetic of that mean.
+            if in_range(rho) {
+                Ok(rho)
+            } else {
+                Err(Error::InvalidSetting {
+                    name: "absorption",
+                    reason: format!(
+                        "the scene's mean reflectance {rho} is not in [0, 1); give ρ̄ explicitly"
+                    ),
+                })
+            }
+        }
     }
-    Ok(rho)
+}
+
+/// The note of a walk whose `ρ̄` is the scene's mean reflectance and is 0: only the luminaire
+/// VPLs, so the render is the direct light (`None` for any other walk).
+pub fn direct_only_note(plan: &WalkPlan, s: &WalkSettings) -> Option<String> {
+    (s.absorption.is_none() && plan.absorption == 0.0).then(|| {
+        "the scene reflects no light (mean reflectance 0): the render is its direct light, from \
+         the luminaire VPLs only"
+            .to_string()
+    })
 }
 
 /// The walk's plan, worked out once per render from the scene and the walk settings: Keller's
