@@ -308,8 +308,13 @@ impl RenderArgs {
     /// reported before the scene is rendered).
     fn layer(&self) -> Result<RenderDefaults> {
         let parse_clamp = |s: &str| -> Result<Clamp> {
-            s.parse().with_context(|| {
-                format!("--clamp '{s}' must be a positive number, 'auto' or 'none'")
+            // The library's reason already says what a bound must be; the flag and the text
+            // given are all the command line adds.
+            s.parse().map_err(|e| match e {
+                radiosity::Error::InvalidSetting { reason, .. } => {
+                    anyhow::anyhow!("--clamp '{s}': {reason}")
+                }
+                e => anyhow::anyhow!("--clamp '{s}': {e}"),
             })
         };
         Ok(RenderDefaults {

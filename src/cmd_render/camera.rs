@@ -59,7 +59,13 @@ impl CameraArgs {
         let direction = match self.look_at {
             Some(t) => {
                 let d = radiosity::glam::Vec3::from(t) - position;
-                if d.length_squared() == 0.0 {
+                if !d.is_finite() {
+                    bail!(
+                        "--look-at is so far from the camera position that their difference \
+                         overflows f32"
+                    );
+                }
+                if d == radiosity::glam::Vec3::ZERO {
                     bail!("--look-at is the camera position itself: the camera needs a direction");
                 }
                 d

@@ -171,3 +171,97 @@ fn a_single_pass_samples_inside_the_pixel() {
     }
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// A bound beyond the largest `f32` is no clamp, as `inf` and `none` are; one that rounds to
+/// zero is refused with its own reason.
+#[test]
+fn clamp_bounds_beyond_f32_are_no_clamp() {
+    let dir = scratch("inputs-clamp");
+    let mut images = Vec::new();
+    for bound in ["none", "inf", "1e300", "1e39"] {
+        let o = dir.join(format!("c-{bound}.exr"));
+        ok(&[&SMALL[..], &["--clamp", bound, "-o", s(&o)]].concat());
+        let record: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(o.with_extension("json")).unwrap()).unwrap();
+        assert!(record["settings"]["clamp"].is_null(), "{bound}: {record}");
+        images.push(std::fs::read(&o).unwrap());
+    }
+    assert!(images.windows(2).all(|w| w[0] == w[1]));
+    let x = dir.join("x.exr");
+    let e = one_error(
+        &[&SMALL[..], &["--clamp", "1e-50", "-o", s(&x)]].concat(),
+        &dir,
+    );
+    assert!(
+        e.contains("--clamp '1e-50': 1e-50 is below the smallest positive f32"),
+        "{e}"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn camera_flags_name_a_zero_up_vector_and_an_overflowing_direction() {
+    let dir = scratch("inputs-camera");
+    let o = dir.join("c.exr");
+    let e = one_error(
+        &[&SMALL[..], &["--up", "0,0,0", "-o", s(&o)]].concat(),
+        &dir,
+    );
+    assert!(e.contains("the up vector is the zero vector"), "{e}");
+    let far = [
+        "--camera-position",
+        "-3e38,0,0",
+        "--look-at",
+        "3e38,0,0",
+        "-o",
+        s(&o),
+    ];
+    let e = one_error(&[&SMALL[..], &far].concat(), &dir);
+    assert!(e.contains("overflows f32"), "{e}");
+    // An up vector whose length overflows f32 still gives the camera its orientation.
+    ok(&[&SMALL[..], &["--up", "0,3e38,0", "-o", s(&o)]].concat());
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// An error target that is not met within the batches warns, quiet or not.
+#[test]
+fn an_unmet_error_target_warns_with_and_without_quiet() {
+    let dir = scratch("inputs-target");
+    for quiet in [true, false] {
+        let o = dir.join(format!("t-{quiet}.exr"));
+        let mut args = vec![
+            "render",
+            "--width",
+            "8",
+            "--height",
+            "8",
+            "--paths",
+            "16",
+            "--passes",
+            "2",
+            "--target-rmse",
+            "1e-9",
+            "--max-batches",
+            "2",
+            "-o",
+            s(&o),
+        ];
+        if quiet {
+            args.push("-q");
+        }
+        let err = ok(&args);
+        let warning = err
+            .lines()
+            .filter(|l| {
+                l.starts_with(
+                    "ir: warning: the target relative RMSE 0.000000001 was not met after 2 batches",
+                )
+            })
+            .count();
+        assert_eq!(warning, 1, "quiet {quiet}: {err}");
+        let record: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(o.with_extension("json")).unwrap()).unwrap();
+        assert_eq!(record["target"]["met"], false);
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}

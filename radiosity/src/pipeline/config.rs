@@ -78,27 +78,58 @@ impl Clamp {
         (self == Clamp::Auto).then_some(crate::gather::clamp_pilot::DEFAULT_CLAMP_SHARE)
     }
 
-    fn checked(b: f32) -> Result<Self> {
-        if b.is_finite() && b > 0.0 {
-            Ok(Clamp::Bound(b))
-        } else {
+    /// The clamp of a bound given as a number: positive, and rounded to the `f32` the gather
+    /// computes in. A bound beyond the largest `f32` (`1e300`, `inf`) is no clamp: the geometry
+    /// term is an `f32`, so such a bound can never bind, and refusing it while `inf` means
+    /// "none" would treat two bounds that mean the same thing differently. A bound that rounds
+    /// to zero (below the smallest positive `f32`) is refused, as zero is.
+    ///
+    /// ```
+    /// use radiosity::pipeline::config::Clamp;
+    /// assert_eq!(Clamp::from_number(10.0).unwrap(), Clamp::Bound(10.0));
+    /// assert_eq!(Clamp::from_number(1e300).unwrap(), Clamp::Off);
+    /// assert_eq!(Clamp::from_number(f64::INFINITY).unwrap(), Clamp::Off);
+    /// for bad in [0.0, -1.0, 1e-50, f64::NAN, f64::NEG_INFINITY] {
+    ///     assert!(Clamp::from_number(bad).is_err(), "{bad}");
+    /// }
+    /// ```
+    pub fn from_number(b: f64) -> Result<Self> {
+        let bad = |reason: String| {
             Err(Error::InvalidSetting {
                 name: "clamp",
-                reason: format!("{b} must be a positive number (or 'none')"),
+                reason,
             })
+        };
+        if b.is_nan() || b <= 0.0 {
+            return bad(format!(
+                "{b} is not a bound: give a positive number, 'auto' or 'none'"
+            ));
         }
+        if b > f64::from(f32::MAX) {
+            return Ok(Clamp::Off);
+        }
+        let bound = b as f32;
+        if bound == 0.0 {
+            return bad(format!(
+                "{b:e} is below the smallest positive f32 ({:e}), so the bound would be zero",
+                f32::from_bits(1)
+            ));
+        }
+        Ok(Clamp::Bound(bound))
     }
 }
 
 impl FromStr for Clamp {
     type Err = Error;
-    /// A positive number, `auto`, or `none` / `off` / `inf`.
+    /// A positive number, `auto`, or `none` / `off` / `inf` (as a number beyond the largest
+    /// `f32` is, see [`Clamp::from_number`]).
     ///
     /// ```
     /// use radiosity::pipeline::config::Clamp;
     /// assert_eq!("10".parse::<Clamp>().unwrap(), Clamp::Bound(10.0));
     /// assert_eq!("none".parse::<Clamp>().unwrap(), Clamp::Off);
     /// assert_eq!("auto".parse::<Clamp>().unwrap(), Clamp::Auto);
+    /// assert_eq!("1e300".parse::<Clamp>().unwrap(), "inf".parse::<Clamp>().unwrap());
     /// assert!("0".parse::<Clamp>().is_err() && "abc".parse::<Clamp>().is_err());
     /// ```
     fn from_str(s: &str) -> Result<Self> {
@@ -108,11 +139,11 @@ impl FromStr for Clamp {
         if s == "auto" {
             return Ok(Clamp::Auto);
         }
-        let b: f32 = s.parse().map_err(|_| Error::InvalidSetting {
+        let b: f64 = s.parse().map_err(|_| Error::InvalidSetting {
             name: "clamp",
             reason: format!("'{s}' is neither a number nor 'auto' or 'none'"),
         })?;
-        Clamp::checked(b)
+        Clamp::from_number(b)
     }
 }
 
@@ -121,11 +152,11 @@ impl<'de> Deserialize<'de> for Clamp {
         #[derive(Deserialize)]
         #[serde(untagged)]
         enum Raw {
-            Number(f32),
+            Number(f64),
             Name(String),
         }
         match Raw::deserialize(d)? {
-            Raw::Number(b) => Clamp::checked(b),
+            Raw::Number(b) => Clamp::from_number(b),
             Raw::Name(s) => s.parse(),
         }
         .map_err(serde::de::Error::custom)

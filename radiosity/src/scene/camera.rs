@@ -35,8 +35,14 @@ impl Camera {
     /// use radiosity::Camera;
     /// let c = Camera::new(Vec3::ZERO, Vec3::Z, Vec3::Y, 40.0).unwrap();
     /// assert!(Camera::new(Vec3::ZERO, Vec3::Y, Vec3::Y, 40.0).is_err()); // up ∥ direction
+    /// let zero = Camera::new(Vec3::ZERO, Vec3::Z, Vec3::ZERO, 40.0).unwrap_err();
+    /// assert!(zero.to_string().contains("up vector is the zero vector"), "{zero}");
+    /// // Vectors whose length overflows f32 still have a direction.
+    /// let big = Camera::new(Vec3::ZERO, Vec3::new(0.0, 0.0, 3e38), Vec3::splat(3e38), 40.0)?;
+    /// assert_eq!((big.direction, big.up), (Vec3::Z, Vec3::new(1.0, 1.0, 0.0).normalize()));
     /// assert!(Camera::new(Vec3::ZERO, Vec3::Z, Vec3::Y, 180.0).is_err());
     /// # let _ = c;
+    /// # Ok::<(), radiosity::Error>(())
     /// ```
     pub fn new(position: Vec3, direction: Vec3, up: Vec3, fov_y_deg: f32) -> Result<Self> {
         if !position.is_finite() || !direction.is_finite() || !up.is_finite() {
@@ -49,12 +55,20 @@ impl Camera {
                 "field of view {fov_y_deg}° is outside (0°, 179°)"
             )));
         }
-        let d = direction.normalize_or_zero();
-        if d == Vec3::ZERO {
+        let d = unit(direction)
+            .ok_or_else(|| Error::InvalidCamera("the direction is the zero vector".into()))?;
+        if up == Vec3::ZERO {
             return Err(Error::InvalidCamera(
-                "the direction is the zero vector".into(),
+                "the up vector is the zero vector".into(),
             ));
         }
+        // An up vector whose squared length over- or underflows f32 (components past about
+        // 1e19 or all below about 1e-19) is used at unit scale; any other is used as given.
+        let up = if up.length_squared().is_normal() {
+            up
+        } else {
+            up / up.abs().max_element()
+        };
         let u = (up - d * up.dot(d)).normalize_or_zero();
         if u == Vec3::ZERO || up.normalize_or_zero().dot(d).abs() > 0.9999 {
             return Err(Error::InvalidCamera(
@@ -70,8 +84,23 @@ impl Camera {
     }
 
     /// A camera at `position` looking at `target`.
+    ///
+    /// ```
+    /// use glam::Vec3;
+    /// use radiosity::Camera;
+    /// let far = Camera::look_at(Vec3::splat(-3e38), Vec3::splat(3e38), Vec3::Y, 40.0);
+    /// assert!(far.unwrap_err().to_string().contains("overflows"));
+    /// ```
     pub fn look_at(position: Vec3, target: Vec3, up: Vec3, fov_y_deg: f32) -> Result<Self> {
-        Self::new(position, target - position, up, fov_y_deg)
+        let direction = target - position;
+        if position.is_finite() && target.is_finite() && !direction.is_finite() {
+            return Err(Error::InvalidCamera(
+                "the point looked at is so far from the position that their difference \
+                 overflows f32"
+                    .into(),
+            ));
+        }
+        Self::new(position, direction, up, fov_y_deg)
     }
 
     /// The ray generator for a `width × height` image; fails for an empty or absurd size.
@@ -102,6 +131,25 @@ impl Camera {
             inv_h: 1.0 / height as f32,
         })
     }
+}
+
+/// `v` at unit length, also where its squared length over- or underflows `f32` (components
+/// past about 1e19, or all below about 1e-19, where `normalize` would give infinity, zero or
+/// an inaccurate vector from a subnormal square): then `v` is normalised over its largest
+/// component. `None` for the zero vector. Any other vector is normalised as `normalize_or_zero`
+/// does.
+fn unit(v: Vec3) -> Option<Vec3> {
+    let v = if v.length_squared().is_normal() {
+        v
+    } else {
+        let m = v.abs().max_element();
+        if m == 0.0 {
+            return None;
+        }
+        v / m
+    };
+    let n = v.normalize_or_zero();
+    (n != Vec3::ZERO).then_some(n)
 }
 
 /// Checks an image size: both sides ≥ 1, at most [`MAX_IMAGE_SIDE`], at most [`MAX_PIXELS`] in all.
