@@ -265,3 +265,65 @@ fn an_unmet_error_target_warns_with_and_without_quiet() {
     }
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// An emission past what the `f32` transport carries is refused by `render` and `reference`
+/// alike, naming the material and the value, before any work; one just inside renders finite.
+#[test]
+fn a_huge_finite_emission_is_refused_before_any_work() {
+    let dir = scratch("inputs-huge-emission");
+    let scene = lamp_scene(&dir, "0.5 0.5 0.5", "3e38 3e38 3e38");
+    let o = dir.join("huge.exr");
+    for command in ["render", "reference"] {
+        let started = std::time::Instant::now();
+        let e = one_error(
+            &[
+                command,
+                "--scene",
+                s(&scene),
+                "--width",
+                "8",
+                "--height",
+                "8",
+                "-q",
+                "-o",
+                s(&o),
+            ],
+            &dir,
+        );
+        assert!(
+            e.contains("material 'lamp': emission [3e38, 3e38, 3e38] exceeds 1.1258999e15"),
+            "{command}: {e}"
+        );
+        assert!(started.elapsed().as_secs() < 5, "{command}: refused late");
+    }
+    let scene = lamp_scene(&dir, "0.5 0.5 0.5", "1e14 1e14 1e14");
+    ok(&[
+        &SMALL[..],
+        &["--scene", s(&scene), "--clamp", "none", "-o", s(&o)],
+    ]
+    .concat());
+    ok(&[
+        "reference",
+        "--scene",
+        s(&scene),
+        "--width",
+        "8",
+        "--height",
+        "8",
+        "--spp",
+        "4",
+        "-q",
+        "-o",
+        s(&dir.join("ref.exr")),
+    ]);
+    for image in [o, dir.join("ref.exr")] {
+        let im = read_image(&image).unwrap();
+        assert!(im.is_finite(), "{}", image.display());
+        assert!(
+            im.pixels.iter().any(|p| p.max_element() > 1e12),
+            "{}",
+            image.display()
+        );
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}

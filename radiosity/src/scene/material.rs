@@ -4,6 +4,13 @@
 use crate::error::{Error, Result};
 use glam::Vec3;
 
+/// The largest emitted radiance of a material in any channel, and the largest emitted flux
+/// `π·Σ Le·A` of a scene: 2^50 ≈ 1.1e15. The light transport runs in `f32` (largest 2^128):
+/// this bound leaves 2^78 to the factors a path multiplies in (BRDF peaks, inverse squared
+/// distances, inverse densities), and keeps the squares a variance sums (2^100) in range. The
+/// brightest physical sources (the sun, about 2e7 W/(sr·m²)) lie far below it.
+pub const MAX_EMISSION: f32 = (1u64 << 50) as f32;
+
 /// A material: diffuse reflectance, an optional glossy lobe, ideal mirror or glass
 /// ([`crate::scene::brdf::Specular`]) and (for luminaires) emitted radiance.
 ///
@@ -119,6 +126,13 @@ impl Material {
         let e = self.emission;
         if !e.is_finite() || e.min_element() < 0.0 {
             return bad(format!("emission {e:?} must be finite and non-negative"));
+        }
+        if e.max_element() > MAX_EMISSION {
+            return bad(format!(
+                "emission [{:e}, {:e}, {:e}] exceeds {MAX_EMISSION:e}, past which the f32 light \
+                 transport can overflow: scale the emissions down (the image scales with them)",
+                e.x, e.y, e.z
+            ));
         }
         if let Err(reason) = self.brdf().check() {
             return bad(reason);

@@ -180,7 +180,9 @@ impl SceneBuilder {
     /// Validates everything and builds the BVH and the light sampler.
     ///
     /// Fails with a typed error for: no triangles, a non-finite vertex, an index out of range,
-    /// a degenerate triangle, an invalid material, an unknown material id, no light, no camera.
+    /// a degenerate triangle, an invalid material (an emission past
+    /// [`material::MAX_EMISSION`] included, alone or in all), an unknown material id, no light,
+    /// no camera.
     pub fn build(self) -> Result<Scene> {
         for m in &self.materials {
             m.validate()?;
@@ -244,6 +246,7 @@ impl SceneBuilder {
                 });
             }
         }
+        check_emitted_flux(&self.materials, &info)?;
         let lights = LightSampler::new(&tris, &info, &self.materials).ok_or(Error::NoLight)?;
         // Keller's ρ̄: the area-weighted mean reflectance (channel average) of the scene.
         let total_area: f64 = info.iter().map(|t| f64::from(t.area)).sum();
@@ -278,6 +281,46 @@ impl SceneBuilder {
             total_area,
         })
     }
+}
+
+/// Refuses a scene whose luminaires emit more than [`material::MAX_EMISSION`] in all, as
+/// `π·Σ max(Le)·A` summed in `f64` (each emission and area is finite, their product in `f32`
+/// need not be), naming the material that emits the most. The walk divides this flux among
+/// the VPLs in `f32`; past the bound a VPL's flux times the transport's factors can overflow
+/// to infinity, and infinity times a zero factor is NaN.
+fn check_emitted_flux(materials: &[Material], info: &[TriInfo]) -> Result<()> {
+    let mut flux = vec![(0.0f64, 0.0f64); materials.len()];
+    for t in info {
+        let m = &materials[t.material as usize];
+        if m.is_emissive() {
+            let area = f64::from(t.area);
+            let f = &mut flux[t.material as usize];
+            f.0 += std::f64::consts::PI * f64::from(m.emission.max_element()) * area;
+            f.1 += area;
+        }
+    }
+    let total: f64 = flux.iter().map(|f| f.0).sum();
+    let limit = f64::from(material::MAX_EMISSION);
+    let brightest = flux
+        .iter()
+        .enumerate()
+        .max_by(|a, b| a.1.0.total_cmp(&b.1.0));
+    let Some((k, (most, area))) = brightest.filter(|_| total > limit) else {
+        return Ok(());
+    };
+    let e = materials[k].emission;
+    Err(Error::InvalidMaterial {
+        name: materials[k].name.clone(),
+        reason: format!(
+            "emission [{:e}, {:e}, {:e}] over an area of {area:.4e} emits a flux of {most:.4e}; \
+             the scene's luminaires may emit at most {:e} in all (π·Σ Le·A), past which the \
+             f32 light transport can overflow: scale the emissions or the scene's units down",
+            e.x,
+            e.y,
+            e.z,
+            material::MAX_EMISSION
+        ),
+    })
 }
 
 /// Whether a triangle of area `area` is degenerate in a scene of diagonal `diag`: an area

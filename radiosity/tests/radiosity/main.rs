@@ -10,6 +10,7 @@ mod gpu_compensation;
 mod gpu_face;
 mod gpu_limits;
 mod gpu_materials;
+mod huge_emission;
 mod lightcuts_cornell;
 mod lightcuts_gather;
 mod lightcuts_surfaces;
