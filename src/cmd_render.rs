@@ -6,7 +6,7 @@
 //! ([`radiosity::pipeline::config`] stacks the layers). The flags become one
 //! [`RenderSettings`]; [`radiosity::pipeline`] renders them, and this module writes the files.
 
-use crate::output::{check_writable, write_atomic};
+use crate::output::{OutputSet, check_writable};
 use anyhow::{Context, Result, bail};
 use radiosity::pipeline::config::{Clamp, RenderDefaults};
 use radiosity::pipeline::target::TargetSettings;
@@ -249,7 +249,20 @@ pub(crate) fn progress_bar(rows: u64, quiet: bool, msg: &'static str) -> indicat
 
 pub(crate) fn write_images(o: &Outputs, im: &Image, exposure: f32, record: &Value) -> Result<()> {
     // One output set: the EXR, PNG and JSON are all new, or (on a failure) all as before.
-    let mut set = crate::output::OutputSet::new();
+    let mut set = OutputSet::new();
+    stage_images(&mut set, o, im, exposure, record)?;
+    set.commit()
+}
+
+/// Stages the EXR, PNG and JSON of an image command in `set`, beside the command's other
+/// outputs, to be committed with them.
+pub(crate) fn stage_images(
+    set: &mut OutputSet,
+    o: &Outputs,
+    im: &Image,
+    exposure: f32,
+    record: &Value,
+) -> Result<()> {
     set.add(&o.exr, |w| Ok(radiosity::output::write_exr(im, w)?))?;
     set.add(&o.png, |w| {
         Ok(radiosity::output::write_png(im, exposure, w)?)
@@ -258,12 +271,12 @@ pub(crate) fn write_images(o: &Outputs, im: &Image, exposure: f32, record: &Valu
         serde_json::to_writer_pretty(&mut *w, record)?;
         writeln!(w)?;
         Ok(())
-    })?;
-    set.commit()
+    })
 }
 
-pub(crate) fn write_json(path: &Path, record: &Value) -> Result<()> {
-    write_atomic(path, |w| {
+/// Stages the JSON `record` for `path` in `set`.
+fn stage_json(set: &mut OutputSet, path: &Path, record: &Value) -> Result<()> {
+    set.add(path, |w| {
         serde_json::to_writer_pretty(&mut *w, record)?;
         writeln!(w)?;
         Ok(())
@@ -402,6 +415,20 @@ impl Destination {
         check_writable(&json)?;
         Ok(Destination::Partial { part, json })
     }
+
+    /// Its files, each with what it is as a message names it.
+    fn files(&self) -> Vec<(&'static str, &Path)> {
+        match self {
+            Destination::Images(o) => vec![
+                ("the EXR of -o", &o.exr),
+                ("the PNG of -o", &o.png),
+                ("the JSON record of -o", &o.json),
+            ],
+            Destination::Partial { part, json } => {
+                vec![("-o", part), ("the JSON record of -o", json)]
+            }
+        }
+    }
 }
 
 /// The progress of `ir render` on stderr: a bar of image rows, or with an error target one
@@ -479,7 +506,19 @@ pub fn run_render(a: RenderArgs) -> Result<()> {
     let dest = Destination::new(&a.output, partial)?;
     a.method
         .check_outputs(&a.output, partial, a.compare.is_some())?;
-    let vpls_out = vpl_export::target(a.sampling.vpls_out.as_deref())?;
+    // Every file the render writes, checked together before any work: each writable, and no
+    // two the same file.
+    let mut files = dest.files();
+    let cut_map = a.method.cut_map.as_deref().map(cutmap::Files::new);
+    if let Some(c) = &cut_map {
+        files.extend([
+            ("--cut-map", c.png),
+            ("the values EXR of --cut-map", &c.exr),
+        ]);
+    }
+    let vpls_out = a.sampling.vpls_out.as_deref();
+    files.extend(vpls_out.map(|p| ("--vpls-out", p)));
+    crate::output::check_outputs(&files)?;
     let (mut scene, file, scene_name) = load(&a.common.scene)?;
     a.common.camera.apply(&mut scene)?;
     let t_scene = t0.elapsed().as_secs_f64();
@@ -502,14 +541,18 @@ pub fn run_render(a: RenderArgs) -> Result<()> {
     render.record.settings.scene = scene_name;
     render.record.time_s.scene = t_scene;
     render.record.time_s.total = t0.elapsed().as_secs_f64();
-    if let (Some(path), Some(vpls)) = (&vpls_out, &render.vpls) {
-        vpl_export::write(path, vpls)?;
-    }
-    match dest {
-        Destination::Images(out) => write_render(&a, &scene, &render, reference, &out),
+    // One output set: the images or the part, the record, the cut map and the VPLs are all
+    // new, or (on a failure) all as before. The VPLs go last, since standard output (`-`)
+    // cannot be taken back.
+    let mut set = OutputSet::new();
+    let summary = match &dest {
+        Destination::Images(out) => {
+            let cut_map = cut_map.as_ref();
+            stage_render(&mut set, &a, &scene, &render, reference, cut_map, out)?
+        }
         Destination::Partial { part, json } => {
             let settings = serde_json::to_value(&render.record.settings)?;
-            write_atomic(&part, |w| {
+            set.add(part, |w| {
                 Ok(radiosity::output::write_partial(
                     &render.accumulation,
                     &settings,
@@ -521,19 +564,33 @@ pub fn run_render(a: RenderArgs) -> Result<()> {
                 render: &render.record,
                 compare: None,
             };
-            write_json(&json, &serde_json::to_value(&record)?)
+            stage_json(&mut set, json, &serde_json::to_value(&record)?)?;
+            Vec::new()
+        }
+    };
+    if let (Some(path), Some(vpls)) = (vpls_out, &render.vpls) {
+        vpl_export::stage(&mut set, path, vpls)?;
+    }
+    set.commit()?;
+    if !a.common.quiet {
+        for line in summary {
+            eprintln!("{line}");
         }
     }
+    Ok(())
 }
 
-/// Writes a whole render's images, its comparison with the reference and its cut map.
-fn write_render(
+/// Stages a whole render's images, its comparison with the reference and its cut map in
+/// `set`; returns the summary lines to print once the set is committed.
+fn stage_render(
+    set: &mut OutputSet,
     a: &RenderArgs,
     scene: &Scene,
     render: &Render,
     reference: Option<compare::RefPair>,
+    cut_map: Option<&cutmap::Files>,
     out: &Outputs,
-) -> Result<()> {
+) -> Result<Vec<String>> {
     let image = render.accumulation.image();
     camera::warn_if_black(&image);
     let compare = match &reference {
@@ -547,10 +604,10 @@ fn write_render(
         None => None,
     };
     let mut record = render.record.clone();
-    if let (Some(p), Some(t)) = (&a.method.cut_map, &mut record.lightcuts) {
+    if let (Some(files), Some(t)) = (cut_map, &mut record.lightcuts) {
         let (w, h) = (record.settings.width, record.settings.height);
         let sizes = render.cut_sizes.as_deref();
-        let map = cutmap::write(p, sizes, record.settings.gatherer, w, h)?;
+        let map = cutmap::stage(set, files, sizes, record.settings.gatherer, w, h)?;
         t.cut_map = Some(serde_json::to_value(map)?);
     }
     let full = CommandRecord {
@@ -558,22 +615,20 @@ fn write_render(
         render: &record,
         compare,
     };
-    write_images(
+    stage_images(
+        set,
         out,
         &image,
         a.common.exposure,
         &serde_json::to_value(&full)?,
     )?;
-    if !a.common.quiet {
-        print_summary(&full, &out.exr);
-    }
-    Ok(())
+    Ok(summary(&full, &out.exr))
 }
 
-/// The one-line summary of a finished render on stderr (and the comparison, if any).
-fn print_summary(record: &CommandRecord, exr: &Path) {
+/// The one-line summary of a finished render (and the comparison, if any).
+fn summary(record: &CommandRecord, exr: &Path) -> Vec<String> {
     let r = record.render;
-    eprintln!(
+    let mut lines = vec![format!(
         "ir: {} VPLs from {} paths{}, walk {:.3} s, gather {:.2} s, clamp removed {:.2}% of the VPL light; wrote {}",
         r.vpl_count,
         r.settings.paths,
@@ -584,10 +639,11 @@ fn print_summary(record: &CommandRecord, exr: &Path) {
         r.time_s.gather,
         100.0 * r.clamped_energy_fraction,
         exr.display()
-    );
+    )];
     if let Some(c) = &record.compare {
-        eprintln!("ir: vs reference: {c}");
+        lines.push(format!("ir: vs reference: {c}"));
     }
+    lines
 }
 
 #[cfg(test)]

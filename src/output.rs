@@ -201,6 +201,63 @@ pub fn check_writable(path: &Path) -> Result<()> {
     target(path).map(|_| ())
 }
 
+/// What tells two outputs apart: the file a target writes, its directory canonicalised (so
+/// `o.exr`, `./o.exr` and a link to it are one file), and its device and inode where it exists
+/// (so two hard links to one file are too). Standard output has none: it is a stream, not a
+/// file to overwrite.
+#[derive(PartialEq)]
+struct FileId {
+    path: PathBuf,
+    inode: Option<(u64, u64)>,
+}
+
+impl FileId {
+    fn of(t: &Target) -> Option<Self> {
+        let (Target::File(real) | Target::Stream(real)) = t else {
+            return None;
+        };
+        let dir = parent_dir(real);
+        let path = match (std::fs::canonicalize(&dir), real.file_name()) {
+            (Ok(d), Some(name)) => d.join(name),
+            _ => real.clone(),
+        };
+        #[cfg(unix)]
+        let inode = {
+            use std::os::unix::fs::MetadataExt;
+            std::fs::metadata(real).ok().map(|m| (m.dev(), m.ino()))
+        };
+        #[cfg(not(unix))]
+        let inode = None;
+        Some(Self { path, inode })
+    }
+
+    fn same(&self, other: &Self) -> bool {
+        self.path == other.path || (self.inode.is_some() && self.inode == other.inode)
+    }
+}
+
+/// Checks every output of one command before its work starts: each can be written (see
+/// [`target`]), and no two name the same file, which would leave only the one written last.
+/// `outputs` pairs each path with what it is, as the message names it (`--vpls-out`, `the EXR
+/// of -o`).
+pub fn check_outputs(outputs: &[(&str, &Path)]) -> Result<()> {
+    let mut seen: Vec<(&str, &Path, FileId)> = Vec::new();
+    for &(what, path) in outputs {
+        let Some(id) = FileId::of(&target(path)?) else {
+            continue;
+        };
+        if let Some((other, other_path, _)) = seen.iter().find(|s| s.2.same(&id)) {
+            bail!(
+                "{what} '{}' is the same file as {other} '{}': give each output its own name",
+                path.display(),
+                other_path.display()
+            );
+        }
+        seen.push((what, path, id));
+    }
+    Ok(())
+}
+
 /// Checks that files can be created in `dir`, by creating (and removing) an empty one: the
 /// permission bits alone do not tell (a read-only mount, ACLs, root), the attempt does.
 pub fn check_dir_writable(dir: &Path) -> Result<()> {

@@ -2,7 +2,7 @@
 //! (Walter et al. 2005 show such images to explain where a cut spends its clusters), and the
 //! same numbers, linear, in FILE.exr beside it.
 
-use crate::output::write_atomic;
+use crate::output::OutputSet;
 use anyhow::{Result, bail};
 use radiosity::Image;
 use radiosity::glam::Vec3;
@@ -83,12 +83,28 @@ pub(super) fn check(path: Option<&Path>, output: &Path, tree: bool, partial: boo
     Ok(())
 }
 
-/// Writes the cut map of a tree gather's per-pixel mean cut sizes `sizes` (`None`: the
-/// gatherer `gatherer` recorded none) to `path` (PNG, viridis on a log scale from 1 to the
-/// largest per-pixel mean) and the means to `path` with extension `exr` (the value in all
-/// three channels: the `image` crate's EXR encoder writes RGB or RGBA only).
-pub(super) fn write(
-    path: &Path,
+/// The two files of `--cut-map FILE.png`: the map, and the values beside it as FILE.exr.
+pub(super) struct Files<'a> {
+    pub(super) png: &'a Path,
+    pub(super) exr: std::path::PathBuf,
+}
+
+impl<'a> Files<'a> {
+    pub(super) fn new(png: &'a Path) -> Self {
+        Self {
+            png,
+            exr: png.with_extension("exr"),
+        }
+    }
+}
+
+/// Stages in `set` the cut map of a tree gather's per-pixel mean cut sizes `sizes` (`None`:
+/// the gatherer `gatherer` recorded none): the PNG (viridis on a log scale from 1 to the
+/// largest per-pixel mean) and the means as EXR (the value in all three channels: the
+/// `image` crate's EXR encoder writes RGB or RGBA only).
+pub(super) fn stage(
+    set: &mut OutputSet,
+    files: &Files,
     sizes: Option<&[f32]>,
     gatherer: &str,
     width: usize,
@@ -108,16 +124,16 @@ pub(super) fn write(
         .iter()
         .flat_map(|&v| viridis(log_position(v, max)))
         .collect();
-    write_atomic(path, |w| {
+    let (path, exr) = (files.png, &files.exr);
+    set.add(path, |w| {
         Ok(radiosity::output::write_rgb8_png(width, height, &rgb, w)?)
     })?;
-    let exr = path.with_extension("exr");
     let values = Image {
         width,
         height,
         pixels: sizes.iter().map(|&v| Vec3::splat(v)).collect(),
     };
-    write_atomic(&exr, |w| Ok(radiosity::output::write_exr(&values, w)?))?;
+    set.add(exr, |w| Ok(radiosity::output::write_exr(&values, w)?))?;
     Ok(CutMapRecord {
         file: path.display().to_string(),
         values_exr: exr.display().to_string(),

@@ -331,6 +331,55 @@ fn unwritable_output_directories_are_refused_before_the_work() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
+/// The extra outputs of a render (`--cut-map` and the values EXR beside it, `--vpls-out`) are
+/// checked with `-o`'s, before the work: a render that would take minutes fails at once.
+#[test]
+fn unwritable_extra_outputs_of_a_render_are_refused_before_the_work() {
+    use std::os::unix::fs::PermissionsExt;
+    let dir = scratch("io-extra-outputs");
+    let big = [
+        "render",
+        "--width",
+        "4096",
+        "--height",
+        "4096",
+        "--vpls",
+        "100000",
+        "--gather",
+        "lightcuts",
+    ];
+    let o = dir.join("ok.exr");
+    let mut bad: Vec<(Vec<String>, &str)> = Vec::new();
+    for ro in unwritable_dirs(&dir) {
+        let map = ro.join("m.png").display().to_string();
+        let vpls = ro.join("v.csv").display().to_string();
+        bad.push((vec!["--cut-map".into(), map], "does not accept new files"));
+        bad.push((vec!["--vpls-out".into(), vpls], "does not accept new files"));
+    }
+    let missing = dir.join("missing/m.png").display().to_string();
+    bad.push((vec!["--cut-map".into(), missing], "does not exist"));
+    // The map's values EXR, `m.exr`, is where a directory stands.
+    std::fs::create_dir_all(dir.join("m.exr")).unwrap();
+    let beside = dir.join("m.png").display().to_string();
+    bad.push((vec!["--cut-map".into(), beside], "is a directory"));
+    for (extra, needle) in &bad {
+        let t = std::time::Instant::now();
+        let extra: Vec<&str> = extra.iter().map(String::as_str).collect();
+        refused(
+            &ir(&[&big[..], &extra, &["-q", "-o", s(&o)]].concat()),
+            needle,
+        );
+        assert!(
+            t.elapsed() < std::time::Duration::from_secs(30),
+            "{extra:?}"
+        );
+        assert!(!o.exists() && !dir.join("m.png").exists(), "{extra:?}");
+    }
+    let ro = dir.join("read-only");
+    std::fs::set_permissions(&ro, std::fs::Permissions::from_mode(0o755)).unwrap();
+    std::fs::remove_dir_all(&dir).ok();
+}
+
 /// `signal` while `ir points` writes its output (the output code's pause hook holds it with
 /// the temporary file open): exit status 130, one line, and neither the output nor the
 /// temporary file left behind.

@@ -120,3 +120,48 @@ fn a_converge_study_is_committed_whole() {
     all_or_nothing(&dir, &second, &listed);
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// A render's EXR, PNG and JSON, its cut map (PNG and values EXR) and its VPL file are one
+/// set: a failure in any of them leaves all six as they were.
+#[test]
+fn a_render_with_its_cut_map_and_vpls_is_six_new_files_or_six_old_ones() {
+    let dir = scratch("sets-render");
+    let at = |n: &str| dir.join(n).display().to_string();
+    let (out, map, vpls) = (at("r.exr"), at("m.png"), at("v.csv"));
+    let args = |seed: &'static str| -> Vec<String> {
+        [
+            "render",
+            "--width",
+            "8",
+            "--height",
+            "8",
+            "--paths",
+            "64",
+            "--passes",
+            "2",
+            "--gather",
+            "lightcuts",
+            "--seed",
+            seed,
+            "-q",
+        ]
+        .iter()
+        .map(|a| a.to_string())
+        .chain(
+            ["-o", &out, "--cut-map", &map, "--vpls-out", &vpls]
+                .iter()
+                .map(|a| a.to_string()),
+        )
+        .collect()
+    };
+    let first = args("1");
+    let first: Vec<&str> = first.iter().map(String::as_str).collect();
+    let o = ir_failing(&first, None);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let files = ["m.exr", "m.png", "r.exr", "r.json", "r.png", "v.csv"];
+    assert_eq!(names(&dir), files);
+    let second = args("2");
+    let second: Vec<&str> = second.iter().map(String::as_str).collect();
+    all_or_nothing(&dir, &second, &files);
+    std::fs::remove_dir_all(&dir).ok();
+}

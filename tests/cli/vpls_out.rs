@@ -170,3 +170,68 @@ fn reverse_vpls_refuse_metropolis_bad_counts_and_a_stray_connection_count() {
         assert_refused("reverse-bad", extra, "reverse");
     }
 }
+
+/// No output of a render may be another: `--vpls-out` and `--cut-map` (with the values EXR
+/// beside it) against `-o`'s EXR, PNG and JSON and each other, however the path is spelt
+/// (`./`, a symbolic link, a hard link). Refused before any work, writing nothing.
+#[test]
+fn no_output_of_a_render_is_another_of_its_outputs() {
+    let dir = scratch("vpls-same-file");
+    let at = |n: &str| dir.join(n).display().to_string();
+    std::fs::write(dir.join("target.csv"), "old").unwrap();
+    std::os::unix::fs::symlink(dir.join("o.png"), dir.join("link.csv")).unwrap();
+    std::fs::write(dir.join("o.json"), "old record").unwrap();
+    std::fs::hard_link(dir.join("o.json"), dir.join("hard.csv")).unwrap();
+    let dot = format!("{}/./o.exr", dir.display());
+    let lightcuts = ["--gather", "lightcuts"];
+    let cases: Vec<(Vec<String>, &str)> = vec![
+        (vec!["--vpls-out".into(), at("o.exr")], "--vpls-out"),
+        (vec!["--vpls-out".into(), dot], "the EXR of -o"),
+        (vec!["--vpls-out".into(), at("link.csv")], "the PNG of -o"),
+        (
+            vec!["--vpls-out".into(), at("hard.csv")],
+            "the JSON record of -o",
+        ),
+        (
+            vec![
+                "--cut-map".into(),
+                at("c.png"),
+                "--vpls-out".into(),
+                at("c.exr"),
+            ],
+            "the values EXR of --cut-map",
+        ),
+        (
+            vec![
+                "--cut-map".into(),
+                at("c.png"),
+                "--vpls-out".into(),
+                at("c.png"),
+            ],
+            "is the same file as --cut-map",
+        ),
+    ];
+    let before = crate::common::names(&dir);
+    for (extra, needle) in &cases {
+        let mut args = vec![
+            "render", "--width", "8", "--height", "8", "--paths", "16", "--passes", "2", "-q", "-o",
+        ];
+        let o = at("o.exr");
+        args.push(&o);
+        if extra.iter().any(|e| e == "--cut-map") {
+            args.extend(lightcuts);
+        }
+        args.extend(extra.iter().map(String::as_str));
+        let r = ir(&args);
+        let err = String::from_utf8_lossy(&r.stderr);
+        assert!(!r.status.success(), "{extra:?} was accepted");
+        assert_eq!(err.lines().count(), 1, "{extra:?}: {err}");
+        assert!(
+            err.starts_with("ir: error: ") && err.contains(needle) && err.contains("same file"),
+            "{extra:?}: {err}"
+        );
+        assert_eq!(crate::common::names(&dir), before, "{extra:?} wrote");
+    }
+    assert_eq!(std::fs::read(dir.join("o.json")).unwrap(), b"old record");
+    std::fs::remove_dir_all(&dir).ok();
+}
