@@ -114,7 +114,7 @@ pub struct RenderArgs {
     #[arg(long)]
     pub sequence: Option<String>,
     /// Keller's ρ̄, the fraction of paths continued per bounce [default: the scene's mean reflectance].
-    #[arg(long)]
+    #[arg(long, value_parser = crate::limits::f32_in_range)]
     pub absorption: Option<f32>,
     /// Geometry-term bound in units of 1/D² (D: scene diagonal), `auto` (10, or with a tree
     /// --gather one per 96 VPLs, or per 24 VPLs of a pass with --tree-shading passes; raised

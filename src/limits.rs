@@ -58,6 +58,24 @@ pub fn positive_f32(s: &str) -> Result<f32, String> {
     }
 }
 
+/// A number for an `f32` flag: a finite one beyond the largest `f32` is refused with the
+/// range, instead of being rounded to infinity and then called infinite (or its inverse
+/// rounded to zero) by a check that never saw the number given. Infinities and NaN written
+/// as such pass, for the flag's own check to name.
+pub fn f32_in_range(s: &str) -> Result<f32, String> {
+    let x: f64 = s
+        .trim()
+        .parse()
+        .map_err(|_| format!("'{s}' is not a number"))?;
+    if x.is_finite() && x.abs() > f64::from(f32::MAX) {
+        return Err(format!(
+            "{s} is out of range: it must lie within ±{:e} (the largest f32)",
+            f32::MAX
+        ));
+    }
+    Ok(x as f32)
+}
+
 /// Environment variable that caps the bytes a command reads from one input (a point file,
 /// standard input, a scene, OBJ or MTL file, a generating vector); default
 /// [`MAX_INPUT_BYTES`].

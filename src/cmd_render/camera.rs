@@ -19,7 +19,8 @@ pub struct CameraArgs {
     #[arg(long, value_name = "X,Y,Z", value_parser = parse_vec3, allow_hyphen_values = true)]
     pub up: Option<[f32; 3]>,
     /// Full vertical field of view in degrees, in (0, 179) [default: the scene's].
-    #[arg(long, value_name = "DEGREES", allow_negative_numbers = true)]
+    #[arg(long, value_name = "DEGREES", allow_negative_numbers = true,
+          value_parser = crate::limits::f32_in_range)]
     pub fov: Option<f32>,
 }
 

@@ -34,7 +34,8 @@ pub struct MethodArgs {
     #[arg(long, value_enum, default_value = "brute")]
     pub gather: GatherMethod,
     /// Lightcuts: relative error threshold of a cluster, strictly between 0 and 1 [default: 0.02].
-    #[arg(long, value_name = "F", allow_negative_numbers = true)]
+    #[arg(long, value_name = "F", allow_negative_numbers = true,
+          value_parser = crate::limits::f32_in_range)]
     pub lightcut_error: Option<f32>,
     /// Largest cut (lightcuts) [default: 1000], or samples per shading point and pass
     /// (stochastic) [default: 64].

@@ -96,6 +96,42 @@ fn numbers_beyond_f32_name_the_range() {
     assert!(!e.contains("finite number"), "{e}");
     let e = error_of(&["render", "--camera-position", "0,1e39,0", "-o", "x.exr"]);
     assert!(e.contains("'1e39' is out of range"), "{e}");
+    for flag in ["--absorption", "--fov", "--lightcut-error"] {
+        for v in ["1e300", "1e39"] {
+            let e = error_of(&["render", flag, v, "-o", "x.exr"]);
+            assert!(
+                e.contains(&format!("'{v}' for '{flag}")) && e.contains("within ±3.4028235e38"),
+                "{e}"
+            );
+            assert!(!e.contains("inf"), "{e}");
+        }
+    }
+}
+
+/// Numbers past 1e16 or below 1e-4 are shown in exponent form, not as hundreds of digits.
+#[test]
+fn huge_and_tiny_numbers_in_messages_are_in_exponent_form() {
+    let dir = scratch("msg-exponent");
+    let o = dir.join("x.exr");
+    let small = ["render", "--width", "4", "--height", "4", "-q", "-o", s(&o)];
+    for (flag, v, want) in [
+        (
+            "--target-rmse",
+            "1e300",
+            "--target-rmse: the target relative RMSE must lie in (0, 1) (got 1e300)",
+        ),
+        ("--target-rmse", "-1e300", "(got -1e300)"),
+        (
+            "--cull-threshold",
+            "-1e300",
+            "--cull-threshold: -1e300 must be a finite non-negative",
+        ),
+    ] {
+        let e = error_of(&[&small[..], &[flag, v]].concat());
+        assert!(e.contains(want), "{flag} {v}: {e}");
+        assert!(!e.contains("0000000000"), "{flag} {v}: {e}");
+    }
+    std::fs::remove_dir_all(&dir).ok();
 }
 
 /// Excel and Windows editors start a CSV with a UTF-8 byte order mark.

@@ -254,7 +254,7 @@ fn an_unmet_error_target_warns_with_and_without_quiet() {
             .lines()
             .filter(|l| {
                 l.starts_with(
-                    "ir: warning: the target relative RMSE 0.000000001 was not met after 2 batches",
+                    "ir: warning: the target relative RMSE 1e-9 was not met after 2 batches",
                 )
             })
             .count();

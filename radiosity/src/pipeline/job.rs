@@ -219,7 +219,7 @@ impl<'a> RenderJob<'a> {
                 if !out.met {
                     warnings.push(format!(
                         "the target relative RMSE {} was not met after {} batches (estimate {:.3}%)",
-                        ts.target,
+                        sampling::float::Shown(ts.target),
                         out.batches,
                         100.0 * out.estimate()
                     ));

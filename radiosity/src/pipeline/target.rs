@@ -57,10 +57,11 @@ impl TargetSettings {
     pub fn check(&self) -> Result<()> {
         if !(self.target.is_finite() && self.target > 0.0 && self.target < 1.0) {
             return Err(Error::InvalidSetting {
-                name: "target_rmse",
+                // `target-rmse`, as the command line spells the flag, which names it.
+                name: "target-rmse",
                 reason: format!(
                     "the target relative RMSE must lie in (0, 1) (got {})",
-                    self.target
+                    sampling::float::Shown(self.target)
                 ),
             });
         }

@@ -118,7 +118,10 @@ impl CullSettings {
         if let Some(t) = self.threshold.filter(|t| !(t.is_finite() && *t >= 0.0)) {
             return Err(Error::InvalidSetting {
                 name: "cull-threshold",
-                reason: format!("{t} must be a finite non-negative fraction"),
+                reason: format!(
+                    "{} must be a finite non-negative fraction",
+                    sampling::float::Shown(t)
+                ),
             });
         }
         Ok(())
