@@ -154,7 +154,8 @@ pub struct RenderArgs {
     /// docs/renderer.md); --paths is per batch.
     #[arg(long, value_name = "FRACTION", allow_negative_numbers = true)]
     pub target_rmse: Option<f64>,
-    /// With --target-rmse: stop after this many batches even if the target is not met.
+    /// With --target-rmse: stop after this many batches even if the target is not met (the
+    /// images are then written and the command fails).
     #[arg(long, default_value_t = 256)]
     pub max_batches: u32,
     /// Render only VPLs a..b (indices into the walk's VPL list; `a..`: to the last one) into a
@@ -535,7 +536,14 @@ pub fn run_render(a: RenderArgs) -> Result<()> {
     let render = pool.install(|| job.run(&progress)).map_err(in_flags);
     progress.finish();
     let mut render = render?;
-    for w in &render.warnings {
+    // An unmet error target fails the command once the images are written, as an exhausted
+    // budget fails `ir integrate` after the result is printed: a script sees the exit status.
+    let unmet = render.record.target.as_ref().and_then(|t| t.unmet());
+    for w in render
+        .warnings
+        .iter()
+        .filter(|w| Some(*w) != unmet.as_ref())
+    {
         eprintln!("ir: warning: {w}");
     }
     render.record.settings.scene = scene_name;
@@ -576,6 +584,12 @@ pub fn run_render(a: RenderArgs) -> Result<()> {
         for line in summary {
             eprintln!("{line}");
         }
+    }
+    if let Some(m) = unmet {
+        bail!(
+            "{m}; the images are written, their record says met: false (raise --max-batches or \
+             --paths)"
+        );
     }
     Ok(())
 }

@@ -223,7 +223,8 @@ fn camera_flags_name_a_zero_up_vector_and_an_overflowing_direction() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
-/// An error target that is not met within the batches warns, quiet or not.
+/// An error target that is not met within the batches fails the command after the images
+/// are written (as an exhausted budget fails `ir integrate` after its result), quiet or not.
 #[test]
 fn an_unmet_error_target_warns_with_and_without_quiet() {
     let dir = scratch("inputs-target");
@@ -249,16 +250,20 @@ fn an_unmet_error_target_warns_with_and_without_quiet() {
         if quiet {
             args.push("-q");
         }
-        let err = ok(&args);
-        let warning = err
+        let out = ir(&args);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "quiet {quiet}: {err}");
+        let unmet = err
             .lines()
             .filter(|l| {
                 l.starts_with(
-                    "ir: warning: the target relative RMSE 1e-9 was not met after 2 batches",
-                )
+                    "ir: error: the target relative RMSE 1e-9 was not met after 2 batches",
+                ) && l.ends_with("their record says met: false (raise --max-batches or --paths)")
             })
             .count();
-        assert_eq!(warning, 1, "quiet {quiet}: {err}");
+        assert_eq!(unmet, 1, "quiet {quiet}: {err}");
+        assert!(!err.contains("warning: the target"), "quiet {quiet}: {err}");
+        assert!(read_image(&o).unwrap().is_finite());
         let record: serde_json::Value =
             serde_json::from_slice(&std::fs::read(o.with_extension("json")).unwrap()).unwrap();
         assert_eq!(record["target"]["met"], false);

@@ -216,14 +216,6 @@ impl<'a> RenderJob<'a> {
                     },
                     &|k, e| progress.batch(k, e),
                 )?;
-                if !out.met {
-                    warnings.push(format!(
-                        "the target relative RMSE {} was not met after {} batches (estimate {:.3}%)",
-                        sampling::float::Shown(ts.target),
-                        out.batches,
-                        100.0 * out.estimate()
-                    ));
-                }
                 let record = TargetRecord {
                     target_relative_rmse: ts.target,
                     met: out.met,
@@ -234,6 +226,7 @@ impl<'a> RenderJob<'a> {
                     vpls_total: b.vpl_count,
                     estimate_covers: "variance between independent batches, outside the luminaire and its 1-px border; not the clamp bias or the interleaving filter's blur",
                 };
+                warnings.extend(record.unmet());
                 (out.mean, Some(record))
             }
         };

@@ -109,6 +109,21 @@ pub struct TargetRecord {
     pub estimate_covers: &'static str,
 }
 
+impl TargetRecord {
+    /// What to tell the user of a target that was not met (`None` where it was): a render's
+    /// warning, and the reason the command line fails after writing the images.
+    pub fn unmet(&self) -> Option<String> {
+        (!self.met).then(|| {
+            format!(
+                "the target relative RMSE {} was not met after {} batches (estimate {:.3}%)",
+                sampling::float::Shown(self.target_relative_rmse),
+                self.batches,
+                100.0 * self.estimated_relative_rmse
+            )
+        })
+    }
+}
+
 /// The `cull` part.
 #[derive(Serialize, Clone, Debug, PartialEq)]
 #[allow(missing_docs)]
