@@ -48,6 +48,27 @@ pub enum Command {
     Converge(cmd_converge::Args),
 }
 
+/// Keeps the Vulkan driver's own messages off standard error where no display server can be
+/// reached. Mesa's device-selection layer (an implicit Vulkan layer, loaded into every Vulkan
+/// program) asks the Wayland compositor which GPU it runs on; without `XDG_RUNTIME_DIR`,
+/// libwayland prints "error: XDG_RUNTIME_DIR is invalid or not set in the environment." for
+/// each attempt, however the render goes. The layer only reorders the devices, and the GPU
+/// gather ranks the adapters itself, so there it is switched off by its documented variable,
+/// `NODEVICE_SELECT=1`. A user's own choice (`NODEVICE_SELECT`, `MESA_VK_DEVICE_SELECT`,
+/// `DRI_PRIME`) is left alone.
+///
+/// # Safety
+///
+/// Sets an environment variable: call it before the process starts any other thread.
+pub unsafe fn quiet_vulkan_device_select() {
+    let unset = |name: &str| std::env::var_os(name).is_none_or(|v| v.is_empty());
+    let choices = ["NODEVICE_SELECT", "MESA_VK_DEVICE_SELECT", "DRI_PRIME"];
+    if unset("XDG_RUNTIME_DIR") && choices.iter().all(|c| unset(c)) {
+        // SAFETY: the caller guarantees no other thread exists yet.
+        unsafe { std::env::set_var("NODEVICE_SELECT", "1") };
+    }
+}
+
 /// Runs one command.
 pub fn run(command: Command) -> anyhow::Result<()> {
     match command {

@@ -28,6 +28,8 @@ fn main() -> ExitCode {
             return ExitCode::from(2);
         }
     };
+    // SAFETY: no other thread exists yet (the interrupt handler's starts below).
+    unsafe { instant_radiosity::quiet_vulkan_device_select() };
     install_interrupt_handler();
     match run(cli.command) {
         Ok(()) => ExitCode::SUCCESS,

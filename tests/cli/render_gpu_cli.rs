@@ -54,6 +54,58 @@ fn files_in(dir: &Path) -> Vec<String> {
         .collect()
 }
 
+/// Without a display server (no `XDG_RUNTIME_DIR`) standard error holds only `ir`'s own
+/// lines, not the Vulkan driver's messages about the Wayland compositor it looked for; an
+/// adapter that cannot render, and no adapter at all, are one error line and no file.
+#[test]
+fn without_a_display_only_ir_speaks_and_no_usable_adapter_is_one_error() {
+    let dir = scratch("gpu-no-display");
+    let out = dir.join("box.exr");
+    let run = |env: &[(&str, &str)]| {
+        let mut c = std::process::Command::new(env!("CARGO_BIN_EXE_ir"));
+        c.args([
+            "render",
+            "--backend",
+            "gpu",
+            "--width",
+            "8",
+            "--height",
+            "8",
+            "--paths",
+            "16",
+            "--passes",
+            "2",
+            "-q",
+            "-o",
+            s(&out),
+        ])
+        .env_remove("XDG_RUNTIME_DIR")
+        .env_remove("NODEVICE_SELECT");
+        for (k, v) in env {
+            c.env(k, v);
+        }
+        let r = c.output().unwrap();
+        (r.status, String::from_utf8_lossy(&r.stderr).into_owned())
+    };
+    let (status, stderr) = run(&[]);
+    if no_adapter(&stderr) {
+        return;
+    }
+    assert!(status.success(), "{stderr}");
+    assert!(stderr.lines().all(|l| l.starts_with("ir: ")), "{stderr}");
+    std::fs::remove_dir_all(&dir).ok();
+    std::fs::create_dir_all(&dir).unwrap();
+    // No adapter of the backend asked for (no DX12 outside Windows).
+    if cfg!(not(windows)) {
+        let (status, stderr) = run(&[("WGPU_BACKEND", "dx12")]);
+        assert_eq!(status.code(), Some(1), "{stderr}");
+        assert_eq!(stderr.lines().count(), 1, "{stderr}");
+        assert!(stderr.starts_with("ir: error: no GPU: "), "{stderr}");
+        assert!(files_in(&dir).is_empty(), "{stderr}");
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
 #[test]
 fn a_face_over_the_texture_limit_is_one_error_and_no_file() {
     let dir = scratch("gpu-limit");
