@@ -378,6 +378,21 @@ impl RenderArgs {
     }
 }
 
+impl RenderArgs {
+    /// The settings and the camera these flags give the built-in Cornell box, checked as a
+    /// render checks them before its work, without rendering: for the fuzz targets, which
+    /// push the flags' numbers through the arithmetic they feed.
+    pub fn checked_settings(&self) -> Result<(RenderSettings, radiosity::Camera)> {
+        let (mut scene, file) =
+            radiosity::scene::builtin::scene("cornell")?.context("the built-in Cornell box")?;
+        self.common.camera.apply(&mut scene)?;
+        let range = self.vpl_range.as_deref().map(parse_range).transpose()?;
+        let settings = self.settings(&file, range)?;
+        settings.check().map_err(in_flags)?;
+        Ok((settings, *scene.camera()))
+    }
+}
+
 /// A pipeline error in the words of the command line: a setting the pipeline refused is
 /// named by its flag where `ir render` has one.
 fn in_flags(e: radiosity::Error) -> anyhow::Error {

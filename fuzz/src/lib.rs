@@ -150,7 +150,10 @@ pub fn cli_args(data: &[u8]) {
 /// through the CBC construction (errors never NaN), `integrate`'s tolerances and integrand
 /// through the net rule with at most 2^11 points (a finite estimate and bound), and
 /// `points`' count, skip and dimension through the sequence at its first and last index
-/// (points in `[0, 1)`). Typed errors are fine; panics, NaN and hangs are the bugs.
+/// (points in `[0, 1)`), and `render`'s clamp, camera vectors, field of view, absorption
+/// and error target through the settings and the camera they give the Cornell box (a finite
+/// camera frame, a positive finite clamp). Typed errors are fine; panics, NaN and hangs are
+/// the bugs.
 pub fn numeric_args(data: &[u8]) {
     use clap::Parser;
     use instant_radiosity::Command;
@@ -233,6 +236,20 @@ pub fn numeric_args(data: &[u8]) {
                 for d in 0..sampling::Sequence::dims(&seq) {
                     let x = sampling::Sequence::sample(&seq, i, d);
                     assert!((0.0..1.0).contains(&x), "point {i} dim {d}: {x}");
+                }
+            }
+        }
+        Command::Render(a) => {
+            if let Ok((s, camera)) = a.checked_settings() {
+                let frame = [camera.position, camera.direction, camera.up];
+                assert!(frame.iter().all(|v| v.is_finite()), "camera {camera:?}");
+                assert!((camera.direction.length() - 1.0).abs() < 1e-3, "{camera:?}");
+                assert!((camera.up.length() - 1.0).abs() < 1e-3, "{camera:?}");
+                if let Some(b) = s.config.gather.clamp {
+                    assert!(b.is_finite() && b > 0.0, "clamp {b}");
+                }
+                if let Some(t) = &s.target {
+                    assert!(t.target > 0.0 && t.target < 1.0, "target {}", t.target);
                 }
             }
         }
