@@ -10,9 +10,7 @@ use crate::output::{OutputSet, check_writable};
 use anyhow::{Context, Result, bail};
 use radiosity::pipeline::config::{Clamp, RenderDefaults};
 use radiosity::pipeline::target::TargetSettings;
-use radiosity::pipeline::{
-    self, Cull, OPEN_END, Render, RenderJob, RenderProgress, RenderSettings,
-};
+use radiosity::pipeline::{self, Cull, OPEN_END, Render, RenderJob, RenderSettings};
 use radiosity::scene::loader::load_scene_with;
 use radiosity::shard::Shard;
 use radiosity::{Image, Scene};
@@ -25,11 +23,13 @@ mod camera;
 mod compare;
 mod cutmap;
 mod method;
+mod progress;
 mod record;
 mod vpl_export;
 mod vpl_sampling;
 use compare::{compare, load_reference};
 pub use method::{GatherMethod, MethodArgs};
+use progress::Progress;
 use record::CommandRecord;
 
 /// Compute backend of the gathering phase.
@@ -442,73 +442,6 @@ impl Destination {
             ],
             Destination::Partial { part, json } => {
                 vec![("-o", part), ("the JSON record of -o", json)]
-            }
-        }
-    }
-}
-
-/// The progress of `ir render` on stderr: a bar of image rows, or with an error target one
-/// of batches (the rows of each batch's gather are not shown), and the notes.
-struct Progress {
-    rows: indicatif::ProgressBar,
-    batches: Option<indicatif::ProgressBar>,
-    quiet: bool,
-}
-
-impl Progress {
-    fn new(height: usize, target: Option<&TargetSettings>, quiet: bool) -> Self {
-        let batches = target.map(|ts| {
-            if quiet {
-                return indicatif::ProgressBar::hidden();
-            }
-            let pb = indicatif::ProgressBar::new(u64::from(ts.max_batches));
-            if let Ok(style) = indicatif::ProgressStyle::with_template(
-                "batches {pos} (at most {len}), {elapsed}: {msg}",
-            ) {
-                pb.set_style(style);
-            }
-            pb.set_message(format!("target {:.3}%", 100.0 * ts.target));
-            pb
-        });
-        let rows = match batches {
-            Some(_) => indicatif::ProgressBar::hidden(),
-            None => progress_bar(height as u64, quiet, "gathering"),
-        };
-        Self {
-            rows,
-            batches,
-            quiet,
-        }
-    }
-
-    fn finish(&self) {
-        self.rows.finish_and_clear();
-        if let Some(b) = &self.batches {
-            b.finish_and_clear();
-        }
-    }
-}
-
-impl RenderProgress for Progress {
-    fn rows(&self, n: u64) {
-        self.rows.inc(n);
-    }
-
-    fn device(&self, name: &str) {
-        eprintln!("ir: GPU adapter: {name}");
-    }
-
-    fn note(&self, note: &str) {
-        if !self.quiet {
-            eprintln!("ir: {note}");
-        }
-    }
-
-    fn batch(&self, batch: u32, estimate: f64) {
-        if let Some(pb) = &self.batches {
-            pb.set_position(u64::from(batch) + 1);
-            if estimate.is_finite() {
-                pb.set_message(format!("estimated relative RMSE {:.3}%", 100.0 * estimate));
             }
         }
     }
