@@ -109,7 +109,39 @@ pub fn error_line(e: &anyhow::Error) -> String {
         }
         line.push_str(text.trim_end());
     }
-    line
+    shorten_numbers(&line)
+}
+
+/// Digits a number in a message may have before it is shown in exponent form: more than any
+/// count of `u64` (20) and any `f64` printed in its shortest form (17 significant digits, a
+/// sign and a point), so only a positional rendering of a huge or tiny number is rewritten.
+const MAX_SHOWN_DIGITS: usize = 24;
+
+/// `line` with every number of more than [`MAX_SHOWN_DIGITS`] digits in exponent form, as
+/// `sampling::float::Shown` shows it: a cause that formats an `f64` positionally (serde's
+/// "invalid type: floating point `1000…`", a `{}` of 1e300) gives `1e300`, not 301 digits.
+fn shorten_numbers(line: &str) -> String {
+    let mut out = String::with_capacity(line.len());
+    let mut rest = line;
+    while let Some(start) = rest.find(|c: char| c.is_ascii_digit()) {
+        out.push_str(&rest[..start]);
+        let tail = &rest[start..];
+        let len = tail
+            .find(|c: char| !(c.is_ascii_digit() || c == '.'))
+            .unwrap_or(tail.len());
+        // A point that ends the run ends the sentence.
+        let run = tail[..len].trim_end_matches('.');
+        let digits = run.bytes().filter(u8::is_ascii_digit).count();
+        match run.parse::<f64>() {
+            Ok(x) if digits > MAX_SHOWN_DIGITS && x.is_finite() => {
+                out.push_str(&sampling::float::Shown(x).to_string());
+            }
+            _ => out.push_str(run),
+        }
+        rest = &tail[run.len()..];
+    }
+    out.push_str(rest);
+    out
 }
 
 /// The first paragraph of a clap usage error, on one line, without clap's `error: ` prefix;
@@ -140,4 +172,26 @@ pub fn clap_error_line(e: &clap::Error) -> String {
         .collect();
     let line = para.join(" ");
     line.strip_prefix("error: ").unwrap_or(&line).to_string()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::shorten_numbers;
+
+    #[test]
+    fn only_positional_huge_and_tiny_numbers_are_shortened() {
+        let huge = format!("{}", 1e300);
+        let tiny = format!("{}", -1e-300);
+        assert_eq!(
+            shorten_numbers(&format!("got {huge}, then {tiny}.")),
+            "got 1e300, then -1e-300."
+        );
+        for kept in [
+            "count 18446744073709551615 of 2^64",
+            "x = 0.30000000000000004 and 1.2.3.4",
+            "version 1.2.3 at line 12:",
+        ] {
+            assert_eq!(shorten_numbers(kept), kept);
+        }
+    }
 }

@@ -219,3 +219,58 @@ fn compare_refuses_a_tone_mapped_png() {
     );
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// A scene file's finite number past the largest `f32` is named with the range, in the
+/// camera, the materials and the render table alike; a number of the wrong type is shown in
+/// exponent form, not as 301 digits.
+#[test]
+fn scene_file_numbers_beyond_f32_name_the_range() {
+    let dir = scratch("msg-scene-numbers");
+    std::fs::write(dir.join("box.mtl"), MTL).unwrap();
+    std::fs::write(
+        dir.join("box.obj"),
+        format!("{HEAD}usemtl lamp\nf 1 2 3\nusemtl white\nf 3 2 1\n"),
+    )
+    .unwrap();
+    let camera = "[camera]\nposition = [0.2, 0.2, -2]\nlook_at = [0.2, 0.2, 0]\n";
+    let cases = [
+        format!("{camera}fov_deg = 1e300\n"),
+        format!("{camera}fov_deg = 40\nup = [0, -1e39, 0]\n"),
+        format!("{camera}fov_deg = 40\n[materials.lamp]\nemission = [1e300, 1, 1]\n"),
+        format!("{camera}fov_deg = 40\n[render]\nabsorption = 1e300\n"),
+    ];
+    let out = dir.join("out.exr");
+    for (i, case) in cases.iter().enumerate() {
+        let toml = dir.join(format!("s{i}.toml"));
+        std::fs::write(&toml, format!("mesh = \"box.obj\"\n{case}")).unwrap();
+        let e = error_of(&["render", "--scene", s(&toml), "-q", "-o", s(&out)]);
+        assert!(
+            e.contains("is out of range: it must lie within ±3.4028235e38 (the largest f32)")
+                && !e.contains("inf"),
+            "{case}: {e}"
+        );
+    }
+    // An MTL colour past the largest f32, named with its line.
+    std::fs::write(dir.join("big.mtl"), "newmtl lamp\nKe 1 1e39 1\n").unwrap();
+    let obj = dir.join("big.obj");
+    std::fs::write(
+        &obj,
+        "mtllib big.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl lamp\nf 1 2 3\n",
+    )
+    .unwrap();
+    let e = error_of(&["render", "--scene", s(&obj), "-q", "-o", s(&out)]);
+    assert!(
+        e.contains("line 2: Ke 1e39 is out of range: it must lie within ±3.4028235e38"),
+        "{e}"
+    );
+    let toml = dir.join("width.toml");
+    let render = "[render]\nwidth = 1e300\n";
+    std::fs::write(
+        &toml,
+        format!("mesh = \"box.obj\"\n{camera}fov_deg = 40\n{render}"),
+    )
+    .unwrap();
+    let e = error_of(&["render", "--scene", s(&toml), "-q", "-o", s(&out)]);
+    assert!(e.contains("floating point `1e300`, expected u32"), "{e}");
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -102,7 +102,8 @@ impl Clamp {
         };
         if b.is_nan() || b <= 0.0 {
             return bad(format!(
-                "{b} is not a bound: give a positive number, 'auto' or 'none'"
+                "{} is not a bound: give a positive number, 'auto' or 'none'",
+                sampling::float::Shown(b)
             ));
         }
         if b > f64::from(f32::MAX) {
@@ -193,6 +194,7 @@ pub struct RenderDefaults {
     #[serde(default, deserialize_with = "parsed")]
     pub sequence: Option<SequenceKind>,
     /// Keller's `ρ̄` (the fraction of paths continued per bounce).
+    #[serde(default, deserialize_with = "crate::scene::file_numbers::opt_f32")]
     pub absorption: Option<f32>,
     /// Geometry-term clamp: a bound in `1/D²` units, `"auto"` (the default), or `"none"`.
     pub clamp: Option<Clamp>,

@@ -37,6 +37,8 @@
 use crate::error::{Error, Result};
 pub use crate::pipeline::config::RenderDefaults;
 use crate::scene::camera::Camera;
+pub use crate::scene::file_numbers::CameraSpec;
+use crate::scene::file_numbers::{opt_f32, opt_f32x3};
 use crate::scene::obj_lines;
 use crate::scene::{Material, Scene, SceneBuilder};
 use glam::Vec3;
@@ -64,19 +66,26 @@ pub struct SceneFile {
 #[serde(deny_unknown_fields)]
 pub struct MaterialSpec {
     /// Diffuse reflectance (replaces `Kd`).
+    #[serde(default, deserialize_with = "opt_f32x3")]
     pub reflectance: Option<[f32; 3]>,
     /// Emitted radiance (replaces `Ke`).
+    #[serde(default, deserialize_with = "opt_f32x3")]
     pub emission: Option<[f32; 3]>,
     /// Glossy lobe reflectance (with `roughness` or `exponent`).
+    #[serde(default, deserialize_with = "opt_f32x3")]
     pub specular: Option<[f32; 3]>,
     /// Roughness `β ∈ (0, 1]` of the glossy lobe (exponent `2/β² − 2`).
+    #[serde(default, deserialize_with = "opt_f32")]
     pub roughness: Option<f32>,
     /// Phong exponent of the glossy lobe (instead of `roughness`).
+    #[serde(default, deserialize_with = "opt_f32")]
     pub exponent: Option<f32>,
     /// Make the material an ideal mirror of this reflectance (no diffuse part).
+    #[serde(default, deserialize_with = "opt_f32x3")]
     pub mirror: Option<[f32; 3]>,
     /// Make the material glass (an ideal dielectric) of this index of refraction (no diffuse
     /// part; an MTL glass keeps its `Tf` tint, anything else is clear).
+    #[serde(default, deserialize_with = "opt_f32")]
     pub glass: Option<f32>,
 }
 
@@ -276,42 +285,6 @@ fn materials_note(materials: &[tobj::Material]) -> Option<String> {
     (!parts.is_empty()).then(|| format!("of {} materials, {}", materials.len(), parts.join("; ")))
 }
 
-/// Camera as written in a scene file: `look_at` or `direction` (exactly one).
-#[derive(Clone, Debug, Deserialize, PartialEq)]
-#[serde(deny_unknown_fields)]
-pub struct CameraSpec {
-    /// Centre of projection.
-    pub position: [f32; 3],
-    /// Point looked at.
-    pub look_at: Option<[f32; 3]>,
-    /// Viewing direction.
-    pub direction: Option<[f32; 3]>,
-    /// Up vector (default +y).
-    #[serde(default = "default_up")]
-    pub up: [f32; 3],
-    /// Full vertical field of view in degrees.
-    pub fov_deg: f32,
-}
-
-fn default_up() -> [f32; 3] {
-    [0.0, 1.0, 0.0]
-}
-
-impl CameraSpec {
-    /// The camera this describes.
-    pub fn camera(&self) -> Result<Camera> {
-        let p = Vec3::from_array(self.position);
-        let up = Vec3::from_array(self.up);
-        match (self.look_at, self.direction) {
-            (Some(t), None) => Camera::look_at(p, Vec3::from_array(t), up, self.fov_deg),
-            (None, Some(d)) => Camera::new(p, Vec3::from_array(d), up, self.fov_deg),
-            _ => Err(Error::InvalidCamera(
-                "give exactly one of 'look_at' and 'direction'".into(),
-            )),
-        }
-    }
-}
-
 /// Parses a scene file (`.toml` or `.json`, by extension).
 pub fn parse_scene_file(path: &Path, text: &str) -> Result<SceneFile> {
     let bad = |reason: String| Error::SceneFile {
@@ -404,14 +377,32 @@ pub fn load_scene_with(path: &Path, read: ReadText) -> Result<(Scene, RenderDefa
 }
 
 /// The first MTL colour statement (`Ka`, `Kd`, `Ks`, `Ke`) with fewer than three numbers, which
-/// tobj would panic on; `None` if there is none.
-fn short_mtl_colour(text: &str) -> Option<String> {
+/// tobj would panic on, or with a finite number past the largest `f32`, which tobj would round
+/// to infinity (and validation then call infinite); `None` if there is none.
+fn bad_mtl_colour(text: &str) -> Option<String> {
     text.lines().enumerate().find_map(|(i, line)| {
         let mut words = line.split_whitespace();
         let key = words.next()?;
-        let n = words.count();
-        (matches!(key, "Ka" | "Kd" | "Ks" | "Ke") && n < 3)
-            .then(|| format!("line {}: {key} needs three numbers, got {n}", i + 1))
+        if !matches!(key, "Ka" | "Kd" | "Ks" | "Ke") {
+            return None;
+        }
+        let numbers: Vec<&str> = words.collect();
+        if numbers.len() < 3 {
+            let n = numbers.len();
+            return Some(format!(
+                "line {}: {key} needs three numbers, got {n}",
+                i + 1
+            ));
+        }
+        let huge = numbers.iter().find(|w| {
+            w.parse::<f64>()
+                .is_ok_and(|x| x.is_finite() && x.abs() > f64::from(f32::MAX))
+        })?;
+        Some(format!(
+            "line {}: {key} {huge} is out of range: it must lie within ±{:e} (the largest f32)",
+            i + 1,
+            f32::MAX
+        ))
     })
 }
 
@@ -463,7 +454,7 @@ fn add_obj_with(b: &mut SceneBuilder, path: &Path, read: ReadText) -> Result<(Ve
             *mtl_problem.borrow_mut() = Some(format!("cannot read '{}': {e}", full.display()));
             tobj::LoadError::OpenFileFailed
         })?;
-        if let Some(reason) = short_mtl_colour(&text) {
+        if let Some(reason) = bad_mtl_colour(&text) {
             *mtl_problem.borrow_mut() = Some(format!("'{}': {reason}", full.display()));
             return Err(tobj::LoadError::MaterialParseError);
         }

@@ -7,6 +7,7 @@ pub mod builtin;
 pub mod camera;
 pub mod cornell;
 pub mod dielectric;
+pub mod file_numbers;
 pub mod geometry;
 pub mod light;
 pub mod loader;
