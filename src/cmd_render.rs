@@ -467,7 +467,17 @@ pub fn run_render(a: RenderArgs) -> Result<()> {
     }
     let vpls_out = a.sampling.vpls_out.as_deref();
     files.extend(vpls_out.map(|p| ("--vpls-out", p)));
-    crate::output::check_outputs(&files)?;
+    // The reference of --compare, and the variance image read beside it, are inputs.
+    let var = a.compare.as_ref().map(|p| p.with_extension("var.exr"));
+    let inputs: Vec<(&str, &Path)> = [
+        a.compare.as_deref().map(|p| ("--compare", p)),
+        var.as_deref()
+            .map(|p| ("the variance image of --compare", p)),
+    ]
+    .into_iter()
+    .flatten()
+    .collect();
+    crate::output::check_outputs(&files, &inputs)?;
     let (mut scene, file, scene_name) = load(&a.common.scene)?;
     a.common.camera.apply(&mut scene)?;
     let t_scene = t0.elapsed().as_secs_f64();

@@ -237,10 +237,27 @@ impl FileId {
 }
 
 /// Checks every output of one command before its work starts: each can be written (see
-/// [`target`]), and no two name the same file, which would leave only the one written last.
-/// `outputs` pairs each path with what it is, as the message names it (`--vpls-out`, `the EXR
+/// [`target`]), no two name the same file, which would leave only the one written last, and
+/// none is one of the existing files the command reads, `inputs`, which writing it would
+/// destroy. Each path comes with what it is, as the message names it (`--vpls-out`, `the EXR
 /// of -o`).
-pub fn check_outputs(outputs: &[(&str, &Path)]) -> Result<()> {
+pub fn check_outputs(outputs: &[(&str, &Path)], inputs: &[(&str, &Path)]) -> Result<()> {
+    for &(what, path) in inputs {
+        let Ok(t) = target(path) else { continue };
+        let Some(id) = FileId::of(&t).filter(|id| id.inode.is_some()) else {
+            continue;
+        };
+        for &(out, out_path) in outputs {
+            if FileId::of(&target(out_path)?).is_some_and(|o| o.same(&id)) {
+                bail!(
+                    "{out} '{}' is the same file as {what} '{}', which the command reads: give \
+                     the output another name",
+                    out_path.display(),
+                    path.display()
+                );
+            }
+        }
+    }
     let mut seen: Vec<(&str, &Path, FileId)> = Vec::new();
     for &(what, path) in outputs {
         let Some(id) = FileId::of(&target(path)?) else {

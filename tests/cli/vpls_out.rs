@@ -235,3 +235,44 @@ fn no_output_of_a_render_is_another_of_its_outputs() {
     assert_eq!(std::fs::read(dir.join("o.json")).unwrap(), b"old record");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// An output of a render may not be the reference `--compare` reads (or the variance image
+/// beside it): the render would replace it. Refused before any work, the reference intact.
+#[test]
+fn no_output_of_a_render_is_the_reference_it_compares_with() {
+    let dir = scratch("vpls-compare-input");
+    let at = |n: &str| dir.join(n).display().to_string();
+    let small = [
+        "render", "--width", "8", "--height", "8", "--paths", "16", "--passes", "2", "-q",
+    ];
+    let r = ir(&[&small[..], &["-o", &at("ref.exr")]].concat());
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    std::fs::copy(dir.join("ref.exr"), dir.join("ref.var.exr")).unwrap();
+    let reference = std::fs::read(dir.join("ref.exr")).unwrap();
+    let before = crate::common::names(&dir);
+    for (extra, needle) in [
+        (["-o", &at("ref.exr")], "the EXR of -o"),
+        (
+            ["--vpls-out", &at("ref.var.exr")],
+            "the variance image of --compare",
+        ),
+    ] {
+        let (o, reference) = (at("o.exr"), at("ref.exr"));
+        let mut args = [&small[..], &["--compare", &reference]].concat();
+        if extra[0] != "-o" {
+            args.extend(["-o", o.as_str()]);
+        }
+        args.extend(extra);
+        let r = ir(&args);
+        let err = String::from_utf8_lossy(&r.stderr);
+        assert!(!r.status.success(), "{extra:?} was accepted");
+        assert_eq!(err.lines().count(), 1, "{extra:?}: {err}");
+        assert!(
+            err.contains(needle) && err.contains("which the command reads"),
+            "{extra:?}: {err}"
+        );
+        assert_eq!(crate::common::names(&dir), before, "{extra:?} wrote");
+    }
+    assert_eq!(std::fs::read(dir.join("ref.exr")).unwrap(), reference);
+    std::fs::remove_dir_all(&dir).ok();
+}
