@@ -6,13 +6,11 @@
 //! ([`radiosity::pipeline::config`] stacks the layers). The flags become one
 //! [`RenderSettings`]; [`radiosity::pipeline`] renders them, and this module writes the files.
 
-use crate::output::{check_writable, write_atomic};
+use crate::output::{OutputSet, check_writable};
 use anyhow::{Context, Result, bail};
 use radiosity::pipeline::config::{Clamp, RenderDefaults};
 use radiosity::pipeline::target::TargetSettings;
-use radiosity::pipeline::{
-    self, Cull, OPEN_END, Render, RenderJob, RenderProgress, RenderSettings,
-};
+use radiosity::pipeline::{self, Cull, OPEN_END, Render, RenderJob, RenderSettings};
 use radiosity::scene::loader::load_scene_with;
 use radiosity::shard::Shard;
 use radiosity::{Image, Scene};
@@ -25,11 +23,13 @@ mod camera;
 mod compare;
 mod cutmap;
 mod method;
+mod progress;
 mod record;
 mod vpl_export;
 mod vpl_sampling;
 use compare::{compare, load_reference};
 pub use method::{GatherMethod, MethodArgs};
+use progress::Progress;
 use record::CommandRecord;
 
 /// Compute backend of the gathering phase.
@@ -114,7 +114,7 @@ pub struct RenderArgs {
     #[arg(long)]
     pub sequence: Option<String>,
     /// Keller's ρ̄, the fraction of paths continued per bounce [default: the scene's mean reflectance].
-    #[arg(long)]
+    #[arg(long, value_parser = crate::limits::f32_in_range)]
     pub absorption: Option<f32>,
     /// Geometry-term bound in units of 1/D² (D: scene diagonal), `auto` (10, or with a tree
     /// --gather one per 96 VPLs, or per 24 VPLs of a pass with --tree-shading passes; raised
@@ -154,7 +154,8 @@ pub struct RenderArgs {
     /// docs/renderer.md); --paths is per batch.
     #[arg(long, value_name = "FRACTION", allow_negative_numbers = true)]
     pub target_rmse: Option<f64>,
-    /// With --target-rmse: stop after this many batches even if the target is not met.
+    /// With --target-rmse: stop after this many batches even if the target is not met (the
+    /// images are then written and the command fails).
     #[arg(long, default_value_t = 256)]
     pub max_batches: u32,
     /// Render only VPLs a..b (indices into the walk's VPL list; `a..`: to the last one) into a
@@ -249,7 +250,20 @@ pub(crate) fn progress_bar(rows: u64, quiet: bool, msg: &'static str) -> indicat
 
 pub(crate) fn write_images(o: &Outputs, im: &Image, exposure: f32, record: &Value) -> Result<()> {
     // One output set: the EXR, PNG and JSON are all new, or (on a failure) all as before.
-    let mut set = crate::output::OutputSet::new();
+    let mut set = OutputSet::new();
+    stage_images(&mut set, o, im, exposure, record)?;
+    set.commit()
+}
+
+/// Stages the EXR, PNG and JSON of an image command in `set`, beside the command's other
+/// outputs, to be committed with them.
+pub(crate) fn stage_images(
+    set: &mut OutputSet,
+    o: &Outputs,
+    im: &Image,
+    exposure: f32,
+    record: &Value,
+) -> Result<()> {
     set.add(&o.exr, |w| Ok(radiosity::output::write_exr(im, w)?))?;
     set.add(&o.png, |w| {
         Ok(radiosity::output::write_png(im, exposure, w)?)
@@ -258,12 +272,12 @@ pub(crate) fn write_images(o: &Outputs, im: &Image, exposure: f32, record: &Valu
         serde_json::to_writer_pretty(&mut *w, record)?;
         writeln!(w)?;
         Ok(())
-    })?;
-    set.commit()
+    })
 }
 
-pub(crate) fn write_json(path: &Path, record: &Value) -> Result<()> {
-    write_atomic(path, |w| {
+/// Stages the JSON `record` for `path` in `set`.
+fn stage_json(set: &mut OutputSet, path: &Path, record: &Value) -> Result<()> {
+    set.add(path, |w| {
         serde_json::to_writer_pretty(&mut *w, record)?;
         writeln!(w)?;
         Ok(())
@@ -308,8 +322,13 @@ impl RenderArgs {
     /// reported before the scene is rendered).
     fn layer(&self) -> Result<RenderDefaults> {
         let parse_clamp = |s: &str| -> Result<Clamp> {
-            s.parse().with_context(|| {
-                format!("--clamp '{s}' must be a positive number, 'auto' or 'none'")
+            // The library's reason already says what a bound must be; the flag and the text
+            // given are all the command line adds.
+            s.parse().map_err(|e| match e {
+                radiosity::Error::InvalidSetting { reason, .. } => {
+                    anyhow::anyhow!("--clamp '{s}': {reason}")
+                }
+                e => anyhow::anyhow!("--clamp '{s}': {e}"),
             })
         };
         Ok(RenderDefaults {
@@ -359,6 +378,21 @@ impl RenderArgs {
     }
 }
 
+impl RenderArgs {
+    /// The settings and the camera these flags give the built-in Cornell box, checked as a
+    /// render checks them before its work, without rendering: for the fuzz targets, which
+    /// push the flags' numbers through the arithmetic they feed.
+    pub fn checked_settings(&self) -> Result<(RenderSettings, radiosity::Camera)> {
+        let (mut scene, file) =
+            radiosity::scene::builtin::scene("cornell")?.context("the built-in Cornell box")?;
+        self.common.camera.apply(&mut scene)?;
+        let range = self.vpl_range.as_deref().map(parse_range).transpose()?;
+        let settings = self.settings(&file, range)?;
+        settings.check().map_err(in_flags)?;
+        Ok((settings, *scene.camera()))
+    }
+}
+
 /// A pipeline error in the words of the command line: a setting the pipeline refused is
 /// named by its flag where `ir render` has one.
 fn in_flags(e: radiosity::Error) -> anyhow::Error {
@@ -397,70 +431,17 @@ impl Destination {
         check_writable(&json)?;
         Ok(Destination::Partial { part, json })
     }
-}
 
-/// The progress of `ir render` on stderr: a bar of image rows, or with an error target one
-/// of batches (the rows of each batch's gather are not shown), and the notes.
-struct Progress {
-    rows: indicatif::ProgressBar,
-    batches: Option<indicatif::ProgressBar>,
-    quiet: bool,
-}
-
-impl Progress {
-    fn new(height: usize, target: Option<&TargetSettings>, quiet: bool) -> Self {
-        let batches = target.map(|ts| {
-            if quiet {
-                return indicatif::ProgressBar::hidden();
-            }
-            let pb = indicatif::ProgressBar::new(u64::from(ts.max_batches));
-            if let Ok(style) = indicatif::ProgressStyle::with_template(
-                "batches {pos} (at most {len}), {elapsed}: {msg}",
-            ) {
-                pb.set_style(style);
-            }
-            pb.set_message(format!("target {:.3}%", 100.0 * ts.target));
-            pb
-        });
-        let rows = match batches {
-            Some(_) => indicatif::ProgressBar::hidden(),
-            None => progress_bar(height as u64, quiet, "gathering"),
-        };
-        Self {
-            rows,
-            batches,
-            quiet,
-        }
-    }
-
-    fn finish(&self) {
-        self.rows.finish_and_clear();
-        if let Some(b) = &self.batches {
-            b.finish_and_clear();
-        }
-    }
-}
-
-impl RenderProgress for Progress {
-    fn rows(&self, n: u64) {
-        self.rows.inc(n);
-    }
-
-    fn device(&self, name: &str) {
-        eprintln!("ir: GPU adapter: {name}");
-    }
-
-    fn note(&self, note: &str) {
-        if !self.quiet {
-            eprintln!("ir: {note}");
-        }
-    }
-
-    fn batch(&self, batch: u32, estimate: f64) {
-        if let Some(pb) = &self.batches {
-            pb.set_position(u64::from(batch) + 1);
-            if estimate.is_finite() {
-                pb.set_message(format!("estimated relative RMSE {:.3}%", 100.0 * estimate));
+    /// Its files, each with what it is as a message names it.
+    fn files(&self) -> Vec<(&'static str, &Path)> {
+        match self {
+            Destination::Images(o) => vec![
+                ("the EXR of -o", &o.exr),
+                ("the PNG of -o", &o.png),
+                ("the JSON record of -o", &o.json),
+            ],
+            Destination::Partial { part, json } => {
+                vec![("-o", part), ("the JSON record of -o", json)]
             }
         }
     }
@@ -474,7 +455,29 @@ pub fn run_render(a: RenderArgs) -> Result<()> {
     let dest = Destination::new(&a.output, partial)?;
     a.method
         .check_outputs(&a.output, partial, a.compare.is_some())?;
-    let vpls_out = vpl_export::target(a.sampling.vpls_out.as_deref())?;
+    // Every file the render writes, checked together before any work: each writable, and no
+    // two the same file.
+    let mut files = dest.files();
+    let cut_map = a.method.cut_map.as_deref().map(cutmap::Files::new);
+    if let Some(c) = &cut_map {
+        files.extend([
+            ("--cut-map", c.png),
+            ("the values EXR of --cut-map", &c.exr),
+        ]);
+    }
+    let vpls_out = a.sampling.vpls_out.as_deref();
+    files.extend(vpls_out.map(|p| ("--vpls-out", p)));
+    // The reference of --compare, and the variance image read beside it, are inputs.
+    let var = a.compare.as_ref().map(|p| p.with_extension("var.exr"));
+    let inputs: Vec<(&str, &Path)> = [
+        a.compare.as_deref().map(|p| ("--compare", p)),
+        var.as_deref()
+            .map(|p| ("the variance image of --compare", p)),
+    ]
+    .into_iter()
+    .flatten()
+    .collect();
+    crate::output::check_outputs(&files, &inputs)?;
     let (mut scene, file, scene_name) = load(&a.common.scene)?;
     a.common.camera.apply(&mut scene)?;
     let t_scene = t0.elapsed().as_secs_f64();
@@ -491,20 +494,31 @@ pub fn run_render(a: RenderArgs) -> Result<()> {
     let render = pool.install(|| job.run(&progress)).map_err(in_flags);
     progress.finish();
     let mut render = render?;
-    for w in &render.warnings {
+    // An unmet error target fails the command once the images are written, as an exhausted
+    // budget fails `ir integrate` after the result is printed: a script sees the exit status.
+    let unmet = render.record.target.as_ref().and_then(|t| t.unmet());
+    for w in render
+        .warnings
+        .iter()
+        .filter(|w| Some(*w) != unmet.as_ref())
+    {
         eprintln!("ir: warning: {w}");
     }
     render.record.settings.scene = scene_name;
     render.record.time_s.scene = t_scene;
     render.record.time_s.total = t0.elapsed().as_secs_f64();
-    if let (Some(path), Some(vpls)) = (&vpls_out, &render.vpls) {
-        vpl_export::write(path, vpls)?;
-    }
-    match dest {
-        Destination::Images(out) => write_render(&a, &scene, &render, reference, &out),
+    // One output set: the images or the part, the record, the cut map and the VPLs are all
+    // new, or (on a failure) all as before. The VPLs go last, since standard output (`-`)
+    // cannot be taken back.
+    let mut set = OutputSet::new();
+    let summary = match &dest {
+        Destination::Images(out) => {
+            let cut_map = cut_map.as_ref();
+            stage_render(&mut set, &a, &scene, &render, reference, cut_map, out)?
+        }
         Destination::Partial { part, json } => {
             let settings = serde_json::to_value(&render.record.settings)?;
-            write_atomic(&part, |w| {
+            set.add(part, |w| {
                 Ok(radiosity::output::write_partial(
                     &render.accumulation,
                     &settings,
@@ -516,19 +530,39 @@ pub fn run_render(a: RenderArgs) -> Result<()> {
                 render: &render.record,
                 compare: None,
             };
-            write_json(&json, &serde_json::to_value(&record)?)
+            stage_json(&mut set, json, &serde_json::to_value(&record)?)?;
+            Vec::new()
+        }
+    };
+    if let (Some(path), Some(vpls)) = (vpls_out, &render.vpls) {
+        vpl_export::stage(&mut set, path, vpls)?;
+    }
+    set.commit()?;
+    if !a.common.quiet {
+        for line in summary {
+            eprintln!("{line}");
         }
     }
+    if let Some(m) = unmet {
+        bail!(
+            "{m}; the images are written, their record says met: false (raise --max-batches or \
+             --paths)"
+        );
+    }
+    Ok(())
 }
 
-/// Writes a whole render's images, its comparison with the reference and its cut map.
-fn write_render(
+/// Stages a whole render's images, its comparison with the reference and its cut map in
+/// `set`; returns the summary lines to print once the set is committed.
+fn stage_render(
+    set: &mut OutputSet,
     a: &RenderArgs,
     scene: &Scene,
     render: &Render,
     reference: Option<compare::RefPair>,
+    cut_map: Option<&cutmap::Files>,
     out: &Outputs,
-) -> Result<()> {
+) -> Result<Vec<String>> {
     let image = render.accumulation.image();
     camera::warn_if_black(&image);
     let compare = match &reference {
@@ -542,10 +576,10 @@ fn write_render(
         None => None,
     };
     let mut record = render.record.clone();
-    if let (Some(p), Some(t)) = (&a.method.cut_map, &mut record.lightcuts) {
+    if let (Some(files), Some(t)) = (cut_map, &mut record.lightcuts) {
         let (w, h) = (record.settings.width, record.settings.height);
         let sizes = render.cut_sizes.as_deref();
-        let map = cutmap::write(p, sizes, record.settings.gatherer, w, h)?;
+        let map = cutmap::stage(set, files, sizes, record.settings.gatherer, w, h)?;
         t.cut_map = Some(serde_json::to_value(map)?);
     }
     let full = CommandRecord {
@@ -553,22 +587,20 @@ fn write_render(
         render: &record,
         compare,
     };
-    write_images(
+    stage_images(
+        set,
         out,
         &image,
         a.common.exposure,
         &serde_json::to_value(&full)?,
     )?;
-    if !a.common.quiet {
-        print_summary(&full, &out.exr);
-    }
-    Ok(())
+    Ok(summary(&full, &out.exr))
 }
 
-/// The one-line summary of a finished render on stderr (and the comparison, if any).
-fn print_summary(record: &CommandRecord, exr: &Path) {
+/// The one-line summary of a finished render (and the comparison, if any).
+fn summary(record: &CommandRecord, exr: &Path) -> Vec<String> {
     let r = record.render;
-    eprintln!(
+    let mut lines = vec![format!(
         "ir: {} VPLs from {} paths{}, walk {:.3} s, gather {:.2} s, clamp removed {:.2}% of the VPL light; wrote {}",
         r.vpl_count,
         r.settings.paths,
@@ -579,10 +611,11 @@ fn print_summary(record: &CommandRecord, exr: &Path) {
         r.time_s.gather,
         100.0 * r.clamped_energy_fraction,
         exr.display()
-    );
+    )];
     if let Some(c) = &record.compare {
-        eprintln!("ir: vs reference: {c}");
+        lines.push(format!("ir: vs reference: {c}"));
     }
+    lines
 }
 
 #[cfg(test)]

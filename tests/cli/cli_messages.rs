@@ -96,6 +96,42 @@ fn numbers_beyond_f32_name_the_range() {
     assert!(!e.contains("finite number"), "{e}");
     let e = error_of(&["render", "--camera-position", "0,1e39,0", "-o", "x.exr"]);
     assert!(e.contains("'1e39' is out of range"), "{e}");
+    for flag in ["--absorption", "--fov", "--lightcut-error"] {
+        for v in ["1e300", "1e39"] {
+            let e = error_of(&["render", flag, v, "-o", "x.exr"]);
+            assert!(
+                e.contains(&format!("'{v}' for '{flag}")) && e.contains("within ±3.4028235e38"),
+                "{e}"
+            );
+            assert!(!e.contains("inf"), "{e}");
+        }
+    }
+}
+
+/// Numbers past 1e16 or below 1e-4 are shown in exponent form, not as hundreds of digits.
+#[test]
+fn huge_and_tiny_numbers_in_messages_are_in_exponent_form() {
+    let dir = scratch("msg-exponent");
+    let o = dir.join("x.exr");
+    let small = ["render", "--width", "4", "--height", "4", "-q", "-o", s(&o)];
+    for (flag, v, want) in [
+        (
+            "--target-rmse",
+            "1e300",
+            "--target-rmse: the target relative RMSE must lie in (0, 1) (got 1e300)",
+        ),
+        ("--target-rmse", "-1e300", "(got -1e300)"),
+        (
+            "--cull-threshold",
+            "-1e300",
+            "--cull-threshold: -1e300 must be a finite non-negative",
+        ),
+    ] {
+        let e = error_of(&[&small[..], &[flag, v]].concat());
+        assert!(e.contains(want), "{flag} {v}: {e}");
+        assert!(!e.contains("0000000000"), "{flag} {v}: {e}");
+    }
+    std::fs::remove_dir_all(&dir).ok();
 }
 
 /// Excel and Windows editors start a CSV with a UTF-8 byte order mark.
@@ -181,5 +217,60 @@ fn compare_refuses_a_tone_mapped_png() {
         "{}",
         String::from_utf8_lossy(&ok.stderr)
     );
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// A scene file's finite number past the largest `f32` is named with the range, in the
+/// camera, the materials and the render table alike; a number of the wrong type is shown in
+/// exponent form, not as 301 digits.
+#[test]
+fn scene_file_numbers_beyond_f32_name_the_range() {
+    let dir = scratch("msg-scene-numbers");
+    std::fs::write(dir.join("box.mtl"), MTL).unwrap();
+    std::fs::write(
+        dir.join("box.obj"),
+        format!("{HEAD}usemtl lamp\nf 1 2 3\nusemtl white\nf 3 2 1\n"),
+    )
+    .unwrap();
+    let camera = "[camera]\nposition = [0.2, 0.2, -2]\nlook_at = [0.2, 0.2, 0]\n";
+    let cases = [
+        format!("{camera}fov_deg = 1e300\n"),
+        format!("{camera}fov_deg = 40\nup = [0, -1e39, 0]\n"),
+        format!("{camera}fov_deg = 40\n[materials.lamp]\nemission = [1e300, 1, 1]\n"),
+        format!("{camera}fov_deg = 40\n[render]\nabsorption = 1e300\n"),
+    ];
+    let out = dir.join("out.exr");
+    for (i, case) in cases.iter().enumerate() {
+        let toml = dir.join(format!("s{i}.toml"));
+        std::fs::write(&toml, format!("mesh = \"box.obj\"\n{case}")).unwrap();
+        let e = error_of(&["render", "--scene", s(&toml), "-q", "-o", s(&out)]);
+        assert!(
+            e.contains("is out of range: it must lie within ±3.4028235e38 (the largest f32)")
+                && !e.contains("inf"),
+            "{case}: {e}"
+        );
+    }
+    // An MTL colour past the largest f32, named with its line.
+    std::fs::write(dir.join("big.mtl"), "newmtl lamp\nKe 1 1e39 1\n").unwrap();
+    let obj = dir.join("big.obj");
+    std::fs::write(
+        &obj,
+        "mtllib big.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl lamp\nf 1 2 3\n",
+    )
+    .unwrap();
+    let e = error_of(&["render", "--scene", s(&obj), "-q", "-o", s(&out)]);
+    assert!(
+        e.contains("line 2: Ke 1e39 is out of range: it must lie within ±3.4028235e38"),
+        "{e}"
+    );
+    let toml = dir.join("width.toml");
+    let render = "[render]\nwidth = 1e300\n";
+    std::fs::write(
+        &toml,
+        format!("mesh = \"box.obj\"\n{camera}fov_deg = 40\n{render}"),
+    )
+    .unwrap();
+    let e = error_of(&["render", "--scene", s(&toml), "-q", "-o", s(&out)]);
+    assert!(e.contains("floating point `1e300`, expected u32"), "{e}");
     std::fs::remove_dir_all(&dir).ok();
 }

@@ -32,7 +32,8 @@ pub trait RenderProgress: Sync {
         let _ = name;
     }
 
-    /// A setting the gatherer does not have was turned off (one sentence), before it starts.
+    /// A setting the gatherer does not have was turned off, or the walk is the direct light
+    /// only (one sentence each), before the gather starts.
     fn note(&self, note: &str) {
         let _ = note;
     }
@@ -165,6 +166,9 @@ impl<'a> RenderJob<'a> {
         for note in &fitted.notes {
             progress.note(note);
         }
+        if let Some(note) = crate::vpl::walk::direct_only_note(&plan, &s.config.walk) {
+            progress.note(&note);
+        }
         config.gather = fitted.settings;
         let mut settings_record = settings_record(&s, scene, gatherer, adapter, &config, &plan);
         let mut b = Batches {
@@ -212,14 +216,6 @@ impl<'a> RenderJob<'a> {
                     },
                     &|k, e| progress.batch(k, e),
                 )?;
-                if !out.met {
-                    warnings.push(format!(
-                        "the target relative RMSE {} was not met after {} batches (estimate {:.3}%)",
-                        ts.target,
-                        out.batches,
-                        100.0 * out.estimate()
-                    ));
-                }
                 let record = TargetRecord {
                     target_relative_rmse: ts.target,
                     met: out.met,
@@ -230,6 +226,7 @@ impl<'a> RenderJob<'a> {
                     vpls_total: b.vpl_count,
                     estimate_covers: "variance between independent batches, outside the luminaire and its 1-px border; not the clamp bias or the interleaving filter's blur",
                 };
+                warnings.extend(record.unmet());
                 (out.mean, Some(record))
             }
         };

@@ -244,14 +244,32 @@ pub fn load_scene_with(path: &Path, read: ReadText) -> Result<(Scene, RenderDefa
 }
 
 /// The first MTL colour statement (`Ka`, `Kd`, `Ks`, `Ke`) with fewer than three numbers, which
-/// tobj would panic on; `None` if there is none.
-fn short_mtl_colour(text: &str) -> Option<String> {
+/// tobj would panic on, or with a finite number past the largest `f32`, which tobj would round
+/// to infinity (and validation then call infinite); `None` if there is none.
+fn bad_mtl_colour(text: &str) -> Option<String> {
     text.lines().enumerate().find_map(|(i, line)| {
         let mut words = line.split_whitespace();
         let key = words.next()?;
-        let n = words.count();
-        (matches!(key, "Ka" | "Kd" | "Ks" | "Ke") && n < 3)
-            .then(|| format!("line {}: {key} needs three numbers, got {n}", i + 1))
+        if !matches!(key, "Ka" | "Kd" | "Ks" | "Ke") {
+            return None;
+        }
+        let numbers: Vec<&str> = words.collect();
+        if numbers.len() < 3 {
+            let n = numbers.len();
+            return Some(format!(
+                "line {}: {key} needs three numbers, got {n}",
+                i + 1
+            ));
+        }
+        let huge = numbers.iter().find(|w| {
+            w.parse::<f64>()
+                .is_ok_and(|x| x.is_finite() && x.abs() > f64::from(f32::MAX))
+        })?;
+        Some(format!(
+            "line {}: {key} {huge} is out of range: it must lie within ±{:e} (the largest f32)",
+            i + 1,
+            f32::MAX
+        ))
     })
 }
 
@@ -303,7 +321,7 @@ fn add_obj_with(b: &mut SceneBuilder, path: &Path, read: ReadText) -> Result<(Ve
             *mtl_problem.borrow_mut() = Some(format!("cannot read '{}': {e}", full.display()));
             tobj::LoadError::OpenFileFailed
         })?;
-        if let Some(reason) = short_mtl_colour(&text) {
+        if let Some(reason) = bad_mtl_colour(&text) {
             *mtl_problem.borrow_mut() = Some(format!("'{}': {reason}", full.display()));
             return Err(tobj::LoadError::MaterialParseError);
         }

@@ -4,7 +4,8 @@
 use crate::error::{Error, Result};
 pub use crate::pipeline::config::RenderDefaults;
 use crate::scene::Material;
-use crate::scene::camera::Camera;
+pub use crate::scene::file_numbers::CameraSpec;
+use crate::scene::file_numbers::{opt_f32, opt_f32x3};
 use glam::Vec3;
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
@@ -30,19 +31,26 @@ pub struct SceneFile {
 #[serde(deny_unknown_fields)]
 pub struct MaterialSpec {
     /// Diffuse reflectance (replaces `Kd`).
+    #[serde(default, deserialize_with = "opt_f32x3")]
     pub reflectance: Option<[f32; 3]>,
     /// Emitted radiance (replaces `Ke`).
+    #[serde(default, deserialize_with = "opt_f32x3")]
     pub emission: Option<[f32; 3]>,
     /// Glossy lobe reflectance (with `roughness` or `exponent`).
+    #[serde(default, deserialize_with = "opt_f32x3")]
     pub specular: Option<[f32; 3]>,
     /// Roughness `β ∈ (0, 1]` of the glossy lobe (exponent `2/β² − 2`).
+    #[serde(default, deserialize_with = "opt_f32")]
     pub roughness: Option<f32>,
     /// Phong exponent of the glossy lobe (instead of `roughness`).
+    #[serde(default, deserialize_with = "opt_f32")]
     pub exponent: Option<f32>,
     /// Make the material an ideal mirror of this reflectance (no diffuse part).
+    #[serde(default, deserialize_with = "opt_f32x3")]
     pub mirror: Option<[f32; 3]>,
     /// Make the material glass (an ideal dielectric) of this index of refraction (no diffuse
     /// part; an MTL glass keeps its `Tf` tint unless `tint` is given, anything else is clear).
+    #[serde(default, deserialize_with = "opt_f32")]
     pub glass: Option<f32>,
     /// The glass's transmission per refraction, `[r, g, b]` or one grey value in `[0, 1]`
     /// (replaces the MTL's `Tf`); for a glass only.
@@ -168,42 +176,6 @@ impl MaterialSpec {
             };
         }
         Ok(note)
-    }
-}
-
-/// Camera as written in a scene file: `look_at` or `direction` (exactly one).
-#[derive(Clone, Debug, Deserialize, PartialEq)]
-#[serde(deny_unknown_fields)]
-pub struct CameraSpec {
-    /// Centre of projection.
-    pub position: [f32; 3],
-    /// Point looked at.
-    pub look_at: Option<[f32; 3]>,
-    /// Viewing direction.
-    pub direction: Option<[f32; 3]>,
-    /// Up vector (default +y).
-    #[serde(default = "default_up")]
-    pub up: [f32; 3],
-    /// Full vertical field of view in degrees.
-    pub fov_deg: f32,
-}
-
-fn default_up() -> [f32; 3] {
-    [0.0, 1.0, 0.0]
-}
-
-impl CameraSpec {
-    /// The camera this describes.
-    pub fn camera(&self) -> Result<Camera> {
-        let p = Vec3::from_array(self.position);
-        let up = Vec3::from_array(self.up);
-        match (self.look_at, self.direction) {
-            (Some(t), None) => Camera::look_at(p, Vec3::from_array(t), up, self.fov_deg),
-            (None, Some(d)) => Camera::new(p, Vec3::from_array(d), up, self.fov_deg),
-            _ => Err(Error::InvalidCamera(
-                "give exactly one of 'look_at' and 'direction'".into(),
-            )),
-        }
     }
 }
 
