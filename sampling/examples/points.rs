@@ -1,5 +1,5 @@
 //! 1,024 Owen-scrambled Sobol points in 4 dimensions, written as a NumPy `.npy` file
-//! (`numpy.load` reads it): `cargo run --release -p sampling --example points -- pts.npy`.
+//! (`numpy.load` reads it): `cargo run --release -p qmc-sampling --example points -- pts.npy`.
 use sampling::{Sequence, Sobol, SobolScramble};
 use std::io::Write;
 
