@@ -31,11 +31,26 @@ fn main() -> ExitCode {
     // SAFETY: no other thread exists yet (the interrupt handler's starts below).
     unsafe { instant_radiosity::quiet_vulkan_device_select() };
     install_interrupt_handler();
-    match run(cli.command) {
-        Ok(()) => ExitCode::SUCCESS,
+    let code = match run(cli.command) {
+        Ok(()) => 0,
         Err(e) => {
             eprintln!("ir: error: {}", error_line(&e));
-            ExitCode::FAILURE
+            1
         }
-    }
+    };
+    exit_without_teardown(code)
+}
+
+/// Ends the process without the C library's exit-time teardown (`atexit` handlers, shared
+/// libraries' destructors). Mesa's software Vulkan driver (lavapipe, with LLVM) can corrupt
+/// the heap in its exit-time destructors while its worker threads still run: "double free or
+/// corruption" after every output had been written, in 5 of 570 small GPU renders run six at
+/// a time, and in none of 450 that ended here. Every file `ir` writes is closed or committed
+/// by now, and the standard streams are flushed first.
+fn exit_without_teardown(code: i32) -> ExitCode {
+    use std::io::Write;
+    let _ = std::io::stdout().flush();
+    let _ = std::io::stderr().flush();
+    // SAFETY: `_exit` only ends the process; nothing of this program runs after it.
+    unsafe { libc::_exit(code) }
 }
