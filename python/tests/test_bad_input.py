@@ -110,7 +110,10 @@ def _run(code: str, timeout: float = 60) -> subprocess.CompletedProcess:
 )
 def test_ctrl_c_interrupts_long_calls(call):
     code = f"""
-        import sys, time, numpy as np, qmcsampling as qs
+        import signal, sys, time, numpy as np, qmcsampling as qs
+        # A shell that starts the tests in the background leaves SIGINT ignored, and Python
+        # then keeps it so: give the child the handler an interactive Python has.
+        signal.signal(signal.SIGINT, signal.default_int_handler)
         print('ready', flush=True)
         t = time.perf_counter()
         try:
