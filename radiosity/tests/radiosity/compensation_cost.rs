@@ -6,8 +6,9 @@
 //! render without it has. The references (64², 8,192 samples per pixel, with their per-pixel
 //! variance) are stored in `tests/data/scenes64/`; `scripts/make-scene-references` makes them.
 
+use crate::common::{default_settings, stored_reference};
 use radiosity::Scene;
-use radiosity::pipeline::{RenderSettings, render};
+use radiosity::pipeline::render;
 use radiosity::reference::metrics::{luminaire_mask, relative_rmse_debiased};
 use radiosity::reference::outliers::isolated_bright_share;
 use std::path::Path;
@@ -31,16 +32,9 @@ fn scene(name: &str) -> Scene {
 /// seed 1, with and without compensation, and the reference's share.
 fn measure(name: &str) -> [(f64, f64); 3] {
     let scene = scene(name);
-    let read = |ext: &str| {
-        radiosity::output::read_linear_image(&data().join(format!("scenes64/{name}{ext}"))).unwrap()
-    };
-    let (reference, variance) = (read(".exr"), read(".var.exr"));
+    let (reference, variance) = stored_reference(&format!("scenes64/{name}"));
     let keep = luminaire_mask(&scene, SIZE, SIZE, 1).unwrap();
-    let mut settings = RenderSettings::default();
-    settings.config.gather.width = SIZE;
-    settings.config.gather.height = SIZE;
-    settings.config.seed = 1;
-    settings.config.gather.seed = 1;
+    let mut settings = default_settings(SIZE, 1);
     let mut run = |compensate: bool| {
         settings.config.gather.compensate = compensate;
         let im = render(&scene, &settings, &()).unwrap().accumulation.image();

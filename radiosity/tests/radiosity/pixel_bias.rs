@@ -8,12 +8,12 @@
 //! correlated across a whole surface, so a per-pixel error count would overstate what `K`
 //! seeds show).
 
+use crate::common::{default_settings, stored_reference};
 use radiosity::Image;
-use radiosity::pipeline::{RenderSettings, render};
+use radiosity::pipeline::render;
 use radiosity::reference::bias::{SeedSums, SetBias, surface_labels};
 use radiosity::reference::metrics::luminaire_mask;
 use statrs::distribution::{ContinuousCDF, StudentsT};
-use std::path::Path;
 
 const SIZE: usize = 256;
 const SEEDS: std::ops::Range<u64> = 20..28;
@@ -53,19 +53,11 @@ impl Measured {
         let (scene, _) = radiosity::scene::builtin::scene(scene_name)
             .unwrap()
             .unwrap();
-        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data");
-        let read = |file: String| radiosity::output::read_linear_image(&dir.join(file)).unwrap();
-        let reference = read(format!("{scene_name}256.exr"));
-        let variance = read(format!("{scene_name}256.var.exr"));
+        let (reference, variance) = stored_reference(&format!("{scene_name}256"));
         assert_eq!((reference.width, reference.height), (SIZE, SIZE));
-        let mut settings = RenderSettings::default();
-        settings.config.gather.width = SIZE;
-        settings.config.gather.height = SIZE;
         let mut sums = SeedSums::new(SIZE, SIZE);
         for seed in SEEDS {
-            settings.config.seed = seed;
-            settings.config.gather.seed = seed;
-            let out = render(&scene, &settings, &()).unwrap();
+            let out = render(&scene, &default_settings(SIZE, seed), &()).unwrap();
             sums.add(&out.accumulation.image()).unwrap();
         }
         let keep = luminaire_mask(&scene, SIZE, SIZE, 1).unwrap();

@@ -114,6 +114,27 @@ pub fn random_config(paths: u32, seed: u64, size: usize) -> radiosity::RenderCon
     cfg
 }
 
+/// The settings of a default render (`ir render`'s defaults) at `size`², `seed` for the walk
+/// and the jitter.
+pub fn default_settings(size: usize, seed: u64) -> radiosity::pipeline::RenderSettings {
+    let mut s = radiosity::pipeline::RenderSettings::default();
+    s.config.gather.width = size;
+    s.config.gather.height = size;
+    s.config.seed = seed;
+    s.config.gather.seed = seed;
+    s
+}
+
+/// A path-traced reference stored in `radiosity/tests/data/` (`NAME.exr`, from `ir reference`)
+/// and the per-pixel variance of its mean beside it (`NAME.var.exr`).
+pub fn stored_reference(name: &str) -> (Image, Image) {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data");
+    let read = |ext: &str| {
+        radiosity::output::read_linear_image(&dir.join(format!("{name}{ext}"))).unwrap()
+    };
+    (read(".exr"), read(".var.exr"))
+}
+
 /// The channel-mean radiance of `im` over all its pixels.
 pub fn image_mean(im: &Image) -> f64 {
     masked_mean(im, &vec![true; im.pixels.len()])
