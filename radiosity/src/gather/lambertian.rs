@@ -5,8 +5,11 @@
 
 use super::accumulation::RowStats;
 use super::compensation::compensate_diffuse;
-use super::interleave::{interleave_filter, on_one_plane};
+use super::interleave::{
+    Unshadowed, interleave_filter, on_one_plane, pixel_subset, subset_shift, subset_slices,
+};
 use super::offsets::SubPixel;
+use super::unshadowed::{UnshadowedPass, unshadowed_passes};
 use super::vpl_sum::{GatherVpl, gather_point};
 use super::{Accumulation, Capabilities, GatherSettings, Gatherer, Job, Materials, Progress};
 use crate::error::Result;
@@ -83,45 +86,47 @@ struct Subsets {
     /// or merged parts would count it once per part. The part holding the subset's first VPL
     /// (in walk order) owns it; a subset without VPLs belongs to the part at 0.
     owns_emission: Vec<Vec<bool>>,
+    /// Every pass's VPLs for the filter's control variate (empty without interleaving or
+    /// when only the compensation is gathered).
+    unshadowed: Vec<UnshadowedPass>,
 }
 
 impl Subsets {
-    /// Every pass's slice split into `n²` subsets: every `n²`-th VPL of the slice in walk
-    /// order, so each subset is itself a stratified sample, its power scaled by `n²`.
-    fn new(job: &Job) -> Self {
+    /// Every pass's slice split into `n²` subsets ([`subset_slices`]).
+    fn new(job: &Job, terms: Terms) -> Self {
         let il = job.settings.interleave as usize;
         let subsets = il * il;
-        let m = job.slicing.passes();
         let range = &job.range;
-        let mut slices: Vec<Vec<Vec<GatherVpl>>> = vec![vec![Vec::new(); subsets]; m];
-        let mut owns_emission = vec![vec![range.start == 0; subsets]; m];
+        let mut owns_emission = vec![vec![range.start == 0; subsets]; job.slicing.passes()];
         for (k, pass) in job.slicing.iter() {
-            for (j, &i) in pass.iter().enumerate() {
-                let i = i as usize;
-                if j < subsets {
-                    owns_emission[k][j] = range.contains(&i);
-                }
-                let v = &job.vpls.vpls[i];
-                if !range.contains(&i) || v.power == Vec3::ZERO {
-                    continue;
-                }
-                slices[k][j % subsets].push(GatherVpl {
-                    position: v.position,
-                    normal: v.normal,
-                    power: v.power * subsets as f32,
-                });
+            for (j, &i) in pass.iter().take(subsets).enumerate() {
+                owns_emission[k][j] = range.contains(&(i as usize));
             }
         }
+        let slices = subset_slices(job.vpls, job.slicing, range, il);
+        let unshadowed = if il > 1 && terms == Terms::All {
+            unshadowed_passes(&slices)
+        } else {
+            Vec::new()
+        };
         Self {
             slices,
             owns_emission,
+            unshadowed,
         }
     }
 }
 
-/// What the interleaving filter needs of one pixel: `Σ_k ρ_k`, and its surface (point,
-/// normal) if all its primary hits lie on one plane.
-type PixelGeometry = (Vec3, Option<(Vec3, Vec3)>);
+/// What the interleaving filter needs of one pixel: `Σ_k ρ_k`, its surface (point, normal) if
+/// all its primary hits lie on one plane, and then its unshadowed light from every VPL and from
+/// the subset it gathered (the filter's control variate; zero elsewhere).
+struct PixelGeometry {
+    albedo: Vec3,
+    surface: Option<(Vec3, Vec3)>,
+    unshadowed_all: DVec3,
+    unshadowed_own: DVec3,
+    compensation: DVec3,
+}
 
 /// What every pixel of one gather shares.
 struct Shading<'a> {
@@ -135,6 +140,7 @@ struct Shading<'a> {
     plane_tol: f32,
     passes: usize,
     terms: Terms,
+    subset_shift: u32,
 }
 
 /// Gathers the VPLs into an image. Deterministic: every pixel is computed independently in a
@@ -147,12 +153,13 @@ fn gather(job: &Job, progress: Progress, terms: Terms) -> Result<Accumulation> {
         s,
         frame: scene.camera().frame(s.width, s.height)?,
         jitter: SubPixel::new(s)?,
-        subsets: Subsets::new(job),
+        subsets: Subsets::new(job, terms),
         bound: s.clamp.map_or(f32::INFINITY, |c| c / (diag * diag)),
         eps: scene.ray_epsilon(),
         plane_tol: 1e-3 * diag,
         passes: s.passes as usize,
         terms,
+        subset_shift: subset_shift(s.seed),
     };
     let il = s.interleave as usize;
     let w = s.width;
@@ -179,8 +186,32 @@ fn gather(job: &Job, progress: Progress, terms: Terms) -> Result<Accumulation> {
         .collect();
     let (stats, geometry): (Vec<_>, Vec<Vec<PixelGeometry>>) = rows.into_iter().unzip();
     if il > 1 {
-        let (albedo, surface): (Vec<Vec3>, Vec<_>) = geometry.into_iter().flatten().unzip();
-        vpl_sum = interleave_filter(&vpl_sum, &albedo, &surface, w, il / 2, ctx.plane_tol);
+        let n = w * s.height;
+        let mut albedo = Vec::with_capacity(n);
+        let mut surface = Vec::with_capacity(n);
+        let mut unshadowed = Unshadowed {
+            all: Vec::with_capacity(n),
+            own: Vec::with_capacity(n),
+            compensation: Vec::with_capacity(n),
+        };
+        for g in geometry.into_iter().flatten() {
+            albedo.push(g.albedo);
+            surface.push(g.surface);
+            unshadowed.all.push(g.unshadowed_all);
+            unshadowed.own.push(g.unshadowed_own);
+            unshadowed.compensation.push(g.compensation);
+        }
+        // The compensation-only gather (zero unshadowed sums) is filtered as the GPU's sum
+        // of the same Lambertian scene is, so that the two add up to the CPU's whole filter.
+        vpl_sum = interleave_filter(
+            &vpl_sum,
+            Some(&unshadowed),
+            &albedo,
+            &surface,
+            w,
+            il / 2,
+            ctx.plane_tol,
+        );
     }
     Ok(Accumulation::from_rows(
         s,
@@ -193,6 +224,19 @@ fn gather(job: &Job, progress: Progress, terms: Terms) -> Result<Accumulation> {
 }
 
 impl Shading<'_> {
+    /// The primary hits of every pass of pixel `(row, col)`, into `hits`: the pass's
+    /// sub-pixel offset ([`SubPixel`]) applied to the pixel.
+    fn primary_hits(&self, row: usize, col: usize, hits: &mut Vec<Option<SurfaceHit>>) {
+        let pixel = (row * self.s.width + col) as u64;
+        let shift = self.jitter.shift(pixel);
+        hits.clear();
+        for k in 0..self.passes {
+            let off = self.jitter.offset(pixel, shift, k);
+            let ray = self.frame.ray(col as f32 + off.x, row as f32 + off.y);
+            hits.push(self.scene.intersect(&ray, f32::INFINITY));
+        }
+    }
+
     /// One pixel: its VPL and emitted radiance sums over the passes and what the interleaving
     /// filter needs of it; adds its energy statistics to `st`. `hits` is scratch space.
     fn pixel(
@@ -208,26 +252,22 @@ impl Shading<'_> {
         let pixel = (row * s.width + col) as u64;
         let mut vacc = DVec3::ZERO;
         let mut eacc = DVec3::ZERO;
-        let shift = self.jitter.shift(pixel);
-        let subset = (row % il) * il + col % il;
         // Primary hits of every pass first: interleaving only applies to a pixel whose
         // samples all land on one plane. A pixel crossed by an edge gathers every subset
         // instead (at full cost; few pixels are), since the filter must not mix the light of
         // two surfaces.
-        hits.clear();
-        for k in 0..m {
-            let off = self.jitter.offset(pixel, shift, k);
-            let ray = self.frame.ray(col as f32 + off.x, row as f32 + off.y);
-            hits.push(scene.intersect(&ray, f32::INFINITY));
-        }
+        self.primary_hits(row, col, hits);
         let first = hits.first().copied().flatten();
         let uniform = il > 1 && on_one_plane(hits, self.plane_tol);
-        let (own, scale) = if il == 1 || uniform {
-            (subset..subset + 1, 1.0)
+        let scale = if il == 1 || uniform {
+            1.0
         } else {
-            (0..subsets, 1.0 / subsets as f64)
+            1.0 / subsets as f64
         };
         let compensating = s.compensate && self.bound.is_finite();
+        // The filter's control variate: only a pixel that gathers one subset needs it.
+        let control = uniform && self.terms == Terms::All;
+        let (mut u_all, mut u_own, mut cacc) = (DVec3::ZERO, DVec3::ZERO, DVec3::ZERO);
         let mut asum = Vec3::ZERO;
         for (k, (pass, hit)) in self.subsets.slices.iter().zip(hits.iter()).enumerate() {
             let Some(hit) = hit else { continue };
@@ -240,6 +280,17 @@ impl Shading<'_> {
                 continue;
             }
             let f = mat.reflectance / (PI * PI);
+            let subset = pixel_subset(row, col, k, il, self.subset_shift);
+            let own = if il == 1 || uniform {
+                subset..subset + 1
+            } else {
+                0..subsets
+            };
+            if control {
+                let (all, own) = self.subsets.unshadowed[k].sums(hit, f, subset, self.bound);
+                u_all += all;
+                u_own += own;
+            }
             let owners = &self.subsets.owns_emission[k][own.clone()];
             for (slice, &owns) in pass[own.clone()].iter().zip(owners) {
                 if slice.is_empty() && !(compensating && owns) {
@@ -271,11 +322,19 @@ impl Shading<'_> {
                     let comp = comp.as_dvec3() * scale;
                     st.compensated += (comp.x + comp.y + comp.z) / 3.0;
                     c += comp;
+                    cacc += comp;
                 }
                 vacc += c;
             }
         }
         let surface = first.filter(|_| uniform).map(|f| (f.position, f.normal));
-        (vacc, eacc, (asum, surface))
+        let geometry = PixelGeometry {
+            albedo: asum,
+            surface,
+            unshadowed_all: u_all,
+            unshadowed_own: u_own,
+            compensation: cacc,
+        };
+        (vacc, eacc, geometry)
     }
 }

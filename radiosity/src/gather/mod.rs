@@ -63,10 +63,11 @@ pub(crate) mod offsets;
 pub mod passes;
 pub mod settings;
 mod tree;
+pub(crate) mod unshadowed;
 pub(crate) mod vpl_sum;
 
 pub use accumulation::{Accumulation, PartSettings};
-pub(crate) use interleave::InterleaveGeometry;
+pub(crate) use interleave::{InterleaveGeometry, subset_shift, subset_slices};
 pub use lambertian::LambertianGather;
 pub use nonlambertian::{GeneralGather, ShadeOptions};
 pub(crate) use offsets::pass_offsets;
@@ -79,6 +80,7 @@ pub use tree::{
     DEFAULT_STOCHASTIC_SAMPLES, SURFACE_CLAMP_VPLS, TREE_CLAMP_VPLS, TreeGather, TreeMethod,
     TreeShading, TreeStats, tree_clamp,
 };
+pub(crate) use unshadowed::unshadowed_passes;
 
 use crate::error::{Error, Result};
 use crate::scene::Scene;

@@ -15,7 +15,9 @@ struct Params {
     width: u32,
     // 1: some surface or VPL has a glossy lobe (the general shading path).
     glossy: u32,
-    pad: u32,
+    // The per-render rotation of the interleaving subsets, mod n²: pass k's pixel (x, y)
+    // gathers subset ((y mod n)·n + x mod n + k + subset_shift) mod n², as on the CPU.
+    subset_shift: u32,
 }
 
 // `power.w`: the VPL's interleaving subset (its position within its pass slice, counted over

@@ -12,7 +12,7 @@ use super::upload::{self, Params};
 use crate::error::{Error, Result};
 use crate::gather::{
     Accumulation, AntiAliasing, GatherSettings, InterleaveGeometry, PassSlicing, pass_offsets,
-    validate,
+    subset_slices, unshadowed_passes, validate,
 };
 use crate::scene::Scene;
 use crate::vpl::VplSet;
@@ -234,8 +234,12 @@ impl GpuDevice {
         let (gpu_vpls, lens) = upload::gpu_vpls(scene, vpls, &slices, il);
         // The interleaving geometry comes from the CPU's primary rays (the same as the CPU
         // gather's), so that the GPU image is filtered exactly as the CPU image is.
+        // The filter's control variate needs Lambertian receivers; with glossy lobes the
+        // whole irradiance is averaged.
         let geometry = if il > 1 {
-            Some(InterleaveGeometry::new(scene, s)?)
+            let control = (!scene.has_glossy())
+                .then(|| unshadowed_passes(&subset_slices(vpls, slicing, &range, il as usize)));
+            Some(InterleaveGeometry::new(scene, s, control.as_deref())?)
         } else {
             None
         };

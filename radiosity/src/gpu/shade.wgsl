@@ -195,7 +195,7 @@ fn fs_shade(in: VsOut) -> FsOut {
         let py = u32(in.clip.y);
         if one_plane[py * params.width + px] != 0u {
             let subsets = il * il;
-            let own = (py % il) * il + px % il;
+            let own = ((py % il) * il + px % il + dr.camera % subsets + params.subset_shift) % subsets;
             let first = u32(vpls[dr.first].power.w);
             start = (own + subsets - first) % subsets;
             step = subsets;

@@ -3,7 +3,7 @@
 
 use super::GpuSettings;
 use super::plan::{Atlas, PassVpl};
-use crate::gather::GatherSettings;
+use crate::gather::{GatherSettings, subset_shift};
 use crate::scene::Scene;
 use crate::scene::brdf::Specular;
 use crate::vpl::VplSet;
@@ -42,7 +42,8 @@ pub(super) struct Params {
     width: u32,
     /// 1 if some surface or VPL has a glossy lobe (the shader's general path), else 0.
     glossy: u32,
-    pad: u32,
+    /// The per-render rotation of the interleaving subsets, mod n² (as on the CPU).
+    subset_shift: u32,
 }
 
 impl Params {
@@ -61,7 +62,7 @@ impl Params {
             interleave: s.interleave,
             width: s.width as u32,
             glossy: u32::from(scene.has_glossy()),
-            pad: 0,
+            subset_shift: subset_shift(s.seed) % (s.interleave * s.interleave),
         }
     }
 }

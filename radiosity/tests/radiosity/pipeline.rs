@@ -154,29 +154,24 @@ fn interior_pixels(scene: &Scene, keep: &[bool], size: usize) -> Vec<bool> {
         .collect()
 }
 
-/// The known bias of interleaving at 32² (default walk, 8 seeds): per surface between −0.8 %
-/// (tall block front) and +0.65 % ± 0.07 % (right wall), +0.23 % ± 0.04 % over the image.
-/// It is the geometry-aware filter's averaging over its 3×3 support, and it has two parts:
-/// where a whole support lies on one plane, the average of a concave irradiance (brightest
-/// mid-wall) is below the centre value (−1.1 % ± 0.04 % over such pixels); next to a plane's
-/// edge the support is one-sided, and the irradiance falling towards a concave corner (light
-/// from a source in the adjacent plane arrives at a grazing angle) makes the average of the
-/// inner neighbours brighter than the pixel (+1.6 % ± 0.08 %). Both shrink as the support
-/// shrinks relative to the scene: at 128² (`IR_INTERLEAVE_BIAS_SIZE=128`, 4 seeds) they
-/// measured −0.04 % ± 0.02 % and +0.15 % ± 0.09 %, and −0.016 % ± 0.016 % over the image. A
-/// point-symmetric support removes the edge part but not the interior one, and was worse at
-/// 128² (−0.11 % ± 0.02 % over the image), so it is not used. Subsets drawn at random instead
-/// of by walk order made it larger (+0.61 %), so the subsets' stratification is not the
-/// cause. The bounds are the measured ones with margin, so that a larger bias still fails.
-const KNOWN_SURFACE_BIAS: f64 = 0.011;
-/// See [`KNOWN_SURFACE_BIAS`]: over the whole image.
-const KNOWN_IMAGE_BIAS: f64 = 0.004;
+/// The known bias of interleaving at 32² (default walk, 8 seeds), per surface: at most
+/// +0.30 % ± 0.07 % (left wall), −0.011 % ± 0.047 % next to edges; over the image
+/// −0.006 % ± 0.023 %, and over the pixels
+/// whose 3×3 neighbourhood lies on one plane −0.000 % ± 0.018 %. It is what is left of the
+/// filter's averaging once only the shadowed part of the light is averaged (the unshadowed
+/// part is exact per pixel, `gather::interleave`): the average of the visibility's deficit
+/// over the support, largest next to edges and contact shadows. Averaging the whole irradiance
+/// left −1.1 % over those interior pixels (the concave mid-wall) and +0.65 % on the right wall.
+/// The bounds are the measured ones with margin, so that a larger bias still fails.
+const KNOWN_SURFACE_BIAS: f64 = 0.005;
+/// See [`KNOWN_SURFACE_BIAS`]: over the whole image, and over the interior pixels.
+const KNOWN_IMAGE_BIAS: f64 = 0.001;
 
 /// Interleaving's filter against gathering every VPL at every pixel, on the same VPLs and
 /// sub-pixel offsets: the paired difference has none of the walk's noise, so a bias of the
-/// subsets or of the filter's blur shows at a fraction of a per cent. Besides the bounds per
-/// surface, the signs of its two parts are what the filter's blur predicts: negative where the
-/// whole support is on one plane, positive next to edges.
+/// subsets or of the filter's blur shows at a fraction of a per cent: within its measured
+/// bounds on every surface, next to edges, over the image, and where the whole support lies
+/// on one plane (where averaging the whole irradiance left a bias 50 times the bound).
 #[test]
 fn interleaving_bias_stays_within_its_measured_bound_on_every_surface() {
     let size: usize = std::env::var("IR_INTERLEAVE_BIAS_SIZE")
@@ -236,12 +231,8 @@ fn interleaving_bias_stays_within_its_measured_bound_on_every_surface() {
         }
         match name.as_str() {
             "interior" => assert!(
-                d < -3.0 * se,
-                "interior pixels: {d:+.4} ± {se:.4}, not the blur's negative bias"
-            ),
-            "edge" => assert!(
-                d > 3.0 * se,
-                "edge pixels: {d:+.4} ± {se:.4}, not the one-sided support's positive bias"
+                d.abs() < KNOWN_IMAGE_BIAS + 3.0 * se,
+                "interior pixels: interleave 3 differs from 1 by {d:+.4} ± {se:.4}"
             ),
             _ => {
                 let known = if name.is_empty() {

@@ -25,7 +25,7 @@ const SEEDS: std::ops::Range<u64> = 20..28;
 /// penumbra of the door), which leaves 1–2.5 % on some surfaces at 256²; `--interleave 1`
 /// leaves none that 16 seeds can see. A misplaced, mis-weighted or mis-normalised filter
 /// leaves far more.
-const RMS_BOUND: f64 = 0.03;
+const RMS_BOUND: f64 = 0.005;
 
 /// How many jackknife standard errors a set may be from the reference: Student's t with
 /// `K − 1` degrees of freedom at a two-sided 0.1 % (about a dozen sets are tested per scene, so

@@ -415,7 +415,9 @@ mod tests {
     fn the_tree_series_estimate_the_same_image_as_the_brute_force_series() {
         // Lightcuts bound each cluster by 2 % of the pixel's estimate and stochastic
         // lightcuts are unbiased for the brute-force sum, so at the same VPLs both land
-        // near the brute-force error; a tree gather that dropped or doubled light would not.
+        // near the brute-force error, and all three image means near the reference's (the
+        // walk's and the interleaving's noise in one 24² render is about 1 %); a tree gather
+        // that dropped or doubled light would not.
         let study = TimeStudy {
             width: 24,
             height: 24,
@@ -427,12 +429,24 @@ mod tests {
         };
         let rows = study.run(None).unwrap();
         let (brute, n, mean) = row(&rows, "ir-cpu", "masked");
+        let exact = rows
+            .iter()
+            .find(|r| r.case == "masked")
+            .map(|r| r.exact)
+            .unwrap();
+        assert!(
+            (mean / exact - 1.0).abs() < 0.02,
+            "brute force: mean {mean} against the reference's {exact}"
+        );
         for seq in ["ir-lightcuts", "ir-stochastic"] {
             let (e, m, mu) = row(&rows, seq, "masked");
             assert_eq!(m, n, "{seq}: the same nominal VPLs");
+            eprintln!(
+                "{seq}: mean {mu}, error {e}; brute force {mean}, {brute}; reference {exact}"
+            );
             assert!(
-                (mu / mean - 1.0).abs() < 0.02,
-                "{seq}: mean {mu} against {mean}"
+                (mu / exact - 1.0).abs() < 0.02,
+                "{seq}: mean {mu} against the reference's {exact}"
             );
             assert!(e < brute + 0.05, "{seq}: {e} against brute force {brute}");
         }
