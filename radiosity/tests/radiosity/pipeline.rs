@@ -155,23 +155,27 @@ fn interior_pixels(scene: &Scene, keep: &[bool], size: usize) -> Vec<bool> {
 }
 
 /// The known bias of interleaving at 32² (default walk, 8 seeds), per surface: at most
-/// +0.30 % ± 0.07 % (left wall), −0.011 % ± 0.047 % next to edges; over the image
-/// −0.006 % ± 0.023 %, and over the pixels
-/// whose 3×3 neighbourhood lies on one plane −0.000 % ± 0.018 %. It is what is left of the
-/// filter's averaging once only the shadowed part of the light is averaged (the unshadowed
-/// part is exact per pixel, `gather::interleave`): the average of the visibility's deficit
-/// over the support, largest next to edges and contact shadows. Averaging the whole irradiance
-/// left −1.1 % over those interior pixels (the concave mid-wall) and +0.65 % on the right wall.
-/// The bounds are the measured ones with margin, so that a larger bias still fails.
-const KNOWN_SURFACE_BIAS: f64 = 0.005;
-/// See [`KNOWN_SURFACE_BIAS`]: over the whole image, and over the interior pixels.
-const KNOWN_IMAGE_BIAS: f64 = 0.001;
+/// +0.48 % ± 0.08 % (left wall); over the image +0.18 % ± 0.03 %, over the pixels whose 3×3
+/// neighbourhood lies on one plane +0.27 % ± 0.013 %. It is what is left of the filter's
+/// averaging once only the shadowed part of the VPL light is averaged, and that to second
+/// order (`gather::interleave`): mostly the compensation's, which the box alone averages (it
+/// is noisy, and at 32² it changes fast across a 3×3 support; without it the interior is at
+/// −0.000 % ± 0.018 %, and the blur shrinks as the support's square, 64× at 256²). Averaging
+/// the whole irradiance left −1.1 % ± 0.04 % over those interior pixels (a concave irradiance,
+/// brightest mid-wall, averaged down) and +0.65 % on the right wall. The bounds are the
+/// measured ones with margin, so that a larger bias still fails.
+const KNOWN_SURFACE_BIAS: f64 = 0.007;
+/// See [`KNOWN_SURFACE_BIAS`]: over the whole image.
+const KNOWN_IMAGE_BIAS: f64 = 0.003;
+/// See [`KNOWN_SURFACE_BIAS`]: over the pixels whose neighbourhood lies on one plane.
+const KNOWN_INTERIOR_BIAS: f64 = 0.004;
 
 /// Interleaving's filter against gathering every VPL at every pixel, on the same VPLs and
 /// sub-pixel offsets: the paired difference has none of the walk's noise, so a bias of the
 /// subsets or of the filter's blur shows at a fraction of a per cent: within its measured
 /// bounds on every surface, next to edges, over the image, and where the whole support lies
-/// on one plane (where averaging the whole irradiance left a bias 50 times the bound).
+/// on one plane (where averaging the whole irradiance left a bias of nearly three times the
+/// bound).
 #[test]
 fn interleaving_bias_stays_within_its_measured_bound_on_every_surface() {
     let size: usize = std::env::var("IR_INTERLEAVE_BIAS_SIZE")
@@ -231,7 +235,7 @@ fn interleaving_bias_stays_within_its_measured_bound_on_every_surface() {
         }
         match name.as_str() {
             "interior" => assert!(
-                d.abs() < KNOWN_IMAGE_BIAS + 3.0 * se,
+                d.abs() < KNOWN_INTERIOR_BIAS + 3.0 * se,
                 "interior pixels: interleave 3 differs from 1 by {d:+.4} ± {se:.4}"
             ),
             _ => {

@@ -19,12 +19,12 @@ const SIZE: usize = 256;
 const SEEDS: std::ops::Range<u64> = 20..28;
 
 /// The per-pixel RMS bias that the data may not show to be exceeded (at [`t_quantile`]
-/// standard errors),
-/// per surface and over the image. The default's interleaving filter blurs the irradiance
-/// across its 3 × 3 support where it changes fast (contact shadows, the blocks' edges, the
-/// penumbra of the door), which leaves 1–2.5 % on some surfaces at 256²; `--interleave 1`
-/// leaves none that 16 seeds can see. A misplaced, mis-weighted or mis-normalised filter
-/// leaves far more.
+/// standard errors), per surface and over the image. The interleaving filter averages only the
+/// shadowed part of the light, and that to second order, which leaves 0.3 % over the Cornell
+/// box's image and 0.9 % on its floor's contact shadows at 256², measured against
+/// `--interleave 1` on the same VPLs; 8 seeds against the path tracer see neither (their
+/// ranges reach 1–3 %, so a misplaced, mis-weighted or mis-normalised filter, which leaves
+/// far more, fails, as the checkerboard below does).
 const RMS_BOUND: f64 = 0.005;
 
 /// How many jackknife standard errors a set may be from the reference: Student's t with
