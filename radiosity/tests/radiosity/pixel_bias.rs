@@ -155,3 +155,87 @@ fn two_rooms_default_per_pixel_bias_is_bounded() {
     let m = Measured::of("two-rooms");
     check("two-rooms", &m.biases(&m.sums));
 }
+
+/// The interleaving filter's own per-pixel bias, which the 8 seeds against the path tracer
+/// above cannot resolve: each default render minus the same render with `--interleave 1`
+/// (the same VPLs, offsets and compensation rays, so the walk's noise cancels), at 64² over
+/// seeds 30–37, with the paired differences' variance subtracted. Measured: 1.44 % RMS over the
+/// image (`B²` ± 0.07·10⁻⁴) and 4.1 % on the floor, whose contact shadows span a few pixels
+/// at 64²; averaging the whole irradiance left 3.09 % and 7.1 %, which these bounds fail.
+#[test]
+fn the_interleaving_filters_own_per_pixel_bias_is_bounded() {
+    const PAIRED_SIZE: usize = 64;
+    const IMAGE_BOUND: f64 = 0.02;
+    const SURFACE_BOUND: f64 = 0.055;
+    let (scene, _) = radiosity::scene::builtin::scene("cornell")
+        .unwrap()
+        .unwrap();
+    // The stored 256² reference averaged down to 64²: it only scales the differences.
+    let (mut reference, _) = stored_reference("cornell256");
+    while reference.width > PAIRED_SIZE {
+        let (w, h) = (reference.width / 2, reference.height / 2);
+        let mut pixels = Vec::with_capacity(w * h);
+        for y in 0..h {
+            for x in 0..w {
+                let g = |dx: usize, dy: usize| reference.get(2 * x + dx, 2 * y + dy);
+                pixels.push((g(0, 0) + g(1, 0) + g(0, 1) + g(1, 1)) * 0.25);
+            }
+        }
+        reference = Image {
+            width: w,
+            height: h,
+            pixels,
+        };
+    }
+    let mut sums = SeedSums::new(PAIRED_SIZE, PAIRED_SIZE);
+    for seed in 30..38 {
+        let settings = default_settings(PAIRED_SIZE, seed);
+        let mut every = settings.clone();
+        every.config.gather.interleave = 1;
+        let il3 = render(&scene, &settings, &()).unwrap().accumulation.image();
+        let il1 = render(&scene, &every, &()).unwrap().accumulation.image();
+        let mut paired = il3.clone();
+        for ((p, b), r) in paired
+            .pixels
+            .iter_mut()
+            .zip(&il1.pixels)
+            .zip(&reference.pixels)
+        {
+            *p = *p - *b + *r;
+        }
+        sums.add(&paired).unwrap();
+    }
+    let zero = Image {
+        width: PAIRED_SIZE,
+        height: PAIRED_SIZE,
+        pixels: vec![radiosity::glam::Vec3::ZERO; PAIRED_SIZE * PAIRED_SIZE],
+    };
+    let keep = luminaire_mask(&scene, PAIRED_SIZE, PAIRED_SIZE, 1).unwrap();
+    let labels = surface_labels(&scene, PAIRED_SIZE, PAIRED_SIZE, &keep).unwrap();
+    let t = t_quantile();
+    for (label, b) in sums.bias(&reference, &zero, &labels).unwrap() {
+        if label != u32::MAX && b.pixels < 200 {
+            continue;
+        }
+        let (what, bound) = if label == u32::MAX {
+            (name_of(label), IMAGE_BOUND)
+        } else {
+            (name_of(label), SURFACE_BOUND)
+        };
+        eprintln!(
+            "interleave 3 vs 1, 64², {what}: {} px, RMS bias {:.3} % ({t:.2}-SE range {:.3}–{:.3} %), mean {:+.3} % ± {:.3} %",
+            b.pixels,
+            100.0 * b.rms,
+            100.0 * b.rms_lower(t),
+            100.0 * b.rms_upper(t),
+            100.0 * b.mean,
+            100.0 * b.mean_error
+        );
+        assert!(
+            b.rms_lower(t) <= bound,
+            "{what}: the filter leaves an RMS bias of at least {:.3} % (bound {:.1} %)",
+            100.0 * b.rms_lower(t),
+            100.0 * bound
+        );
+    }
+}
