@@ -89,12 +89,14 @@ pub struct GatherSettings {
     /// (one cosine-sampled ray per camera hit and pass, recursing only where the clamp acts).
     pub compensate: bool,
     /// Interleaved sampling (Keller & Heidrich 2001) with a geometry-aware filter (Wald et
-    /// al. 2002): with tile side `n > 1`, pixel `(x, y)` gathers only the VPL subset
-    /// `(y mod n)·n + (x mod n)` of each pass (its power scaled by `n²`), and the irradiance
-    /// is then averaged over the `(2⌊n/2⌋+1)²` neighbours on the same surface, whose subsets
-    /// together cover every VPL. Each pixel costs `1/n²` of the shadow rays, and the light
-    /// of all VPLs and `n²` times the compensation rays are averaged into it. The filter
-    /// weights depend only on camera geometry, so partial renders still merge exactly.
+    /// al. 2002): with tile side `n > 1`, pixel `(x, y)` gathers only one VPL subset of each
+    /// pass, `(y mod n)·n + (x mod n)` rotated per pass (its power scaled by `n²`), and what
+    /// its shadow rays removed is then averaged over the `(2⌊n/2⌋+1)²` neighbours on the same
+    /// surface, whose subsets together cover every VPL, while its unshadowed light from every
+    /// VPL is kept exactly (`gather::interleave`). Each pixel costs `1/n²` of the shadow rays,
+    /// and the light of all VPLs and `n²` times the compensation rays are averaged into it.
+    /// The filter weights depend only on camera geometry, so partial renders still merge
+    /// exactly.
     /// `1` turns it off. A gatherer without interleaving (see
     /// [`crate::gather::Capabilities::interleave`]) runs with `1`.
     pub interleave: u32,

@@ -51,9 +51,11 @@
 //! With `GatherSettings::interleave` n > 1 every pixel of an n×n tile whose primary hits (over
 //! all passes) lie on one plane gathers only its subset of each pass's VPLs, with n² times
 //! their power, exactly as on the CPU: the same subsets (a VPL's position within its pass
-//! slice, counted over the whole walk, mod n²; stored in `power.w`), the same one-plane test
-//! (from the CPU's primary rays, uploaded as a per-pixel flag) and the same geometry-aware
-//! filter on the read-back sums. The shader strides through a draw's VPLs by n² from its
+//! slice, counted over the whole walk, mod n²; stored in `power.w`) and the same rotation of a
+//! pixel's subset per pass (`Params::subset_shift`), the same one-plane test (from the CPU's
+//! primary rays, uploaded as a per-pixel flag) and the same geometry-aware filter on the
+//! read-back sums, with the CPU's unshadowed sums of the same subsets as its control variate
+//! in a scene without glossy lobes. The shader strides through a draw's VPLs by n² from its
 //! subset's first one, so all pixels of a tile run the same number of iterations: on a SIMD
 //! rasteriser such as lavapipe a branch per VPL would leave 8 of 9 lanes idle instead of
 //! saving their work. Edge pixels gather every subset at full cost.
