@@ -88,21 +88,27 @@ fn name_of(label: u32) -> String {
     }
 }
 
+/// A set's statistics as the tests print them: pixels, the RMS bias and its range at `t`
+/// standard errors, the mean bias and its standard error.
+fn stated(b: &SetBias, t: f64) -> String {
+    format!(
+        "{} px, RMS bias {:.3} % ({t:.2}-SE range {:.3}–{:.3} %), mean {:+.3} % ± {:.3} %",
+        b.pixels,
+        100.0 * b.rms,
+        100.0 * b.rms_lower(t),
+        100.0 * b.rms_upper(t),
+        100.0 * b.mean,
+        100.0 * b.mean_error
+    )
+}
+
 /// Every surface's and the image's mean within [`t_quantile`] of its standard errors of the
 /// reference's, and no RMS bias shown above [`RMS_BOUND`] at that many standard errors.
 fn check(scene: &str, biases: &[(u32, SetBias)]) {
     let t = t_quantile();
     for (label, b) in biases {
         let what = name_of(*label);
-        eprintln!(
-            "{scene} {what}: {} px, RMS bias {:.3} % ({t:.2}-SE range {:.3}–{:.3} %), mean {:+.3} % ± {:.3} %",
-            b.pixels,
-            100.0 * b.rms,
-            100.0 * b.rms_lower(t),
-            100.0 * b.rms_upper(t),
-            100.0 * b.mean,
-            100.0 * b.mean_error
-        );
+        eprintln!("{scene} {what}: {}", stated(b, t));
         assert!(
             b.mean.abs() <= t * b.mean_error,
             "{scene} {what}: mean bias {:+.3} % is more than {t:.2} SE ({:.3} %) from the reference",
@@ -217,20 +223,13 @@ fn the_interleaving_filters_own_per_pixel_bias_is_bounded() {
         if label != u32::MAX && b.pixels < 200 {
             continue;
         }
-        let (what, bound) = if label == u32::MAX {
-            (name_of(label), IMAGE_BOUND)
+        let what = name_of(label);
+        let bound = if label == u32::MAX {
+            IMAGE_BOUND
         } else {
-            (name_of(label), SURFACE_BOUND)
+            SURFACE_BOUND
         };
-        eprintln!(
-            "interleave 3 vs 1, 64², {what}: {} px, RMS bias {:.3} % ({t:.2}-SE range {:.3}–{:.3} %), mean {:+.3} % ± {:.3} %",
-            b.pixels,
-            100.0 * b.rms,
-            100.0 * b.rms_lower(t),
-            100.0 * b.rms_upper(t),
-            100.0 * b.mean,
-            100.0 * b.mean_error
-        );
+        eprintln!("interleave 3 vs 1, 64², {what}: {}", stated(&b, t));
         assert!(
             b.rms_lower(t) <= bound,
             "{what}: the filter leaves an RMS bias of at least {:.3} % (bound {:.1} %)",
