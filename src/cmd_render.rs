@@ -60,7 +60,8 @@ impl Backend {
 pub struct CommonArgs {
     /// `cornell` (the built-in measured Cornell box), `cornell-glossy` / `cornell-glossy-sharp`
     /// (glossy tall block, roughness 0.25 / 0.1), `cornell-mirror` (mirror tall block),
-    /// `cornell-glass` (glass sphere), `two-rooms` (two rooms joined by a door, lit from the
+    /// `cornell-glass` (glass sphere), `cornell-spheres` (a mirror and a glass sphere, no
+    /// blocks), `two-rooms` (two rooms joined by a door, lit from the
     /// room the camera is not in), a scene file (.toml/.json) or an .obj.
     #[arg(long, default_value = "cornell")]
     pub scene: String,

@@ -133,7 +133,7 @@ where
         };
         let my = scene.material(y.material);
         if my.brdf().is_specular() {
-            break; // the via-mirror ray carries mirror and glass light, unclamped
+            break; // the caustic photons carry mirror and glass light, unclamped
         }
         let d = y.position - x;
         let r2 = d.length_squared();

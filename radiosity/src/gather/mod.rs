@@ -53,6 +53,7 @@
 //! ```
 
 pub mod accumulation;
+pub mod caustics;
 pub mod clamp_pilot;
 pub(crate) mod compensation;
 pub mod gpu;
@@ -282,7 +283,7 @@ pub fn run(
 /// What the CPU gatherer `scene` needs ([`cpu_for`]) adds beyond the VPL sums and the
 /// emission at the camera rays' first hits, for a gatherer that computes those elsewhere (the
 /// GPU's rasteriser): the Kollig–Keller compensation, and with mirrors or glass the light past
-/// the camera chains' specular bounces and via mirrors. It adds to the other gatherer's
+/// the camera chains' specular bounces and the caustic photons. It adds to the other gatherer's
 /// uncompensated first-hit gather of the same VPLs and settings to give the CPU's render.
 pub(crate) fn gather_beyond_first_hits(job: &Job, progress: Progress) -> Result<Accumulation> {
     if !job.scene.is_lambertian() {

@@ -13,22 +13,23 @@
 //!   towards `x` ("delayed last BRDF evaluation");
 //! * the light the clamp removed is added back by Kollig–Keller compensation, as in the
 //!   Lambertian gatherer but with BRDF-sampled rays and `f·cos/pdf` weights;
-//! * with mirrors or glass in the scene, one BRDF-sampled ray per hit and pass estimates the
-//!   light arriving *via mirrors* or through glass (which no straight shadow ray to a VPL can
-//!   carry: glass occludes shadow rays, as a mirror does): if it hits a mirror or glass, the
-//!   chain is followed to `y` and `f cos/pdf · L_y` is added, `L_y` being the pass's
-//!   VPL radiance at `y` towards the chain plus `Le/M`. This is what shows the luminaire and
-//!   its caustics in and through a mirror, and the luminaire and its caustics through glass.
-//!   Light that needs two such specular detours (x ← mirror ← y ← glass ← z) is not counted.
-//! * the luminaire's direct light via one planar mirror is not left to that ray: every
+//! * with mirrors or glass in the scene, the light that arrives at `x` through a specular
+//!   chain (which no straight shadow ray to a VPL can carry: glass occludes shadow rays, as a
+//!   mirror does) — the luminaire and the room seen in a mirror or through glass, and their
+//!   caustics — comes from the caustic photons ([`crate::vpl::photons`]), gathered with a
+//!   radius that shrinks from pass to pass ([`super::caustics`]); light with several such
+//!   specular detours is counted too, since the photon walk carries it;
+//! * the luminaire's direct light via one planar mirror is not left to the photons: every
 //!   depth-0 VPL (on a luminaire) of the pass has a virtual image in each ideal-mirror
 //!   triangle, shaded as a VPL with visibility through the reflection point
-//!   ([`crate::trace::mirror_images`]), and the via-mirror ray drops `Le/M` after exactly one mirror
-//!   bounce. This turns the speckled caustic of the luminaire's reflection into smooth light.
+//!   ([`crate::trace::mirror_images`]), and the photon walk leaves out the photons those
+//!   images carry. This turns the speckled caustic of the luminaire's reflection into smooth
+//!   light.
 //!
 //! It does not interleave: its [`Capabilities`] say so, and [`super::fit`] runs it with
 //! `interleave = 1`.
 
+use super::caustics::{Caustics, Progressive};
 use super::compensation::compensate_brdf;
 use super::offsets::SubPixel;
 use super::vpl_sum::{ShadeVpl, shade_point};
@@ -36,30 +37,26 @@ use super::{Accumulation, Capabilities, GatherSettings, Gatherer, Job, Materials
 use crate::error::Result;
 use crate::gather::accumulation::RowStats;
 use crate::hash::hash3;
-use crate::hash::keyed_unit2;
-use crate::scene::brdf::{Brdf, Specular};
+use crate::scene::brdf::{Specular, reflect};
 use crate::scene::camera::CameraFrame;
 use crate::scene::dielectric::Transport;
+use crate::scene::dielectric::fresnel;
 use crate::scene::geometry::mean3;
 use crate::scene::geometry::{Ray, offset_origin};
 use crate::scene::{Scene, SurfaceHit};
 use crate::trace::mirror_images::MirrorImages;
-use crate::trace::specular_chain::{first_unit, follow_specular_counted, specular_bounce};
+use crate::trace::specular_chain::{chain_unit, follow_specular_counted, specular_bounce};
 use glam::{DVec3, Vec3};
 use rayon::prelude::*;
 
-/// Salt of the via-mirror rays' hash (ASCII "mirrors!").
-const MIRROR_SALT: u64 = 0x6d69_7272_6f72_7321;
 /// Salt of the camera chains' glass decisions (ASCII "camchain").
 const CAMERA_CHAIN_SALT: u64 = 0x6361_6d63_6861_696e;
-/// Salt of the via-mirror chains' glass decisions (ASCII "viachain").
-const VIA_CHAIN_SALT: u64 = 0x7669_6163_6861_696e;
 
 /// Which parts of the general shading loop run (each is skipped where the scene does not
 /// need it; the bench switches them to measure what a skip saves).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct ShadeOptions {
-    /// Follow camera rays through mirrors and glass and trace the via-mirror ray at each hit.
+    /// Follow camera rays through mirrors and glass and gather the caustic photons at each hit.
     pub specular_chains: bool,
 }
 
@@ -130,7 +127,7 @@ enum Terms {
     /// All but what a rasteriser of the camera's first hits gives (the GPU's share): the
     /// VPL sums and the emission where the camera ray's first hit is not specular are left
     /// out; the compensation everywhere, and with mirrors or glass the light past a camera
-    /// chain's specular bounces, the luminaires' mirror images and the via-mirror rays, stay.
+    /// chain's specular bounces, the luminaires' mirror images and the caustic photons, stay.
     BeyondFirstHits,
 }
 
@@ -157,11 +154,18 @@ fn gather(
 ) -> Result<Accumulation> {
     let chains = options.specular_chains;
     let mirrors = if chains {
-        MirrorImages::new(job.scene)
+        MirrorImages::worth_it(job.scene)
     } else {
         MirrorImages::default()
     };
     let slices = Slices::new(job, !mirrors.is_empty());
+    // The photons are not a sum over the range's VPLs: the part at the start of the walk
+    // adds them, over all passes (their radius shrinks from pass to pass).
+    let caustics = if chains && job.range.start == 0 {
+        Caustics::trace(job, &mirrors)?
+    } else {
+        None
+    };
     let s = job.settings;
     let diag = job.scene.bounds().diagonal();
     let ctx = Shading {
@@ -176,6 +180,7 @@ fn gather(
         mirrors,
         passes: s.passes as usize,
         terms,
+        caustics: caustics.as_ref(),
     };
     let w = s.width;
     let mut vpl_sum = vec![DVec3::ZERO; w * s.height];
@@ -207,7 +212,7 @@ fn gather(
 /// this part of a VPL-range split adds.
 struct Slices {
     slices: Vec<Vec<ShadeVpl>>,
-    /// The emission terms of compensation and of the via-mirror rays are not sums over VPLs:
+    /// The emission terms of compensation are not sums over VPLs:
     /// one part of a VPL-range split adds them per pass, the part holding the pass's first
     /// shaded VPL, or the part at 0 for a pass without any.
     owns_emission: Vec<bool>,
@@ -272,6 +277,9 @@ struct Shading<'a> {
     passes: usize,
     /// What the pixels add up.
     terms: Terms,
+    /// The caustic photons (`None`: the scene has no mirror or glass, or another part of a
+    /// VPL-range split adds them).
+    caustics: Option<&'a Caustics>,
 }
 
 impl Shading<'_> {
@@ -282,6 +290,7 @@ impl Shading<'_> {
         let pixel = (row * s.width + col) as u64;
         let mut vacc = DVec3::ZERO;
         let mut eacc = DVec3::ZERO;
+        let mut progressive: Option<Progressive> = None;
         let shift = self.jitter.shift(pixel);
         for (k, slice) in self.slices.slices.iter().enumerate() {
             let off = self.jitter.offset(pixel, shift, k);
@@ -290,17 +299,21 @@ impl Shading<'_> {
             let mut thr = Vec3::ONE;
             let found = if self.chains {
                 let chain = hash3(key[0] ^ CAMERA_CHAIN_SALT, key[1], key[2]);
-                follow_specular_counted(scene, ray, &mut thr, Transport::Radiance, chain, 0)
+                let c = camera_chain(scene, ray, &mut thr, chain);
+                eacc += c.reflected_emission.as_dvec3();
+                c.end
             } else {
-                scene.intersect(&ray, f32::INFINITY).map(|h| (h, ray, 0))
+                scene
+                    .intersect(&ray, f32::INFINITY)
+                    .map(|h| (h, ray, 0, true))
             };
-            let Some((hit, ray, bounces)) = found else {
+            let Some((hit, ray, bounces, count_emission)) = found else {
                 continue;
             };
             // The VPL sum and the emission at a first hit are the other gatherer's share.
             let first_hit_elsewhere = self.terms == Terms::BeyondFirstHits && bounces == 0;
             let mat = scene.material(hit.material);
-            if hit.front_face && !first_hit_elsewhere {
+            if hit.front_face && count_emission && !first_hit_elsewhere {
                 eacc += (thr * mat.emission).as_dvec3();
             }
             let brdf = mat.brdf();
@@ -328,7 +341,7 @@ impl Shading<'_> {
                 }
                 let images = &self.slices.images[k];
                 if !images.is_empty() {
-                    // Unclamped, as the via-mirror ray's emission term these images replace:
+                    // Unclamped, as the photons that would carry this light otherwise:
                     // the clamp's loss would need its own compensation through the mirror.
                     let (acc, removed, n) = self.mirrors.point_lights(
                         scene,
@@ -346,90 +359,89 @@ impl Shading<'_> {
                 }
                 vacc += c;
             }
-            if self.chains {
-                let owns = Emission {
-                    owns,
-                    one_mirror: self.mirrors.is_empty(),
-                };
-                let (l, n) = via_mirror(scene, &hit, wo, &brdf, slice, bound, eps, m, owns, key);
-                st.shadow_rays += n;
-                vacc += (thr * l).as_dvec3();
+            if let Some(c) = self.caustics {
+                let eye = self.frame.origin();
+                let p = progressive.get_or_insert_with(|| {
+                    Progressive::new(c.radius_at(eye.distance(hit.position)))
+                });
+                p.add(&c.grids, k, &hit, wo, &brdf, thr);
             }
+        }
+        if let Some(p) = progressive {
+            vacc += p.radiance();
         }
         (vacc, eacc)
     }
 }
 
-/// Which emission the via-mirror ray of a pass adds.
-#[derive(Clone, Copy, Debug)]
-struct Emission {
-    /// This part of a VPL-range split adds the pass's emission terms.
-    owns: bool,
-    /// Whether emission reached after exactly one planar-mirror bounce counts (`false` where
-    /// the luminaire VPLs' mirror images already carry that light).
-    one_mirror: bool,
+/// A camera ray's specular chain ([`camera_chain`]).
+struct CameraChain {
+    /// The non-specular end, the ray that reached it, the chain's bounces and whether the
+    /// end's emission counts (not where the split below already counted it).
+    end: Option<(SurfaceHit, Ray, u32, bool)>,
+    /// The emission seen by reflection in the first glass surface, times its Fresnel
+    /// reflectance and the reflected chain's throughput.
+    reflected_emission: Vec3,
 }
 
-/// Light arriving at the hit via mirrors or through glass: one BRDF-sampled ray; if its first
-/// hit is a mirror or glass, the chain is followed to `y` and `f cos/pdf · w_chain · L(y)`
-/// returned, `w_chain` the chain's radiance throughput and `L(y)` the slice's VPL radiance at
-/// `y` towards the chain plus `Le/M` (left out after a single mirror bounce when the mirror
-/// images of the luminaire VPLs carry it, see [`crate::trace::mirror_images`]).
-#[allow(clippy::too_many_arguments)]
-fn via_mirror(
-    scene: &Scene,
-    hit: &SurfaceHit,
-    wo: Vec3,
-    brdf: &Brdf,
-    slice: &[ShadeVpl],
-    bound: f32,
-    eps: f32,
-    passes: usize,
-    emission: Emission,
-    key: [u64; 3],
-) -> (Vec3, u64) {
-    let Some(smp) = brdf.sample(hit.normal, wo, keyed_unit2(key, 0, MIRROR_SALT)) else {
-        return (Vec3::ZERO, 0);
-    };
-    let ray = Ray::new(
-        offset_origin(hit.position, hit.normal, smp.dir, eps),
-        smp.dir,
-    );
-    let Some(first) = scene.intersect(&ray, f32::INFINITY) else {
-        return (Vec3::ZERO, 0);
-    };
-    let chain = hash3(key[0] ^ VIA_CHAIN_SALT, key[1], key[2]);
-    let specular = &scene.material(first.material).specular;
+/// Follows the camera ray `ray` through mirrors and glass ([`follow_specular_counted`],
+/// throughput in `thr`), splitting the emission at the first glass surface: the chain picks
+/// reflection with the Fresnel probability `F` (and refraction otherwise), which leaves the
+/// luminaire's reflection in a glass sphere — a small, very bright highlight — to a few
+/// passes of each pixel; so the reflected chain is also traced every pass and its end's
+/// emission added with the weight `F`, and where the chain itself took the reflection that
+/// emission is not counted again. In expectation the two are the reflection's share
+/// `F·Le` once.
+fn camera_chain(scene: &Scene, ray: Ray, thr: &mut Vec3, key: u64) -> CameraChain {
     let radiance = Transport::Radiance;
-    let Some((dir, w)) = specular_bounce(specular, &first, smp.dir, first_unit(chain), radiance)
-    else {
-        return (Vec3::ZERO, 1); // straight light: the VPLs carry it
+    let straight = |end| CameraChain {
+        end,
+        reflected_emission: Vec3::ZERO,
     };
-    let mut thr = smp.weight * w;
-    let next = Ray::new(offset_origin(first.position, first.normal, dir, eps), dir);
-    let Some((y, last, steps)) = follow_specular_counted(scene, next, &mut thr, radiance, chain, 1)
-    else {
-        return (Vec3::ZERO, 1);
+    let Some(first) = scene.intersect(&ray, f32::INFINITY) else {
+        return straight(None);
     };
-    let my = scene.material(y.material);
-    let mut ly = Vec3::ZERO;
-    let single_mirror = steps == 1 && matches!(specular, Specular::Mirror { .. });
-    if emission.owns && y.front_face && (emission.one_mirror || !single_mirror) {
-        ly += my.emission / passes as f32;
+    let specular = &scene.material(first.material).specular;
+    let eps = scene.ray_epsilon();
+    let u = chain_unit(key, 0);
+    let Some((dir, w)) = specular_bounce(specular, &first, ray.dir, u, radiance) else {
+        return straight(Some((first, ray, 0, true)));
+    };
+    let Specular::Dielectric { ior, .. } = *specular else {
+        *thr *= w;
+        let next = Ray::new(offset_origin(first.position, first.normal, dir, eps), dir);
+        let end = follow_specular_counted(scene, next, thr, radiance, key, 1);
+        return straight(end.map(|(h, r, n)| (h, r, n, true)));
+    };
+    let wo = -ray.dir.normalize();
+    let eta = if first.front_face { ior } else { 1.0 / ior };
+    let f = fresnel(first.normal.dot(wo), eta);
+    let mirror_dir = reflect(wo, first.normal);
+    let reflected_ray = Ray::new(
+        offset_origin(first.position, first.normal, mirror_dir, eps),
+        mirror_dir,
+    );
+    // The reflected chain, continuing with the same decisions the chain itself takes
+    // when it reflects (the same key from step 1).
+    let mut rthr = *thr;
+    let reflected = follow_specular_counted(scene, reflected_ray, &mut rthr, radiance, key, 1);
+    let mut out = CameraChain {
+        end: None,
+        reflected_emission: Vec3::ZERO,
+    };
+    if let Some((y, _, _)) = &reflected
+        && y.front_face
+    {
+        out.reflected_emission = f * rthr * scene.material(y.material).emission;
     }
-    let mut rays = 1;
-    if !slice.is_empty() {
-        let (acc, _, n) = shade_point(
-            scene,
-            &y,
-            -last.dir.normalize(),
-            &my.brdf(),
-            slice,
-            bound,
-            eps,
-        );
-        rays += n;
-        ly += acc;
+    if dir == mirror_dir {
+        *thr = rthr;
+        out.end = reflected.map(|(h, r, n)| (h, r, n, false));
+    } else {
+        *thr *= w;
+        let next = Ray::new(offset_origin(first.position, first.normal, dir, eps), dir);
+        let end = follow_specular_counted(scene, next, thr, radiance, key, 1);
+        out.end = end.map(|(h, r, n)| (h, r, n, true));
     }
-    (thr * ly, rays)
+    out
 }

@@ -190,6 +190,13 @@ impl CameraFrame {
         self.origin
     }
 
+    /// The angle one pixel subtends at the centre of the film (radians, small-angle): a
+    /// point at distance `d` seen there spans `d ·` this.
+    #[inline]
+    pub(crate) fn pixel_angle(&self) -> f32 {
+        2.0 * self.up.length() * self.inv_h / self.forward.length()
+    }
+
     /// The primary ray through the film point `(x, y)` (in pixels); its direction is not normalised.
     #[inline]
     pub fn ray(&self, x: f32, y: f32) -> Ray {

@@ -75,17 +75,26 @@ pub fn cornell_box() -> Result<Scene> {
 }
 
 /// Names of the built-in Cornell box variants accepted by [`cornell_variant`].
-pub const CORNELL_VARIANTS: [&str; 5] = [
+pub const CORNELL_VARIANTS: [&str; 6] = [
     "cornell",
     "cornell-glossy",
     "cornell-glossy-sharp",
     "cornell-mirror",
     "cornell-glass",
+    "cornell-spheres",
 ];
 
 /// Centre and radius (mm) of `cornell-glass`'s sphere: on the floor in front of the tall
 /// block, clear of both blocks and the red wall.
 pub const GLASS_SPHERE: (Vec3, f32) = (Vec3::new(400.0, 90.0, 140.0), 90.0);
+
+/// Centre and radius (mm) of `cornell-spheres`'s mirror sphere (back left; 16 × 32 facets,
+/// 960 triangles) and of its glass sphere (front right; 24 × 48 facets), as in Jensen's
+/// photon-mapping box.
+pub const SPHERES: [(Vec3, f32); 2] = [
+    (Vec3::new(170.0, 100.0, 380.0), 100.0),
+    (Vec3::new(390.0, 100.0, 180.0), 100.0),
+];
 
 /// Index of refraction of `cornell-glass`'s sphere (a crown glass).
 pub const GLASS_IOR: f32 = 1.5;
@@ -98,7 +107,9 @@ pub const GLASS_IOR: f32 = 1.5;
 /// * `cornell-glossy-sharp`: the same with `β = 0.1` (exponent 198);
 /// * `cornell-mirror`: the tall block an ideal mirror of reflectance 0.9;
 /// * `cornell-glass`: the measured box with a clear glass sphere ([`GLASS_SPHERE`], index
-///   [`GLASS_IOR`], 24 × 48 facets) on the floor in front of the tall block.
+///   [`GLASS_IOR`], 24 × 48 facets) on the floor in front of the tall block;
+/// * `cornell-spheres`: the measured box without its blocks, with a tessellated mirror sphere
+///   (reflectance 0.9) and a clear glass sphere ([`SPHERES`]).
 ///
 /// ```
 /// let s = radiosity::scene::cornell::cornell_variant("cornell-mirror").unwrap();
@@ -119,6 +130,7 @@ pub fn cornell_variant(name: &str) -> Result<Scene> {
         }
         "cornell-mirror" => Material::mirror("tall_block_mirror", Vec3::splat(0.9)),
         "cornell-glass" => return cornell_box_with_glass_sphere(),
+        "cornell-spheres" => return cornell_box_with_spheres(),
         _ => {
             return Err(Error::InvalidSetting {
                 name: "scene",
@@ -146,8 +158,24 @@ fn cornell_box_with_glass_sphere() -> Result<Scene> {
     b.build()
 }
 
+/// The measured box without its blocks, with [`SPHERES`]: a mirror one and a glass one.
+fn cornell_box_with_spheres() -> Result<Scene> {
+    let mut b = cornell_builder_of(None, false)?;
+    let mirror = b.material(Material::mirror("mirror", Vec3::splat(0.9)));
+    let glass = b.material(Material::glass("glass", GLASS_IOR));
+    let [(mc, mr), (gc, gr)] = SPHERES;
+    b.sphere("mirror_sphere", mc, mr, 16, 32, mirror);
+    b.sphere("glass_sphere", gc, gr, 24, 48, glass);
+    b.build()
+}
+
 /// The box's builder, with the tall block's five faces given `tall_block` if set.
 fn cornell_builder(tall_block: Option<Material>) -> Result<SceneBuilder> {
+    cornell_builder_of(tall_block, true)
+}
+
+/// [`cornell_builder`], with or without the two blocks.
+fn cornell_builder_of(tall_block: Option<Material>, blocks: bool) -> Result<SceneBuilder> {
     let bad = |e: String| Error::SceneFile {
         path: "cornell_box.json (built in)".into(),
         reason: e,
@@ -181,6 +209,9 @@ fn cornell_builder(tall_block: Option<Material>) -> Result<SceneBuilder> {
         .surfaces
         .iter()
         .filter(|s| s.name != "ceiling")
+        .filter(|s| {
+            blocks || !(s.name.starts_with("short_block") || s.name.starts_with("tall_block"))
+        })
         .chain(data.derived.ceiling_with_opening.iter());
     for s in surfaces {
         let m = *ids.get(&s.material).ok_or_else(|| {

@@ -27,7 +27,7 @@ use glam::Vec3;
 /// What a path carries, which decides whether refraction rescales it (see the module).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Transport {
-    /// Radiance, along camera paths (the gather's camera and via-mirror chains, the probes,
+    /// Radiance, along camera paths (the gather's camera chains, the probes,
     /// the path tracer): a refraction multiplies the throughput by `1/η²`.
     Radiance,
     /// Flux, along light paths (the VPL walk): a refraction does not rescale it.

@@ -32,6 +32,10 @@ use rand::Rng;
 use rand::rngs::SmallRng;
 use std::f32::consts::PI;
 
+/// The least mirror area of a plane, as a fraction of the squared scene diagonal, that
+/// [`MirrorImages::worth_it`] keeps as windows (in the Cornell box, about 67 × 67 mm).
+pub const MIN_WINDOW_AREA: f32 = 0.005;
+
 /// One planar ideal-mirror triangle.
 #[derive(Clone, Copy, Debug)]
 struct PlanarMirror {
@@ -49,6 +53,8 @@ struct PlanarMirror {
 #[derive(Clone, Debug, Default)]
 pub struct MirrorImages {
     mirrors: Vec<PlanarMirror>,
+    /// The scene triangle of each window, ascending.
+    triangles: Vec<u32>,
 }
 
 impl MirrorImages {
@@ -57,6 +63,7 @@ impl MirrorImages {
     /// skipped.
     pub fn new(scene: &Scene) -> Self {
         let mut mirrors = Vec::new();
+        let mut triangles = Vec::new();
         for i in 0..scene.triangle_count() {
             let mat = scene.material(scene.triangle_material(i));
             let Specular::Mirror { reflectance } = mat.specular else {
@@ -73,8 +80,60 @@ impl MirrorImages {
                 offset: normal.dot(verts[0]),
                 reflectance,
             });
+            triangles.push(i as u32);
         }
-        Self { mirrors }
+        Self { mirrors, triangles }
+    }
+
+    /// The windows that pay for themselves in the gather: the mirror triangles of planes
+    /// whose mirror area (summed over the coplanar triangles) is at least
+    /// [`MIN_WINDOW_AREA`] of the squared scene diagonal. Every window costs a connection
+    /// test per luminaire VPL at every shaded point and pass, and carries light in proportion
+    /// to the solid angle it spans; the facets of a tessellated curved mirror span little
+    /// each, and their light is left to the caustic photons ([`crate::vpl::photons`]).
+    ///
+    /// ```
+    /// use radiosity::trace::mirror_images::MirrorImages;
+    /// use radiosity::scene::cornell::cornell_variant;
+    /// let block = cornell_variant("cornell-mirror")?;
+    /// assert_eq!(MirrorImages::worth_it(&block).len(), MirrorImages::new(&block).len());
+    /// let spheres = cornell_variant("cornell-spheres")?;
+    /// assert!(MirrorImages::new(&spheres).len() > 900 && MirrorImages::worth_it(&spheres).is_empty());
+    /// # Ok::<(), radiosity::Error>(())
+    /// ```
+    pub fn worth_it(scene: &Scene) -> Self {
+        let all = Self::new(scene);
+        let diag = scene.bounds().diagonal();
+        let min_area = MIN_WINDOW_AREA * diag * diag;
+        // Coplanar triangles share a key: the plane's normal (sign fixed) and offset, rounded.
+        let key = |m: &PlanarMirror| {
+            let flip = if m.normal.max_element().abs() >= m.normal.min_element().abs() {
+                1.0
+            } else {
+                -1.0
+            };
+            let n = m.normal * flip;
+            let q = |x: f32| (x * 1e4).round() as i64;
+            (q(n.x), q(n.y), q(n.z), q(m.offset * flip / diag))
+        };
+        let mut area: std::collections::HashMap<(i64, i64, i64, i64), f32> = Default::default();
+        for (i, m) in all.mirrors.iter().enumerate() {
+            *area.entry(key(m)).or_default() += scene.triangle_area(all.triangles[i] as usize);
+        }
+        let mut out = Self::default();
+        for (m, t) in all.mirrors.iter().zip(&all.triangles) {
+            if area[&key(m)] >= min_area {
+                out.mirrors.push(*m);
+                out.triangles.push(*t);
+            }
+        }
+        out
+    }
+
+    /// Whether scene triangle `t` is a virtual-image window (then the luminaires' light it
+    /// reflects once is carried by the images, not by caustic photons).
+    pub fn has_window(&self, t: u32) -> bool {
+        self.triangles.binary_search(&t).is_ok()
     }
 
     /// Whether the scene has no planar mirror (then nothing is sampled and no random number

@@ -1,6 +1,6 @@
 //! Specular chains: following a ray through a run of ideal-mirror reflections and glass
 //! interfaces (reflections and refractions, [`crate::scene::dielectric`]). The walk (a light path
-//! carried on without leaving a VPL), the general gather (camera rays and via-mirror rays),
+//! carried on without leaving a VPL), the general gather (camera rays), the caustic photon walk,
 //! the VPL culling probes and the reference path tracer all bound their chains the same way.
 //!
 //! At a glass surface the chain takes the reflected lobe with the Fresnel probability and the
@@ -75,7 +75,7 @@ pub fn specular_bounce(
 
 /// The uniform number for step `step` of the chain keyed by `key`.
 #[inline]
-fn chain_unit(key: u64, step: u32) -> f32 {
+pub(crate) fn chain_unit(key: u64, step: u32) -> f32 {
     unit2(hash3(key, u64::from(step), FRESNEL_SALT)).x
 }
 
@@ -112,33 +112,55 @@ pub(crate) fn follow_specular_from(
 /// (the `done` ones included).
 pub(crate) fn follow_specular_counted(
     scene: &Scene,
-    mut ray: Ray,
+    ray: Ray,
     throughput: &mut Vec3,
     transport: Transport,
     key: u64,
     done: u32,
 ) -> Option<(SurfaceHit, Ray, u32)> {
+    follow_specular_traced(scene, ray, throughput, transport, key, done)
+        .map(|(h, r, c)| (h, r, c.bounces))
+}
+
+/// What a specular chain went through before its non-specular end.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Chain {
+    /// Specular bounces made (0: the ray hit a non-specular surface straight away).
+    pub bounces: u32,
+    /// The triangle of the first specular bounce this call made (`None` without one).
+    pub first: Option<u32>,
+    /// Whether every bounce was off an ideal mirror (no glass).
+    pub mirrors_only: bool,
+}
+
+/// [`follow_specular_counted`], with what the chain went through.
+pub(crate) fn follow_specular_traced(
+    scene: &Scene,
+    mut ray: Ray,
+    throughput: &mut Vec3,
+    transport: Transport,
+    key: u64,
+    done: u32,
+) -> Option<(SurfaceHit, Ray, Chain)> {
     let eps = scene.ray_epsilon();
+    let mut chain = Chain {
+        bounces: done,
+        first: None,
+        mirrors_only: true,
+    };
     for step in done..=MAX_MIRROR_CHAIN {
         let hit = scene.intersect(&ray, f32::INFINITY)?;
         let specular = &scene.material(hit.material).specular;
-        let u = if matches!(specular, Specular::Dielectric { .. }) {
-            chain_unit(key, step)
-        } else {
-            0.0
-        };
+        let glass = matches!(specular, Specular::Dielectric { .. });
+        let u = if glass { chain_unit(key, step) } else { 0.0 };
         let Some((dir, weight)) = specular_bounce(specular, &hit, ray.dir, u, transport) else {
-            return Some((hit, ray, step));
+            chain.bounces = step;
+            return Some((hit, ray, chain));
         };
+        chain.first = chain.first.or(Some(hit.triangle));
+        chain.mirrors_only &= !glass;
         *throughput *= weight;
         ray = Ray::new(offset_origin(hit.position, hit.normal, dir, eps), dir);
     }
     None
-}
-
-/// The uniform number the first bounce of the chain keyed by `key` uses (for a caller that
-/// makes that bounce itself, then continues with [`follow_specular_from`] at step 1).
-#[inline]
-pub(crate) fn first_unit(key: u64) -> f32 {
-    chain_unit(key, 0)
 }

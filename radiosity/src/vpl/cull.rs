@@ -5,7 +5,7 @@
 //! * **Facing away** (optional): a VPL lights only the half-space in front of its surface, and
 //!   only surfaces whose visible side faces it. A coarse grid of camera rays (following
 //!   mirror and glass chains) finds the triangles the camera sees; when the gather also evaluates the VPLs at
-//!   points the camera does not see (bias compensation, rays via mirrors or glass), one cosine-sampled
+//!   points the camera does not see (bias compensation), one cosine-sampled
 //!   secondary ray per probe adds the triangles those land on. A VPL is dropped when no such
 //!   triangle has a vertex in front of the VPL while the VPL is in front of the triangle's seen
 //!   side. This is exact for the triangles found; a triangle smaller than the probe spacing can
@@ -43,7 +43,7 @@ pub struct CullSettings {
     /// Probe grid: `probes × probes` camera rays.
     pub probes: usize,
     /// Also probe one secondary ray per camera hit (needed when the gather compensates the
-    /// clamp or traces rays via mirrors, which evaluate VPLs at points the camera does not see).
+    /// clamp, which evaluates VPLs at points the camera does not see).
     pub secondary: bool,
     /// The gather's clamp (`1/D²` units; `None`: unclamped), for the contribution estimate.
     pub clamp: Option<f32>,

@@ -396,6 +396,7 @@ pub fn metropolis(
             bounces,
             divisors: &divisors,
             specular,
+            aim: None,
         };
         let mut vpls = Vec::with_capacity(bounces + 1);
         trace_path(scene, &|d| u[d], &spec, &mut vpls);

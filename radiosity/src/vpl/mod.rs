@@ -7,6 +7,7 @@
 pub mod bidirectional;
 pub mod cull;
 pub mod metropolis;
+pub mod photons;
 pub mod reverse;
 pub mod walk;
 

@@ -25,8 +25,9 @@
 
 use crate::RenderConfig;
 use crate::error::{Error, Result};
-use crate::scene::Scene;
 use crate::scene::geometry::{Frame, Ray, offset_origin};
+use crate::scene::{Scene, SurfaceHit};
+use crate::trace::specular_chain::{Chain, follow_specular_traced};
 use crate::vpl::{Vpl, VplSet};
 use glam::{Vec2, Vec3};
 use sampling::{Sequence, SequenceOptions, build_sequence};
@@ -228,6 +229,7 @@ pub fn generate_vpls(scene: &Scene, seq: &dyn Sequence, plan: &WalkPlan) -> Resu
             bounces: depth,
             divisors: &divisors,
             specular,
+            aim: None,
         };
         trace_path(scene, &|d| seq.sample_f32(i, d), &path, &mut vpls);
     }
@@ -271,17 +273,51 @@ pub(crate) struct PathSpec<'a> {
     pub divisors: &'a [f32],
     /// Whether the scene has mirrors or glass ([`Scene::has_specular`], asked once).
     pub specular: bool,
+    /// How the first segment leaves the luminaire: cosine-distributed (`None`, the walk) or
+    /// partly aimed at the specular surfaces (the caustic photon walk).
+    pub aim: Option<&'a crate::vpl::photons::EmissionAim>,
+}
+
+/// Where [`trace_path`] puts what a light path finds: the walk keeps its VPLs; the caustic
+/// photon walk ([`crate::vpl::photons`]) keeps the arrivals through specular chains.
+pub(crate) trait PathSink {
+    /// A VPL the path leaves.
+    fn vpl(&mut self, v: Vpl);
+    /// The path arriving at a non-specular surface (depth ≥ 1), before its VPL there.
+    fn arrival(&mut self, _a: &Arrival) {}
+}
+
+impl PathSink for Vec<Vpl> {
+    fn vpl(&mut self, v: Vpl) {
+        self.push(v);
+    }
+}
+
+/// A light path arriving at a non-specular surface.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Arrival {
+    /// The hit (its normal on the side the light arrived from).
+    pub hit: SurfaceHit,
+    /// Unit direction back along the last segment.
+    pub incoming: Vec3,
+    /// The flux arriving, divided by the depth's divisor (as a VPL's power, before the
+    /// surface's reflectance).
+    pub flux: Vec3,
+    /// Depth of the vertex the segment left (0: a luminaire).
+    pub from_depth: u32,
+    /// The specular bounces between that vertex and this hit.
+    pub chain: Chain,
 }
 
 /// Traces one light path whose sequence coordinates are `coord(d)` (see the module
-/// documentation for which coordinate does what) and appends its VPLs to `out`: the walk's
+/// documentation for which coordinate does what) and gives its VPLs to `out`: the walk's
 /// per-path step, shared with the Metropolis chain ([`crate::vpl::metropolis`]), which traces a path
-/// from any point of the primary sample space.
+/// from any point of the primary sample space, and with the caustic photon walk.
 pub(crate) fn trace_path(
     scene: &Scene,
     coord: &dyn Fn(usize) -> f32,
     p: &PathSpec,
-    vpls: &mut Vec<Vpl>,
+    out: &mut dyn PathSink,
 ) {
     let eps = scene.ray_epsilon();
     let (i, depth, specular) = (p.key, p.bounces, p.specular);
@@ -292,7 +328,7 @@ pub(crate) fn trace_path(
     let mut normal = ls.normal;
     // On a glossy vertex: the flux that arrived, its direction and the BRDF to sample.
     let mut glossy: Option<(Vec3, Vec3, crate::scene::brdf::Brdf)> = None;
-    vpls.push(Vpl {
+    out.vpl(Vpl {
         position: pos,
         normal,
         incoming: Vec3::ZERO,
@@ -304,8 +340,16 @@ pub(crate) fn trace_path(
     });
     for j in 0..depth {
         let u = Vec2::new(coord(2 * j + 2), coord(2 * j + 3));
-        let dir = match glossy {
-            Some((incident, incoming, brdf)) => {
+        let aim = if j == 0 { p.aim } else { None };
+        let dir = match (glossy, aim) {
+            (None, Some(aim)) => {
+                let Some((dir, factor)) = aim.sample(pos, normal, u) else {
+                    break; // aimed below the luminaire's face: no light leaves that way
+                };
+                beta *= factor;
+                dir
+            }
+            (Some((incident, incoming, brdf)), _) => {
                 let Some(s) = brdf.sample(normal, incoming, u) else {
                     break; // sampled below the horizon: the path carries nothing on
                 };
@@ -314,9 +358,16 @@ pub(crate) fn trace_path(
             }
             // Cosine sampling cancels the cosine and π of the Lambertian BRDF, so the
             // flux only picks up the reflectance at the next vertex.
-            None => Frame::from_normal(normal).to_world(sampling::warp::cosine_hemisphere_f32(u)),
+            (None, None) => {
+                Frame::from_normal(normal).to_world(sampling::warp::cosine_hemisphere_f32(u))
+            }
         };
         let ray = Ray::new(offset_origin(pos, normal, dir, eps), dir);
+        let straight = Chain {
+            bounces: 0,
+            first: None,
+            mirrors_only: true,
+        };
         let hit = if specular {
             let key = crate::hash::hash3(
                 u64::from(u.x.to_bits()) << 32 | u64::from(u.y.to_bits()),
@@ -324,24 +375,33 @@ pub(crate) fn trace_path(
                 j as u64,
             );
             let flux = crate::scene::dielectric::Transport::Flux;
-            crate::trace::specular_chain::follow_specular(scene, ray, &mut beta, flux, key)
-                .map(|(h, r)| (h, r.dir))
+            follow_specular_traced(scene, ray, &mut beta, flux, key, 0)
+                .map(|(h, r, c)| (h, r.dir, c))
         } else {
-            scene.intersect(&ray, f32::INFINITY).map(|h| (h, dir))
+            scene
+                .intersect(&ray, f32::INFINITY)
+                .map(|h| (h, dir, straight))
         };
-        let Some((hit, last_dir)) = hit else {
+        let Some((hit, last_dir, chain)) = hit else {
             break; // escaped through the open side: contributes nothing further
         };
         let incident = beta;
+        let n_j = p.divisors[j + 1];
+        out.arrival(&Arrival {
+            hit,
+            incoming: -last_dir.normalize(),
+            flux: incident / n_j,
+            from_depth: j as u32,
+            chain,
+        });
         let mat = scene.material(hit.material);
         beta *= mat.reflectance;
         pos = hit.position;
         normal = hit.normal;
-        let n_j = p.divisors[j + 1];
         let power = beta / n_j;
         let brdf = mat.brdf();
         glossy = brdf.is_glossy().then(|| (incident, -last_dir, brdf));
-        vpls.push(Vpl {
+        out.vpl(Vpl {
             position: pos,
             normal,
             incoming: -last_dir,

@@ -261,8 +261,9 @@ fn glass_furnace_conserves_energy() {
         assert!((m - expect).abs() < 4.0 * se, "PT {label}: {m} ± {se}");
     }
 
-    // Instant Radiosity: the same within its seed-to-seed error and the light it leaves out
-    // by design (two specular detours, x ← glass ← y ← glass ← z; below 1 % here).
+    // Instant Radiosity: the same within its seed-to-seed error. The light through the glass
+    // is the caustic photons' alone (glass blocks shadow rays), so counting it twice or not
+    // at all would show here (measured: image −0.2 % ± 0.4 %, sphere −0.5 % ± 0.6 %).
     let mut vals = [Vec::new(), Vec::new()];
     for seed in 0..8 {
         let cfg = config(1024, size, 4, 40 + seed);
@@ -276,25 +277,20 @@ fn glass_furnace_conserves_energy() {
         eprintln!("glass furnace IR {label}: {m:.4} ± {se:.4} (expect {expect})");
         assert!(se / expect < 0.02, "too weak: se {se}");
         assert!(
-            (m - expect).abs() < 4.0 * se + GLASS_DETOUR_BIAS * expect,
+            (m - expect).abs() < 4.0 * se,
             "IR {label}: {m} ± {se} vs {expect}"
         );
     }
 }
 
-/// Upper bound on the relative share of light that needs two specular detours, which the
-/// gather does not count (see `gather::general`), in these small glass scenes.
-const GLASS_DETOUR_BIAS: f64 = 0.01;
-
 /// Light paths and passes of each of the glass box's IR renders: many passes and few VPLs,
-/// since the noise over the sphere is the one-sample-per-pass specular chains (camera and
-/// via-glass), not the VPLs.
+/// since the noise over the sphere is the one-sample-per-pass camera chains, not the VPLs.
 const PATHS: u32 = 384;
 const PASSES: u32 = 128;
 
 /// Largest relative standard error at which the comparisons still mean something: over the
 /// image (measured 1.1 %) and over the sphere (measured 4.4 %: every pixel there is seen
-/// through the glass, and the caustics under it are only reached by the via-glass rays).
+/// through the glass).
 const MAX_RELATIVE_SE: [f64; 2] = [0.025, 0.055];
 
 #[test]
@@ -345,7 +341,7 @@ fn glass_box_agrees_with_path_tracer() {
             se / pt
         );
         assert!(
-            (ir - pt).abs() < 3.0 * se + GLASS_DETOUR_BIAS * pt,
+            (ir - pt).abs() < 3.0 * se,
             "{label}: IR {ir} vs PT {pt} ± {se}"
         );
     }

@@ -1,5 +1,6 @@
 //! The integration tests of `radiosity`, linked into one binary (one module per concern).
 
+mod caustics;
 mod common;
 mod compensation_cost;
 mod convergence;

@@ -201,16 +201,17 @@ fn uncompensated_bias_is_the_clamped_energy_the_render_reports() {
     }
 }
 
-/// The mirror tall block's known bias: the gather follows one mirror detour, so light that
-/// needs two (seen in the block's faces) is not counted and IR is darker there. Measured
-/// −6.5 % ± 1.4 % (16 walks, 4096 spp); 4.8σ from zero, so not tested as unbiased.
-const MIRROR_TALL_BLOCK_BIAS: f64 = -0.065;
+/// The mirror tall block's known bias. The light that needs two mirror detours is the caustic
+/// photons' now (it was missing: −6.5 % ± 1.4 %); what is left, −4.4 % ± 0.9 % (16 walks,
+/// 4,096 spp), is not traced; the photon density estimate's disc loses area where the
+/// surfaces the block shows meet it (the floor and walls at the block's creases, seen in its
+/// faces), which darkens what the photons carry there.
+const MIRROR_TALL_BLOCK_BIAS: f64 = -0.044;
 
-/// The same missing light over the whole mirror box (outside the luminaire): the block's faces
-/// and the floor and walls that see, via the mirror, the luminaire's reflection on the floor
-/// (luminaire → mirror → floor → mirror). Measured −2.2 % ± 0.5 % (16 walks, 4096 spp) once the
-/// luminaire's mirror images removed the speckle noise that hid it (−1.0 % ± 1.5 % before).
-const MIRROR_IMAGE_BIAS: f64 = -0.022;
+/// Over the whole mirror box (outside the luminaire) no bias is left: measured −0.85 % ±
+/// 0.46 % (16 walks, 4,096 spp; −2.2 % ± 0.5 % before the photons carried the light via two
+/// mirrors: luminaire → mirror → floor → mirror).
+const MIRROR_IMAGE_BIAS: f64 = 0.0;
 
 #[test]
 fn mirror_box_agrees_with_path_tracer() {

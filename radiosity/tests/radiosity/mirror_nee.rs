@@ -219,11 +219,10 @@ fn ir_mirror_images_match_the_path_tracer() {
         (ir - pt) / se,
         100.0 * rmse
     );
-    // IR misses the light that needs two mirror detours (luminaire → mirror → floor → mirror
-    // → x), which the path tracer has: measured −5.6 % ± 0.8 % here, and the same with or
-    // without the mirror images (800 walks with the via-mirror rays alone: 0.1289 ± 0.0016,
-    // 48 with the images: 0.1289 ± 0.0004 on a 16² mask), so that bias is bounded, not
-    // tested to zero.
+    // IR is darker here than the path tracer: −5.6 % ± 0.8 % when the light that needs two
+    // mirror detours (luminaire → mirror → floor → mirror → x) was missing, −3.8 % ± 0.7 %
+    // since the caustic photons carry it; what is left is not traced (the photon density
+    // estimate's blur next to the block), so the bias is bounded, not tested to zero.
     let rel = (ir - pt) / pt;
     assert!(se / pt < 0.03, "test too weak: relative se {}", se / pt);
     assert!(

@@ -4,12 +4,12 @@
 //! rays, interleaving subsets and filter of the CPU gatherer the scene needs
 //! ([`crate::gather::cpu_for`]; BRDF-sampled paths on a glossy scene), and with mirrors or
 //! glass the light past the camera chains' specular bounces, the luminaires' mirror images and
-//! the via-mirror rays — and the two accumulations are added.
+//! the caustic photons — and the two accumulations are added.
 //!
 //! A rasteriser sees only first hits: on a mirror or glass pixel it shades nothing (their
 //! triangles have no diffuse part or lobe), and the CPU's chain adds what lies beyond. The
 //! chains are a few rays per pixel and pass, plus one VPL sum at the end of every camera chain
-//! and of every via-mirror ray that meets a mirror or glass: few points where little of the
+//! that meets a mirror or glass and the caustic photons' lookups: few points where little of the
 //! scene is specular, about as many as the first hits where a large mirror faces the camera.
 //!
 //! The compensation adds back the light the clamp removed: `∫ f·L·(G − min(G, b))`, by short

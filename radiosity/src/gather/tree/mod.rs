@@ -33,7 +33,7 @@
 //! Interleaved sampling splits every pass into `n²` subsets to divide the VPLs per pixel; with
 //! a tree the cost is already sublinear in the VPLs, and `n²` subset trees would cost `n²`
 //! cuts, so its [`Capabilities`] say no and [`super::fit`] renders with interleave 1. Mirror
-//! and glass scenes (camera chains, via-mirror rays) are refused by [`TreeGather::prepare`]: use the
+//! and glass scenes (camera chains, caustic photons) are refused by [`TreeGather::prepare`]: use the
 //! brute-force gatherer.
 
 mod shading;
