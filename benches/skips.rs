@@ -51,9 +51,11 @@ fn bench_skips(c: &mut Criterion) {
     let vpls = radiosity::walk(&scene, &cfg).expect("walk");
     let off = ShadeOptions {
         specular_chains: false,
+        interleave: false,
     };
     let on = ShadeOptions {
         specular_chains: true,
+        interleave: false,
     };
     g.bench_function("lambertian_fast_path/on", |b| {
         b.iter(|| gather::cpu(&scene, black_box(&vpls), &cfg.gather, &|_| {}).expect("gather"))

@@ -23,8 +23,8 @@ use crate::vpl::photons::{CausticPhotons, Photon};
 use glam::{DVec3, IVec3, Vec3};
 
 /// Photon paths per render, spread over the passes' batches (at least
-/// [`MIN_PHOTON_PATHS_PER_PASS`] each): the photon walk costs about what a quarter of a
-/// default 64² render of the glass box costs, and at 256² and more much less than the gather.
+/// [`MIN_PHOTON_PATHS_PER_PASS`] each): the photon walk and its lookups cost about 1.1 s of
+/// a default 64² render of the glass box (2.5–3 s here), much less than the gather at 256².
 pub const PHOTON_PATHS: u32 = 1 << 20;
 
 /// Fewest photon paths per pass.

@@ -200,6 +200,36 @@ pub(crate) struct Unshadowed {
     pub(crate) compensation: Vec<DVec3>,
 }
 
+/// What the filter needs of one pixel: `Σ_k ρ_k` over its passes, its plane if it gathered
+/// one subset per pass (`None`: it gathered every VPL and is left alone), its unshadowed
+/// light from every VPL and from its own subsets, and its compensation.
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct FilterPixel {
+    pub(crate) albedo: Vec3,
+    pub(crate) surface: Option<(Vec3, Vec3)>,
+    pub(crate) all: DVec3,
+    pub(crate) own: DVec3,
+    pub(crate) compensation: DVec3,
+}
+
+/// [`interleave_filter`] with the control variate, of pixels described by `pixels`.
+pub(crate) fn filter_pixels(
+    light: &[DVec3],
+    pixels: &[FilterPixel],
+    w: usize,
+    radius: usize,
+    tol: f32,
+) -> Vec<DVec3> {
+    let unshadowed = Unshadowed {
+        all: pixels.iter().map(|f| f.all).collect(),
+        own: pixels.iter().map(|f| f.own).collect(),
+        compensation: pixels.iter().map(|f| f.compensation).collect(),
+    };
+    let albedo: Vec<Vec3> = pixels.iter().map(|f| f.albedo).collect();
+    let surface: Vec<_> = pixels.iter().map(|f| f.surface).collect();
+    interleave_filter(light, Some(&unshadowed), &albedo, &surface, w, radius, tol)
+}
+
 /// The geometry-aware filter of interleaved sampling: each pixel's light becomes its albedo
 /// times the mean irradiance (`light / albedo`, per channel) of the pixels within `radius`
 /// whose first hit lies on the same plane (normals within ~8°, plane distance below `tol`).

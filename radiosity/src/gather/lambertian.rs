@@ -6,7 +6,7 @@
 use super::accumulation::RowStats;
 use super::compensation::compensate_diffuse;
 use super::interleave::{
-    Unshadowed, interleave_filter, on_one_plane, pixel_subset, subset_shift, subset_slices,
+    FilterPixel, filter_pixels, on_one_plane, pixel_subset, subset_shift, subset_slices,
 };
 use super::offsets::SubPixel;
 use super::unshadowed::{UnshadowedPass, unshadowed_passes};
@@ -48,6 +48,7 @@ impl Gatherer for LambertianGather {
             materials: Materials::Lambertian,
             compensation: true,
             interleave: true,
+            interleave_specular: false,
             stratified: true,
         }
     }
@@ -117,17 +118,6 @@ impl Subsets {
     }
 }
 
-/// What the interleaving filter needs of one pixel: `Σ_k ρ_k`, its surface (point, normal) if
-/// all its primary hits lie on one plane, and then its unshadowed light from every VPL and from
-/// the subset it gathered (the filter's control variate; zero elsewhere).
-struct PixelGeometry {
-    albedo: Vec3,
-    surface: Option<(Vec3, Vec3)>,
-    unshadowed_all: DVec3,
-    unshadowed_own: DVec3,
-    compensation: DVec3,
-}
-
 /// What every pixel of one gather shares.
 struct Shading<'a> {
     scene: &'a Scene,
@@ -165,7 +155,7 @@ fn gather(job: &Job, progress: Progress, terms: Terms) -> Result<Accumulation> {
     let w = s.width;
     let mut vpl_sum = vec![DVec3::ZERO; w * s.height];
     let mut emitted_sum = vec![DVec3::ZERO; w * s.height];
-    let rows: Vec<(RowStats, Vec<PixelGeometry>)> = vpl_sum
+    let rows: Vec<(RowStats, Vec<FilterPixel>)> = vpl_sum
         .par_chunks_mut(w)
         .zip(emitted_sum.par_chunks_mut(w))
         .enumerate()
@@ -184,34 +174,12 @@ fn gather(job: &Job, progress: Progress, terms: Terms) -> Result<Accumulation> {
             (st, geometry)
         })
         .collect();
-    let (stats, geometry): (Vec<_>, Vec<Vec<PixelGeometry>>) = rows.into_iter().unzip();
+    let (stats, geometry): (Vec<_>, Vec<Vec<FilterPixel>>) = rows.into_iter().unzip();
     if il > 1 {
-        let n = w * s.height;
-        let mut albedo = Vec::with_capacity(n);
-        let mut surface = Vec::with_capacity(n);
-        let mut unshadowed = Unshadowed {
-            all: Vec::with_capacity(n),
-            own: Vec::with_capacity(n),
-            compensation: Vec::with_capacity(n),
-        };
-        for g in geometry.into_iter().flatten() {
-            albedo.push(g.albedo);
-            surface.push(g.surface);
-            unshadowed.all.push(g.unshadowed_all);
-            unshadowed.own.push(g.unshadowed_own);
-            unshadowed.compensation.push(g.compensation);
-        }
+        let pixels: Vec<FilterPixel> = geometry.into_iter().flatten().collect();
         // The compensation-only gather (zero unshadowed sums) is filtered as the GPU's sum
         // of the same Lambertian scene is, so that the two add up to the CPU's whole filter.
-        vpl_sum = interleave_filter(
-            &vpl_sum,
-            Some(&unshadowed),
-            &albedo,
-            &surface,
-            w,
-            il / 2,
-            ctx.plane_tol,
-        );
+        vpl_sum = filter_pixels(&vpl_sum, &pixels, w, il / 2, ctx.plane_tol);
     }
     Ok(Accumulation::from_rows(
         s,
@@ -245,7 +213,7 @@ impl Shading<'_> {
         col: usize,
         hits: &mut Vec<Option<SurfaceHit>>,
         st: &mut RowStats,
-    ) -> (DVec3, DVec3, PixelGeometry) {
+    ) -> (DVec3, DVec3, FilterPixel) {
         let (scene, s, m) = (self.scene, self.s, self.passes);
         let il = s.interleave as usize;
         let subsets = il * il;
@@ -328,11 +296,11 @@ impl Shading<'_> {
             }
         }
         let surface = first.filter(|_| uniform).map(|f| (f.position, f.normal));
-        let geometry = PixelGeometry {
+        let geometry = FilterPixel {
             albedo: asum,
             surface,
-            unshadowed_all: u_all,
-            unshadowed_own: u_own,
+            all: u_all,
+            own: u_own,
             compensation: cacc,
         };
         (vacc, eacc, geometry)

@@ -114,6 +114,9 @@ pub struct Capabilities {
     /// Interleaved sampling ([`GatherSettings::interleave`] > 1); without it, a render runs
     /// with `interleave = 1` (and says so).
     pub interleave: bool,
+    /// Interleaved sampling in scenes with mirrors or glass (and no glossy lobe): only where
+    /// the camera meets a Lambertian plane directly, the rest gathering every VPL.
+    pub interleave_specular: bool,
     /// Per-pixel stratified sub-pixel offsets ([`AntiAliasing::Stratified`]); without it, such
     /// a render is refused.
     pub stratified: bool,
@@ -238,7 +241,9 @@ pub fn fit(gatherer: &dyn Gatherer, scene: &Scene, s: &GatherSettings) -> Result
             "the {name} gatherer does not interleave; rendering with interleave 1 instead of {}",
             s.interleave
         ));
-    } else if s.interleave > 1 && !scene.is_lambertian() {
+    } else if s.interleave > 1
+        && (scene.has_glossy() || (scene.has_specular() && !caps.interleave_specular))
+    {
         // The filter demodulates the diffuse albedo (radiance = ρ · irradiance) at each
         // pixel's first hit, which a view-dependent lobe or a specular chain breaks.
         settings.interleave = 1;
@@ -368,6 +373,7 @@ mod tests {
         materials: Materials::Lambertian,
         compensation: false,
         interleave: false,
+        interleave_specular: false,
         stratified: false,
     };
 
@@ -409,6 +415,7 @@ mod tests {
             materials: Materials::All,
             compensation: true,
             interleave: true,
+            interleave_specular: false,
             stratified: true,
         };
         let f = fit(&probe(all), &box_, &strat).unwrap();

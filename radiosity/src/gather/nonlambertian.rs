@@ -26,12 +26,21 @@
 //!   images carry. This turns the speckled caustic of the luminaire's reflection into smooth
 //!   light.
 //!
-//! It does not interleave: its [`Capabilities`] say so, and [`super::fit`] runs it with
+//! In scenes without glossy lobes it interleaves as the Lambertian gatherer does
+//! ([`super::interleave`]): a pixel whose camera rays all meet one Lambertian plane directly
+//! gathers one VPL subset per pass, and the filter with its control variate averages what the
+//! shadow rays removed; pixels seen through mirrors or glass, or crossed by an edge, gather
+//! every VPL. The mirror images and the photons are added after the filter. Glossy scenes do
+//! not interleave: their [`Capabilities`] say so, and [`super::fit`] runs them with
 //! `interleave = 1`.
 
 use super::caustics::{Caustics, Progressive};
 use super::compensation::compensate_brdf;
+use super::interleave::{
+    FilterPixel, filter_pixels, on_one_plane, pixel_subset, subset_shift, subset_slices,
+};
 use super::offsets::SubPixel;
+use super::unshadowed::{UnshadowedPass, unshadowed_passes};
 use super::vpl_sum::{ShadeVpl, shade_point};
 use super::{Accumulation, Capabilities, GatherSettings, Gatherer, Job, Materials, Progress};
 use crate::error::Result;
@@ -48,6 +57,7 @@ use crate::trace::mirror_images::MirrorImages;
 use crate::trace::specular_chain::{chain_unit, follow_specular_counted, specular_bounce};
 use glam::{DVec3, Vec3};
 use rayon::prelude::*;
+use std::f32::consts::PI;
 
 /// Salt of the camera chains' glass decisions (ASCII "camchain").
 const CAMERA_CHAIN_SALT: u64 = 0x6361_6d63_6861_696e;
@@ -58,13 +68,19 @@ const CAMERA_CHAIN_SALT: u64 = 0x6361_6d63_6861_696e;
 pub struct ShadeOptions {
     /// Follow camera rays through mirrors and glass and gather the caustic photons at each hit.
     pub specular_chains: bool,
+    /// Interleave the VPL sums at first hits on Lambertian surfaces (interleaved sampling,
+    /// [`crate::GatherSettings::interleave`]);
+    /// only for scenes without glossy lobes, whose VPLs the filter's control variate knows.
+    pub interleave: bool,
 }
 
 impl ShadeOptions {
-    /// What `scene` needs: specular chains only if it has a mirror or glass.
+    /// What `scene` needs: specular chains only if it has a mirror or glass; interleaving
+    /// where it has no glossy material.
     pub fn for_scene(scene: &Scene) -> Self {
         Self {
             specular_chains: scene.has_specular(),
+            interleave: !scene.has_glossy(),
         }
     }
 }
@@ -109,7 +125,8 @@ impl Gatherer for GeneralGather {
         Capabilities {
             materials: Materials::All,
             compensation: true,
-            interleave: false,
+            interleave: self.options.interleave,
+            interleave_specular: self.options.interleave,
             stratified: true,
         }
     }
@@ -158,7 +175,16 @@ fn gather(
     } else {
         MirrorImages::default()
     };
-    let slices = Slices::new(job, !mirrors.is_empty());
+    let mut slices = Slices::new(job, !mirrors.is_empty());
+    // Interleaving needs the whole render's first hits (the GPU's share has them elsewhere).
+    let il = if options.interleave && terms == Terms::All {
+        job.settings.interleave as usize
+    } else {
+        1
+    };
+    if il > 1 {
+        slices.interleave(job, il);
+    }
     // The photons are not a sum over the range's VPLs: the part at the start of the walk
     // adds them, over all passes (their radius shrinks from pass to pass).
     let caustics = if chains && job.range.start == 0 {
@@ -181,23 +207,40 @@ fn gather(
         passes: s.passes as usize,
         terms,
         caustics: caustics.as_ref(),
+        il,
+        plane_tol: 1e-3 * diag,
+        subset_shift: subset_shift(s.seed),
     };
     let w = s.width;
-    let mut vpl_sum = vec![DVec3::ZERO; w * s.height];
-    let mut emitted_sum = vec![DVec3::ZERO; w * s.height];
+    let n = w * s.height;
+    let mut vpl_sum = vec![DVec3::ZERO; n];
+    let mut emitted_sum = vec![DVec3::ZERO; n];
+    let mut extra = vec![DVec3::ZERO; n];
+    let mut filter = vec![FilterPixel::default(); n];
     let stats: Vec<RowStats> = vpl_sum
         .par_chunks_mut(w)
         .zip(emitted_sum.par_chunks_mut(w))
+        .zip(extra.par_chunks_mut(w))
+        .zip(filter.par_chunks_mut(w))
         .enumerate()
-        .map(|(row, (vrow, erow))| {
+        .map(|(row, (((vrow, erow), xrow), frow))| {
             let mut st = RowStats::default();
+            let mut ends = Vec::with_capacity(ctx.passes);
             for col in 0..w {
-                (vrow[col], erow[col]) = ctx.pixel(row, col, &mut st);
+                let p = ctx.pixel(row, col, &mut ends, &mut st);
+                (vrow[col], erow[col], xrow[col], frow[col]) =
+                    (p.light, p.emitted, p.extra, p.filter);
             }
             progress(1);
             st
         })
         .collect();
+    if il > 1 {
+        vpl_sum = filter_pixels(&vpl_sum, &filter, w, il / 2, ctx.plane_tol);
+    }
+    for (v, x) in vpl_sum.iter_mut().zip(&extra) {
+        *v += *x;
+    }
     Ok(Accumulation::from_rows(
         s,
         job.range.clone(),
@@ -219,9 +262,49 @@ struct Slices {
     /// Per pass, the depth-0 VPLs (on the luminaires) as `(position, normal, power)`, whose
     /// virtual images in the planar mirrors are shaded as VPLs too (empty without mirrors).
     images: Vec<Vec<(Vec3, Vec3, Vec3)>>,
+    /// With interleaving: per pass, the slice split into `il²` subsets (powers scaled by
+    /// `il²`, [`subset_slices`]), which part owns each subset's emission terms, and every
+    /// pass's VPLs for the filter's control variate (all empty without).
+    subsets: Vec<Vec<Vec<ShadeVpl>>>,
+    subset_owns: Vec<Vec<bool>>,
+    unshadowed: Vec<UnshadowedPass>,
 }
 
 impl Slices {
+    /// The subsets of interleaving with tile side `il` (see the fields).
+    fn interleave(&mut self, job: &Job, il: usize) {
+        let n = il * il;
+        let range = &job.range;
+        let gather = subset_slices(job.vpls, job.slicing, range, il);
+        self.subset_owns = vec![vec![range.start == 0; n]; job.slicing.passes()];
+        for (k, pass) in job.slicing.iter() {
+            for (j, &i) in pass.iter().take(n).enumerate() {
+                self.subset_owns[k][j] = range.contains(&(i as usize));
+            }
+        }
+        self.subsets = gather
+            .iter()
+            .map(|pass| {
+                pass.iter()
+                    .map(|sub| {
+                        sub.iter()
+                            .map(|v| ShadeVpl {
+                                position: v.position,
+                                normal: v.normal,
+                                power: v.power,
+                                incident: Vec3::ZERO,
+                                incoming: Vec3::ZERO,
+                                lobe_reflectance: Vec3::ZERO,
+                                lobe_exponent: 0.0,
+                            })
+                            .collect()
+                    })
+                    .collect()
+            })
+            .collect();
+        self.unshadowed = unshadowed_passes(&gather);
+    }
+
     fn new(job: &Job, mirrors: bool) -> Self {
         let (scene, vpls, range) = (job.scene, job.vpls, &job.range);
         let shaded = |v: &crate::vpl::Vpl| v.power != Vec3::ZERO || v.incident != Vec3::ZERO;
@@ -258,6 +341,9 @@ impl Slices {
             slices,
             owns_emission,
             images,
+            subsets: Vec::new(),
+            subset_owns: Vec::new(),
+            unshadowed: Vec::new(),
         }
     }
 }
@@ -280,56 +366,126 @@ struct Shading<'a> {
     /// The caustic photons (`None`: the scene has no mirror or glass, or another part of a
     /// VPL-range split adds them).
     caustics: Option<&'a Caustics>,
+    /// Interleaving tile side (1: none).
+    il: usize,
+    plane_tol: f32,
+    subset_shift: u32,
 }
 
+/// One pixel's sums over the passes.
+struct PixelSums {
+    /// The VPL sums and the compensation (what the interleaving filter averages).
+    light: DVec3,
+    /// The mirror images and the photons (added after the filter).
+    extra: DVec3,
+    emitted: DVec3,
+    filter: FilterPixel,
+}
+
+/// One pass's camera chain: its non-specular end, the ray that reached it, the chain's
+/// bounces, whether the end's emission counts, and the chain's throughput.
+type CameraEnd = Option<(SurfaceHit, Ray, u32, bool, Vec3)>;
+
 impl Shading<'_> {
-    /// One pixel's VPL and emitted radiance sums over the passes; adds its energy statistics
-    /// to `st`.
-    fn pixel(&self, row: usize, col: usize, st: &mut RowStats) -> (DVec3, DVec3) {
-        let (scene, s, bound, eps, m) = (self.scene, self.s, self.bound, self.eps, self.passes);
+    /// The camera chains of every pass of pixel `(row, col)` into `ends`; the emission seen
+    /// by the split at a first glass surface is added to `emitted`.
+    fn camera_ends(&self, row: usize, col: usize, ends: &mut Vec<CameraEnd>, emitted: &mut DVec3) {
+        let (scene, s) = (self.scene, self.s);
         let pixel = (row * s.width + col) as u64;
-        let mut vacc = DVec3::ZERO;
-        let mut eacc = DVec3::ZERO;
-        let mut progressive: Option<Progressive> = None;
         let shift = self.jitter.shift(pixel);
-        for (k, slice) in self.slices.slices.iter().enumerate() {
+        ends.clear();
+        for k in 0..self.passes {
             let off = self.jitter.offset(pixel, shift, k);
             let ray = self.frame.ray(col as f32 + off.x, row as f32 + off.y);
-            let key = [s.seed, pixel, k as u64];
             let mut thr = Vec3::ONE;
-            let found = if self.chains {
-                let chain = hash3(key[0] ^ CAMERA_CHAIN_SALT, key[1], key[2]);
+            let end = if self.chains {
+                let chain = hash3(s.seed ^ CAMERA_CHAIN_SALT, pixel, k as u64);
                 let c = camera_chain(scene, ray, &mut thr, chain);
-                eacc += c.reflected_emission.as_dvec3();
+                *emitted += c.reflected_emission.as_dvec3();
                 c.end
             } else {
                 scene
                     .intersect(&ray, f32::INFINITY)
                     .map(|h| (h, ray, 0, true))
             };
-            let Some((hit, ray, bounces, count_emission)) = found else {
+            ends.push(end.map(|(h, r, n, e)| (h, r, n, e, thr)));
+        }
+    }
+
+    /// Whether the pixel gathers one interleaving subset per pass: every camera ray meets
+    /// one Lambertian plane directly.
+    fn gathers_one_subset(&self, ends: &[CameraEnd]) -> bool {
+        if self.il < 2 {
+            return false;
+        }
+        let mut hits = Vec::with_capacity(ends.len());
+        for e in ends {
+            let Some((h, _, 0, _, _)) = e else {
+                return false;
+            };
+            let brdf = self.scene.material(h.material).brdf();
+            if !brdf.is_lambertian() {
+                return false;
+            }
+            hits.push(Some(*h));
+        }
+        on_one_plane(&hits, self.plane_tol)
+    }
+
+    /// One pixel's sums over the passes; adds its energy statistics to `st`. `ends` is
+    /// scratch space.
+    fn pixel(
+        &self,
+        row: usize,
+        col: usize,
+        ends: &mut Vec<CameraEnd>,
+        st: &mut RowStats,
+    ) -> PixelSums {
+        let (scene, s, bound, eps, m) = (self.scene, self.s, self.bound, self.eps, self.passes);
+        let pixel = (row * s.width + col) as u64;
+        let mut out = PixelSums {
+            light: DVec3::ZERO,
+            extra: DVec3::ZERO,
+            emitted: DVec3::ZERO,
+            filter: FilterPixel::default(),
+        };
+        self.camera_ends(row, col, ends, &mut out.emitted);
+        let one_subset = self.gathers_one_subset(ends);
+        let mut progressive: Option<Progressive> = None;
+        for (k, end) in ends.iter().enumerate() {
+            let Some((hit, ray, bounces, count_emission, thr)) = *end else {
                 continue;
             };
+            let key = [s.seed, pixel, k as u64];
             // The VPL sum and the emission at a first hit are the other gatherer's share.
             let first_hit_elsewhere = self.terms == Terms::BeyondFirstHits && bounces == 0;
             let mat = scene.material(hit.material);
             if hit.front_face && count_emission && !first_hit_elsewhere {
-                eacc += (thr * mat.emission).as_dvec3();
+                out.emitted += (thr * mat.emission).as_dvec3();
             }
+            out.filter.albedo += mat.reflectance;
             let brdf = mat.brdf();
             if (brdf.diffuse == Vec3::ZERO && !brdf.is_glossy()) || brdf.is_specular() {
                 continue;
             }
             let wo = -ray.dir.normalize();
-            let owns = self.slices.owns_emission[k];
+            let (slice, owns) = if one_subset {
+                let j = pixel_subset(row, col, k, self.il, self.subset_shift);
+                let f = mat.reflectance / (PI * PI);
+                let (all, own) = self.slices.unshadowed[k].sums(&hit, f, j, bound);
+                out.filter.all += all;
+                out.filter.own += own;
+                (&self.slices.subsets[k][j], self.slices.subset_owns[k][j])
+            } else {
+                (&self.slices.slices[k], self.slices.owns_emission[k])
+            };
             if !slice.is_empty() {
-                let mut c = DVec3::ZERO;
                 if !first_hit_elsewhere {
                     let (acc, removed, n) = shade_point(scene, &hit, wo, &brdf, slice, bound, eps);
                     st.shadow_rays += n;
                     st.kept += f64::from(mean3(thr * acc));
                     st.clamped += f64::from(mean3(thr * removed));
-                    c = (thr * acc).as_dvec3();
+                    out.light += (thr * acc).as_dvec3();
                 }
                 if s.compensate && bound.is_finite() {
                     let (comp, n) =
@@ -337,27 +493,27 @@ impl Shading<'_> {
                     st.shadow_rays += n;
                     let comp = (thr * comp).as_dvec3();
                     st.compensated += (comp.x + comp.y + comp.z) / 3.0;
-                    c += comp;
+                    out.light += comp;
+                    out.filter.compensation += comp;
                 }
-                let images = &self.slices.images[k];
-                if !images.is_empty() {
-                    // Unclamped, as the photons that would carry this light otherwise:
-                    // the clamp's loss would need its own compensation through the mirror.
-                    let (acc, removed, n) = self.mirrors.point_lights(
-                        scene,
-                        hit.position,
-                        hit.normal,
-                        wo,
-                        &brdf,
-                        images,
-                        f32::INFINITY,
-                    );
-                    st.shadow_rays += n;
-                    st.kept += f64::from(mean3(thr * acc));
-                    st.clamped += f64::from(mean3(thr * removed));
-                    c += (thr * acc).as_dvec3();
-                }
-                vacc += c;
+            }
+            let images = &self.slices.images[k];
+            if !images.is_empty() && !self.slices.slices[k].is_empty() {
+                // Unclamped, as the photons that would carry this light otherwise:
+                // the clamp's loss would need its own compensation through the mirror.
+                let (acc, removed, n) = self.mirrors.point_lights(
+                    scene,
+                    hit.position,
+                    hit.normal,
+                    wo,
+                    &brdf,
+                    images,
+                    f32::INFINITY,
+                );
+                st.shadow_rays += n;
+                st.kept += f64::from(mean3(thr * acc));
+                st.clamped += f64::from(mean3(thr * removed));
+                out.extra += (thr * acc).as_dvec3();
             }
             if let Some(c) = self.caustics {
                 let eye = self.frame.origin();
@@ -368,9 +524,14 @@ impl Shading<'_> {
             }
         }
         if let Some(p) = progressive {
-            vacc += p.radiance();
+            out.extra += p.radiance();
         }
-        (vacc, eacc)
+        if one_subset {
+            out.filter.surface = ends[0].map(|(h, ..)| (h.position, h.normal));
+        } else {
+            out.filter.compensation = DVec3::ZERO;
+        }
+        out
     }
 }
 

@@ -167,6 +167,7 @@ pub(super) fn choose(
     let mut cpu = GeneralGather {
         options: ShadeOptions {
             specular_chains: false,
+            interleave: false,
         },
     };
     let traced = if scene.has_specular() {

@@ -14,9 +14,10 @@
 //! path's radiance throughput × tint/η² per refraction, [`crate::scene::dielectric`]) are followed
 //! without counting as bounces. Light from a luminaire via one planar mirror (a caustic path
 //! that cosine sampling finds only by chance) is also sampled directly at Lambertian vertices
-//! through the luminaires' virtual images ([`crate::trace::mirror_images`]), and the continuation that
-//! reaches a luminaire after exactly that one mirror is weighted by the balance heuristic
-//! (Veach 1997) against it. After [`RR_START`] bounces a path survives with probability equal to
+//! through the luminaires' virtual images in the large planar mirrors
+//! ([`crate::trace::mirror_images::MirrorImages::worth_it`]; a curved mirror's facets are left
+//! to the continuation), and the continuation that reaches a luminaire after exactly one such
+//! mirror is weighted by the balance heuristic (Veach 1997) against it. After [`RR_START`] bounces a path survives with probability equal to
 //! its largest weight channel (at most 0.95) and is reweighted, which keeps it unbiased.
 
 use crate::error::{Error, Result};
@@ -54,7 +55,7 @@ pub struct ReferenceSettings {
     /// estimate). `Some(0)` is direct light only; it matches `ir render --bounces B`.
     pub max_bounces: Option<u32>,
     /// Next-event estimation through one planar mirror as well ([`crate::trace::mirror_images`]): the
-    /// luminaires' virtual images in every ideal-mirror triangle are sampled at Lambertian
+    /// luminaires' virtual images in every large planar mirror are sampled at Lambertian
     /// vertices and combined with the continuation rays by the balance heuristic. `false`
     /// leaves that light to the continuation rays alone (the same expectation, far noisier).
     pub mirror_nee: bool,
@@ -100,7 +101,7 @@ pub fn path_trace(
     let frame = scene.camera().frame(s.width, s.height)?;
     let w = s.width;
     let mirrors = if s.mirror_nee {
-        MirrorImages::new(scene)
+        MirrorImages::worth_it(scene)
     } else {
         MirrorImages::default()
     };
@@ -195,7 +196,10 @@ pub fn radiance(
                     v.unfolded + dist,
                 );
             }
-            Some(v) if matches!(mat.specular, Specular::Mirror { .. }) => {
+            Some(v)
+                if matches!(mat.specular, Specular::Mirror { .. })
+                    && mirrors.has_window(hit.triangle) =>
+            {
                 via = Some(Via {
                     cos_x: v.cos_x,
                     unfolded: dist,

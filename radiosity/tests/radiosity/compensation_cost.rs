@@ -3,7 +3,7 @@
 //! render's noise-corrected error against a path-traced reference is below the same render's
 //! without compensation, and the compensation adds no isolated bright pixels (pixels brighter
 //! than 5× the median of their 5 × 5 neighbourhood, outside the luminaires) beyond what the
-//! render without it or the path tracer's image has. The references (64², 8,192 samples per pixel, with their per-pixel
+//! render without it has. The references (64², 8,192 samples per pixel, with their per-pixel
 //! variance) are stored in `tests/data/scenes64/`; `scripts/make-scene-references` makes them.
 
 use crate::common::{default_settings, stored_reference};
@@ -56,6 +56,7 @@ fn compensation_lowers_the_error_and_adds_no_isolated_bright_pixels() {
         "cornell-glossy-sharp",
         "cornell-mirror",
         "cornell-glass",
+        "cornell-spheres",
         "two-rooms",
         "tunnel",
     ];
@@ -75,10 +76,8 @@ fn compensation_lowers_the_error_and_adds_no_isolated_bright_pixels() {
             100.0 * without.0,
             100.0 * with.0
         );
-        // Bright single pixels that the path tracer's image has too (highlights of mirrors
-        // and glass) are not the compensation's.
         assert!(
-            with.1 <= without.1.max(reference.1) + slack,
+            with.1 <= without.1 + slack,
             "{name}: compensation added isolated bright pixels ({:.3} % against {:.3} %)",
             100.0 * with.1,
             100.0 * without.1

@@ -138,6 +138,7 @@ fn the_mirror_and_glass_boxes_on_the_gpu_with_the_cpus_chains_are_the_cpus_rende
             let mut first_hits = GeneralGather {
                 options: ShadeOptions {
                     specular_chains: false,
+                    interleave: false,
                 },
             };
             let fi = gather::run(&mut first_hits, &scene, &vpls, &s, &|_| {})

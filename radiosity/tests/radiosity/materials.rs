@@ -261,6 +261,7 @@ fn general_gather_reproduces_the_lambertian_fast_path() {
         .image();
     let opts = ShadeOptions {
         specular_chains: false,
+        interleave: false,
     };
     let general = gather_general(&scene, &vpls, &cfg.gather, opts).image();
     for (a, b) in fast.pixels.iter().zip(&general.pixels) {
@@ -276,6 +277,7 @@ fn general_gather_reproduces_the_lambertian_fast_path() {
         &cfg.gather,
         ShadeOptions {
             specular_chains: true,
+            interleave: false,
         },
     )
     .image();
@@ -538,3 +540,65 @@ fn threshold_culling_reports_the_energy_it_drops() {
         Err(Error::InvalidSetting { .. })
     ));
 }
+
+/// Interleaving in the mirror and glass boxes against gathering every VPL at every pixel, on
+/// the same VPLs, sub-pixel offsets and photons (so the paired difference has none of the
+/// walk's noise): the pixels that meet a Lambertian plane directly gather one subset per pass
+/// and are filtered with the control variate, those seen through the mirror or glass gather
+/// every VPL. Within [`INTERLEAVE_BOUND`] over the image (measured at 32² over 4 seeds:
+/// mirror box +0.06 % ± 0.03 %, glass box +0.23 % ± 0.02 %), and unchanged where the camera
+/// sees the specular surfaces.
+#[test]
+fn interleaving_in_mirror_and_glass_scenes_stays_within_its_bound() {
+    let size = 32;
+    for name in ["cornell-mirror", "cornell-glass"] {
+        let scene = cornell_variant(name).unwrap();
+        let keep = radiosity::reference::metrics::luminaire_mask(&scene, size, size, 1).unwrap();
+        // Pixels whose centre ray meets the mirror or glass first.
+        let frame = scene.camera().frame(size, size).unwrap();
+        let specular: Vec<bool> = (0..size * size)
+            .map(|i| {
+                let r = frame.ray((i % size) as f32 + 0.5, (i / size) as f32 + 0.5);
+                keep[i]
+                    && scene
+                        .intersect(&r, f32::INFINITY)
+                        .is_some_and(|h| scene.material(h.material).brdf().is_specular())
+            })
+            .collect();
+        let mut diffs = [Vec::new(), Vec::new()];
+        for seed in 0..4 {
+            let mut cfg = crate::common::seeded_config(300 + seed, size);
+            let vpls = radiosity::walk(&scene, &cfg).unwrap();
+            let mut g = GeneralGather::for_scene(&scene);
+            let il3 = gather::run(&mut g, &scene, &vpls, &cfg.gather, &|_| {})
+                .unwrap()
+                .image();
+            cfg.gather.interleave = 1;
+            let il1 = gather::run(&mut g, &scene, &vpls, &cfg.gather, &|_| {})
+                .unwrap()
+                .image();
+            for (d, m) in diffs.iter_mut().zip([&keep, &specular]) {
+                let b = masked_mean(&il1, m);
+                d.push((masked_mean(&il3, m) - b) / b);
+            }
+        }
+        let (m, se) = mean_se(&diffs[0]);
+        eprintln!(
+            "{name}: interleave 3 vs 1 {:+.3} % ± {:.3} % over the image",
+            100.0 * m,
+            100.0 * se
+        );
+        assert!(se < 0.003, "{name}: too noisy ({se})");
+        assert!(
+            m.abs() < INTERLEAVE_BOUND + 3.0 * se,
+            "{name}: {m:+.4} ± {se:.4}"
+        );
+        // What the camera sees through the mirror or glass is gathered from every VPL and
+        // left alone by the filter: the same image.
+        assert!(diffs[1].iter().all(|&d| d == 0.0), "{name}: {:?}", diffs[1]);
+    }
+}
+
+/// The bound of [`interleaving_in_mirror_and_glass_scenes_stays_within_its_bound`]: the
+/// Lambertian box's measured interleaving bias at 32² over the image, +0.18 %, with margin.
+const INTERLEAVE_BOUND: f64 = 0.004;

@@ -199,13 +199,7 @@ fn interleaving_bias_stays_within_its_measured_bound_on_every_surface() {
     masks.push(("edge".into(), edge));
     let mut diffs = vec![Vec::new(); masks.len()];
     for seed in 0..seeds {
-        let mut cfg = RenderConfig {
-            seed: 2000 + seed,
-            ..RenderConfig::default()
-        };
-        cfg.gather.seed = 2000 + seed;
-        cfg.gather.width = size;
-        cfg.gather.height = size;
+        let mut cfg = crate::common::seeded_config(2000 + seed, size);
         let vpls = radiosity::walk(&scene, &cfg).unwrap();
         let il3 = gather::cpu(&scene, &vpls, &cfg.gather, &|_| {})
             .unwrap()

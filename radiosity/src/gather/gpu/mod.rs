@@ -100,6 +100,7 @@ impl Gatherer for GpuGather {
             materials: Materials::Glossy,
             compensation: false,
             interleave: true,
+            interleave_specular: false,
             stratified: false,
         }
     }

@@ -163,6 +163,7 @@ impl Gatherer for TreeGather {
             materials: Materials::All,
             compensation: true,
             interleave: false,
+            interleave_specular: false,
             stratified: true,
         }
     }

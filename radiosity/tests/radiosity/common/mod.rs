@@ -226,3 +226,15 @@ pub fn tree_setup(
     };
     (scene, vpls, s)
 }
+
+/// The default render configuration with walk and gather seed `seed`, at `size`².
+pub fn seeded_config(seed: u64, size: usize) -> radiosity::RenderConfig {
+    let mut cfg = radiosity::RenderConfig {
+        seed,
+        ..radiosity::RenderConfig::default()
+    };
+    cfg.gather.seed = seed;
+    cfg.gather.width = size;
+    cfg.gather.height = size;
+    cfg
+}
