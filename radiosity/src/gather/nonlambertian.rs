@@ -479,23 +479,23 @@ impl Shading<'_> {
             } else {
                 (&self.slices.slices[k], self.slices.owns_emission[k])
             };
-            if !slice.is_empty() {
-                if !first_hit_elsewhere {
-                    let (acc, removed, n) = shade_point(scene, &hit, wo, &brdf, slice, bound, eps);
-                    st.shadow_rays += n;
-                    st.kept += f64::from(mean3(thr * acc));
-                    st.clamped += f64::from(mean3(thr * removed));
-                    out.light += (thr * acc).as_dvec3();
-                }
-                if s.compensate && bound.is_finite() {
-                    let (comp, n) =
-                        compensate_brdf(scene, &hit, wo, brdf, slice, bound, eps, m, owns, key);
-                    st.shadow_rays += n;
-                    let comp = (thr * comp).as_dvec3();
-                    st.compensated += (comp.x + comp.y + comp.z) / 3.0;
-                    out.light += comp;
-                    out.filter.compensation += comp;
-                }
+            if !slice.is_empty() && !first_hit_elsewhere {
+                let (acc, removed, n) = shade_point(scene, &hit, wo, &brdf, slice, bound, eps);
+                st.shadow_rays += n;
+                st.kept += f64::from(mean3(thr * acc));
+                st.clamped += f64::from(mean3(thr * removed));
+                out.light += (thr * acc).as_dvec3();
+            }
+            // The compensation also runs for an empty slice or subset whose emission term
+            // this part owns (a compensation path may still reach the luminaire).
+            if s.compensate && bound.is_finite() && (!slice.is_empty() || owns) {
+                let (comp, n) =
+                    compensate_brdf(scene, &hit, wo, brdf, slice, bound, eps, m, owns, key);
+                st.shadow_rays += n;
+                let comp = (thr * comp).as_dvec3();
+                st.compensated += (comp.x + comp.y + comp.z) / 3.0;
+                out.light += comp;
+                out.filter.compensation += comp;
             }
             let images = &self.slices.images[k];
             if !images.is_empty() && !self.slices.slices[k].is_empty() {
