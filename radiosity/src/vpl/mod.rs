@@ -6,6 +6,7 @@
 
 pub mod bidirectional;
 pub mod cull;
+pub mod emission_aim;
 pub mod metropolis;
 pub mod photons;
 pub mod reverse;

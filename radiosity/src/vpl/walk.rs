@@ -275,7 +275,7 @@ pub(crate) struct PathSpec<'a> {
     pub specular: bool,
     /// How the first segment leaves the luminaire: cosine-distributed (`None`, the walk) or
     /// partly aimed at the specular surfaces (the caustic photon walk).
-    pub aim: Option<&'a crate::vpl::photons::EmissionAim>,
+    pub aim: Option<&'a crate::vpl::emission_aim::EmissionAim>,
 }
 
 /// Where [`trace_path`] puts what a light path finds: the walk keeps its VPLs; the caustic

@@ -9,7 +9,7 @@ use radiosity::pipeline::render;
 use radiosity::reference::metrics::{luminaire_mask, relative_rmse_debiased};
 use radiosity::scene::dielectric::fresnel;
 use radiosity::scene::geometry::Ray;
-use radiosity::vpl::photons::EmissionAim;
+use radiosity::vpl::emission_aim::EmissionAim;
 use radiosity::{Camera, Material, Scene, SceneBuilder};
 use std::f64::consts::PI;
 
