@@ -22,13 +22,11 @@ use crate::scene::brdf::Brdf;
 use crate::vpl::photons::{CausticPhotons, Photon};
 use glam::{DVec3, IVec3, Vec3};
 
-/// Photon paths per render, spread over the passes' batches (at least
-/// [`MIN_PHOTON_PATHS_PER_PASS`] each): the photon walk and its lookups cost about 1.1 s of
-/// a default 64² render of the glass box (2.5–3 s here), much less than the gather at 256².
+/// Photon paths per render, spread over the passes' batches (at least one each, so the walk's
+/// time and memory stay bounded whatever the number of passes): the photon walk and its
+/// lookups cost about 1.1 s of a default 64² render of the glass box (2.5–3 s here), much less
+/// than the gather at 256².
 pub const PHOTON_PATHS: u32 = 1 << 20;
-
-/// Fewest photon paths per pass.
-pub const MIN_PHOTON_PATHS_PER_PASS: u32 = 1024;
 
 /// The starting radius in pixels: the footprint of `RADIUS_PIXELS` pixels at the distance of
 /// the pixel's first camera hit, so the blur starts at about a pixel whatever the image size.
@@ -227,7 +225,7 @@ impl Caustics {
             (vpls.depth_counts.len() < natural.len()).then(|| vpls.max_depth() as u32);
         let passes = job.settings.passes;
         let plan = crate::vpl::photons::PhotonPlan {
-            paths_per_batch: (PHOTON_PATHS / passes.max(1)).max(MIN_PHOTON_PATHS_PER_PASS),
+            paths_per_batch: (PHOTON_PATHS / passes.max(1)).max(1),
             batches: passes,
             absorption: vpls.absorption,
             max_bounces,
