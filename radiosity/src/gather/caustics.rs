@@ -69,7 +69,7 @@ impl PhotonGrids {
     }
 
     fn cell_of(&self, p: Vec3) -> IVec3 {
-        (p / self.cell).floor().as_ivec3()
+        cell_of(p, self.cell)
     }
 
     /// Calls `f` for each photon of batch `k` within `sqrt(r2)` (≤ the cell) of `x`.
@@ -99,6 +99,11 @@ impl PhotonGrids {
     }
 }
 
+/// The grid cell of side `cell` holding `p`.
+fn cell_of(p: Vec3, cell: f32) -> IVec3 {
+    (p / cell).floor().as_ivec3()
+}
+
 fn slot_hash(c: IVec3) -> u64 {
     crate::hash::hash3(c.x as u32 as u64, c.y as u32 as u64, c.z as u32 as u64)
 }
@@ -110,7 +115,7 @@ impl BatchGrid {
         }
         let slots = (2 * photons.len()).next_power_of_two();
         let mask = slots as u64 - 1;
-        let slot = |p: &Photon| (slot_hash((p.position / cell).floor().as_ivec3()) & mask) as usize;
+        let slot = |p: &Photon| (slot_hash(cell_of(p.position, cell)) & mask) as usize;
         let mut starts = vec![0u32; slots + 1];
         for p in photons {
             starts[slot(p) + 1] += 1;
@@ -204,10 +209,12 @@ pub(crate) struct Caustics {
 impl Caustics {
     /// Traces the caustic photons for `job` (one batch per pass, the VPL walk's `ρ̄` and
     /// bounce limit, seeded by the gather's seed; `windows` are the mirrors whose virtual
-    /// images carry what those photons would), or `None` if the scene has no mirror or glass.
+    /// images carry what those photons would; `pixel_angle` the camera frame's), or `None` if
+    /// the scene has no mirror or glass.
     pub fn trace(
         job: &super::Job,
         windows: &crate::trace::mirror_images::MirrorImages,
+        pixel_angle: f32,
     ) -> crate::error::Result<Option<Self>> {
         let scene = job.scene;
         if !scene.has_specular() {
@@ -233,13 +240,10 @@ impl Caustics {
         let photons =
             crate::vpl::photons::caustic_photons(scene, &plan, windows, job.settings.seed)?;
         let max_radius = MAX_RADIUS * scene.bounds().diagonal();
-        let frame = scene
-            .camera()
-            .frame(job.settings.width, job.settings.height)?;
         Ok(Some(Self {
             grids: PhotonGrids::new(&photons, max_radius),
             max_radius,
-            pixel_angle: frame.pixel_angle(),
+            pixel_angle,
         }))
     }
 

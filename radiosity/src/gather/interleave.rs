@@ -18,6 +18,7 @@ use crate::scene::{Scene, SurfaceHit};
 use crate::vpl::VplSet;
 use glam::{DVec3, Vec3};
 use rayon::prelude::*;
+use std::borrow::Borrow;
 use std::ops::Range;
 
 /// The subset that pixel `(row, col)` gathers in pass `pass` with tile side `il`: its place in
@@ -68,15 +69,38 @@ pub(crate) fn subset_slices(
 
 /// Whether every primary hit of a pixel lies on the first one's plane (normals within ~8°,
 /// plane distance at most `tol`): only such a pixel may gather a single interleaving subset.
-pub(crate) fn on_one_plane(hits: &[Option<SurfaceHit>], tol: f32) -> bool {
-    let Some(f) = hits.first().copied().flatten() else {
+pub(crate) fn on_one_plane<H: Borrow<Option<SurfaceHit>>>(
+    hits: impl IntoIterator<Item = H>,
+    tol: f32,
+) -> bool {
+    let mut hits = hits.into_iter();
+    let Some(f) = hits.next().and_then(|h| *h.borrow()) else {
         return false;
     };
-    hits.iter().all(|h| {
-        h.is_some_and(|h| {
+    hits.all(|h| {
+        h.borrow().is_some_and(|h| {
             f.normal.dot(h.normal) > 0.99 && f.normal.dot(h.position - f.position).abs() <= tol
         })
     })
+}
+
+/// Per pass and interleaving subset of tile side `il`, whether this part of a VPL-range split
+/// (`range`) owns the subset's emission terms: the part holding the subset's first VPL in walk
+/// order (the `j`-th of the pass for subset `j`, as [`subset_slices`] deals them), or the part
+/// at 0 for a subset without any.
+pub(crate) fn subset_owners(
+    slicing: &PassSlicing,
+    range: &Range<usize>,
+    il: usize,
+) -> Vec<Vec<bool>> {
+    let subsets = il * il;
+    let mut owners = vec![vec![range.start == 0; subsets]; slicing.passes()];
+    for (k, pass) in slicing.iter() {
+        for (j, &i) in pass.iter().take(subsets).enumerate() {
+            owners[k][j] = range.contains(&(i as usize));
+        }
+    }
+    owners
 }
 
 /// What interleaved sampling needs per pixel, for an accumulator that shades elsewhere (the
@@ -130,7 +154,7 @@ impl InterleaveGeometry {
                     all: DVec3::ZERO,
                     own: DVec3::ZERO,
                 };
-                let one = on_one_plane(hits, tol);
+                let one = on_one_plane(hits.iter(), tol);
                 for (k, hit) in hits.iter().enumerate() {
                     let Some(hit) = hit else { continue };
                     let reflectance = scene.material(hit.material).reflectance;
@@ -625,20 +649,20 @@ mod tests {
             hit(Vec3::ZERO, Vec3::Y),
             hit(Vec3::new(0.3, 0.0005, 0.2), Vec3::Y),
         ];
-        assert!(on_one_plane(&on_floor, 1e-3));
+        assert!(on_one_plane(on_floor, 1e-3));
         // Across the crease, above the floor's plane, off into the void: every subset.
         let crease = [
             hit(Vec3::ZERO, Vec3::Y),
             hit(Vec3::new(0.0, 0.3, 0.2), Vec3::X),
         ];
-        assert!(!on_one_plane(&crease, 1e-3));
+        assert!(!on_one_plane(crease, 1e-3));
         let step = [
             hit(Vec3::ZERO, Vec3::Y),
             hit(Vec3::new(0.3, 0.01, 0.2), Vec3::Y),
         ];
-        assert!(!on_one_plane(&step, 1e-3));
+        assert!(!on_one_plane(step, 1e-3));
         let void = [hit(Vec3::ZERO, Vec3::Y), None];
-        assert!(!on_one_plane(&void, 1e-3));
-        assert!(!on_one_plane(&[None], 1e-3));
+        assert!(!on_one_plane(void, 1e-3));
+        assert!(!on_one_plane([None], 1e-3));
     }
 }

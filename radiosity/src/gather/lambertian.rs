@@ -6,7 +6,8 @@
 use super::accumulation::RowStats;
 use super::compensation::compensate_diffuse;
 use super::interleave::{
-    FilterPixel, filter_pixels, on_one_plane, pixel_subset, subset_shift, subset_slices,
+    FilterPixel, filter_pixels, on_one_plane, pixel_subset, subset_owners, subset_shift,
+    subset_slices,
 };
 use super::offsets::SubPixel;
 use super::unshadowed::{UnshadowedPass, unshadowed_passes};
@@ -96,14 +97,8 @@ impl Subsets {
     /// Every pass's slice split into `n²` subsets ([`subset_slices`]).
     fn new(job: &Job, terms: Terms) -> Self {
         let il = job.settings.interleave as usize;
-        let subsets = il * il;
         let range = &job.range;
-        let mut owns_emission = vec![vec![range.start == 0; subsets]; job.slicing.passes()];
-        for (k, pass) in job.slicing.iter() {
-            for (j, &i) in pass.iter().take(subsets).enumerate() {
-                owns_emission[k][j] = range.contains(&(i as usize));
-            }
-        }
+        let owns_emission = subset_owners(job.slicing, range, il);
         let slices = subset_slices(job.vpls, job.slicing, range, il);
         let unshadowed = if il > 1 && terms == Terms::All {
             unshadowed_passes(&slices)
@@ -226,7 +221,7 @@ impl Shading<'_> {
         // two surfaces.
         self.primary_hits(row, col, hits);
         let first = hits.first().copied().flatten();
-        let uniform = il > 1 && on_one_plane(hits, self.plane_tol);
+        let uniform = il > 1 && on_one_plane(hits.iter(), self.plane_tol);
         let scale = if il == 1 || uniform {
             1.0
         } else {

@@ -37,7 +37,8 @@
 use super::caustics::{Caustics, Progressive};
 use super::compensation::compensate_brdf;
 use super::interleave::{
-    FilterPixel, filter_pixels, on_one_plane, pixel_subset, subset_shift, subset_slices,
+    FilterPixel, filter_pixels, on_one_plane, pixel_subset, subset_owners, subset_shift,
+    subset_slices,
 };
 use super::offsets::SubPixel;
 use super::unshadowed::{UnshadowedPass, unshadowed_passes};
@@ -187,17 +188,18 @@ fn gather(
     }
     // The photons are not a sum over the range's VPLs: the part at the start of the walk
     // adds them, over all passes (their radius shrinks from pass to pass).
+    let s = job.settings;
+    let frame = job.scene.camera().frame(s.width, s.height)?;
     let caustics = if chains && job.range.start == 0 {
-        Caustics::trace(job, &mirrors)?
+        Caustics::trace(job, &mirrors, frame.pixel_angle())?
     } else {
         None
     };
-    let s = job.settings;
     let diag = job.scene.bounds().diagonal();
     let ctx = Shading {
         scene: job.scene,
         s,
-        frame: job.scene.camera().frame(s.width, s.height)?,
+        frame,
         jitter: SubPixel::new(s)?,
         slices: &slices,
         bound: s.clamp.map_or(f32::INFINITY, |c| c / (diag * diag)),
@@ -273,32 +275,13 @@ struct Slices {
 impl Slices {
     /// The subsets of interleaving with tile side `il` (see the fields).
     fn interleave(&mut self, job: &Job, il: usize) {
-        let n = il * il;
-        let range = &job.range;
-        let gather = subset_slices(job.vpls, job.slicing, range, il);
-        self.subset_owns = vec![vec![range.start == 0; n]; job.slicing.passes()];
-        for (k, pass) in job.slicing.iter() {
-            for (j, &i) in pass.iter().take(n).enumerate() {
-                self.subset_owns[k][j] = range.contains(&(i as usize));
-            }
-        }
+        let gather = subset_slices(job.vpls, job.slicing, &job.range, il);
+        self.subset_owns = subset_owners(job.slicing, &job.range, il);
         self.subsets = gather
             .iter()
             .map(|pass| {
                 pass.iter()
-                    .map(|sub| {
-                        sub.iter()
-                            .map(|v| ShadeVpl {
-                                position: v.position,
-                                normal: v.normal,
-                                power: v.power,
-                                incident: Vec3::ZERO,
-                                incoming: Vec3::ZERO,
-                                lobe_reflectance: Vec3::ZERO,
-                                lobe_exponent: 0.0,
-                            })
-                            .collect()
-                    })
+                    .map(|sub| sub.iter().map(ShadeVpl::from).collect())
                     .collect()
             })
             .collect();
@@ -415,21 +398,13 @@ impl Shading<'_> {
     /// Whether the pixel gathers one interleaving subset per pass: every camera ray meets
     /// one Lambertian plane directly.
     fn gathers_one_subset(&self, ends: &[CameraEnd]) -> bool {
-        if self.il < 2 {
-            return false;
-        }
-        let mut hits = Vec::with_capacity(ends.len());
-        for e in ends {
-            let Some((h, _, 0, _, _)) = e else {
-                return false;
-            };
-            let brdf = self.scene.material(h.material).brdf();
-            if !brdf.is_lambertian() {
-                return false;
+        let direct_lambertian = |e: &CameraEnd| match e {
+            Some((h, _, 0, _, _)) if self.scene.material(h.material).brdf().is_lambertian() => {
+                Some(*h)
             }
-            hits.push(Some(*h));
-        }
-        on_one_plane(&hits, self.plane_tol)
+            _ => None,
+        };
+        self.il > 1 && on_one_plane(ends.iter().map(direct_lambertian), self.plane_tol)
     }
 
     /// One pixel's sums over the passes; adds its energy statistics to `st`. `ends` is
@@ -568,24 +543,23 @@ fn camera_chain(scene: &Scene, ray: Ray, thr: &mut Vec3, key: u64) -> CameraChai
     let Some((dir, w)) = specular_bounce(specular, &first, ray.dir, u, radiance) else {
         return straight(Some((first, ray, 0, true)));
     };
-    let Specular::Dielectric { ior, .. } = *specular else {
+    // The rest of the chain after the first bounce along `dir` (factor `w`), with the same
+    // decisions from step 1 on whichever way it left.
+    let onward = |dir: Vec3, w: Vec3, thr: &mut Vec3| {
         *thr *= w;
         let next = Ray::new(offset_origin(first.position, first.normal, dir, eps), dir);
-        let end = follow_specular_counted(scene, next, thr, radiance, key, 1);
-        return straight(end.map(|(h, r, n)| (h, r, n, true)));
+        follow_specular_counted(scene, next, thr, radiance, key, 1)
+    };
+    let Specular::Dielectric { ior, .. } = *specular else {
+        return straight(onward(dir, w, thr).map(|(h, r, n)| (h, r, n, true)));
     };
     let wo = -ray.dir.normalize();
     let eta = if first.front_face { ior } else { 1.0 / ior };
     let f = fresnel(first.normal.dot(wo), eta);
     let mirror_dir = reflect(wo, first.normal);
-    let reflected_ray = Ray::new(
-        offset_origin(first.position, first.normal, mirror_dir, eps),
-        mirror_dir,
-    );
-    // The reflected chain, continuing with the same decisions the chain itself takes
-    // when it reflects (the same key from step 1).
+    // The reflected chain, as the chain itself continues when it reflects.
     let mut rthr = *thr;
-    let reflected = follow_specular_counted(scene, reflected_ray, &mut rthr, radiance, key, 1);
+    let reflected = onward(mirror_dir, Vec3::ONE, &mut rthr);
     let mut out = CameraChain {
         end: None,
         reflected_emission: Vec3::ZERO,
@@ -599,10 +573,7 @@ fn camera_chain(scene: &Scene, ray: Ray, thr: &mut Vec3, key: u64) -> CameraChai
         *thr = rthr;
         out.end = reflected.map(|(h, r, n)| (h, r, n, false));
     } else {
-        *thr *= w;
-        let next = Ray::new(offset_origin(first.position, first.normal, dir, eps), dir);
-        let end = follow_specular_counted(scene, next, thr, radiance, key, 1);
-        out.end = end.map(|(h, r, n)| (h, r, n, true));
+        out.end = onward(dir, w, thr).map(|(h, r, n)| (h, r, n, true));
     }
     out
 }

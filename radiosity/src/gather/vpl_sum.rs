@@ -31,6 +31,21 @@ pub(crate) struct ShadeVpl {
     pub(crate) lobe_exponent: f32,
 }
 
+impl From<&GatherVpl> for ShadeVpl {
+    /// The same VPL for the general loop: diffuse, without a delayed lobe.
+    fn from(v: &GatherVpl) -> Self {
+        Self {
+            position: v.position,
+            normal: v.normal,
+            power: v.power,
+            incident: Vec3::ZERO,
+            incoming: Vec3::ZERO,
+            lobe_reflectance: Vec3::ZERO,
+            lobe_exponent: 0.0,
+        }
+    }
+}
+
 /// `Σ_v power_v · min(G, bound) · V` over the VPLs of `slice` at the surface point `x` with
 /// unit normal `n` (facing the viewer), the energy the clamp removed from the visible ones,
 /// and the number of shadow rays traced.
